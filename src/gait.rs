@@ -1,0 +1,785 @@
+//! Normal-gait kinematics from marker data (MODEL.md §6): reading Winter's
+//! Table A.1 and plain CSV, zero-lag Butterworth filtering, segment angles,
+//! finite-difference derivatives, hip accelerations and gait events.
+
+use crate::model::Inputs;
+use std::f64::consts::PI;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Winter's sampling interval: the TIME column is this grid rounded to 1 ms.
+pub const WINTER_DT: f64 = 0.0143;
+/// Cut-off of the zero-lag low-pass filter, Hz.
+pub const CUTOFF_HZ: f64 = 6.0;
+/// Samples of odd-reflection padding at each end (scipy's default 3·max(len a, len b)).
+pub const PAD_LEN: usize = 9;
+
+/// Errors of reading and processing gait data.
+#[derive(Debug, Error)]
+pub enum GaitError {
+    #[error("{file}: {source}")]
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        file: PathBuf,
+        line: u64,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}: no marker {marker} (need {needed})")]
+    MissingMarker {
+        file: PathBuf,
+        marker: String,
+        needed: &'static str,
+    },
+    #[error("{file}:{line}: time {time} s is off the uniform grid (expected {expected} s)")]
+    NonUniformSampling {
+        file: PathBuf,
+        line: u64,
+        time: f64,
+        expected: f64,
+    },
+    #[error("{what}: {samples} samples, need at least {needed}")]
+    TooShort {
+        what: &'static str,
+        samples: usize,
+        needed: usize,
+    },
+    #[error("cannot filter: {reason}")]
+    Filter { reason: String },
+}
+
+/// One marker's trajectory, m.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+/// The markers the model needs, uniformly sampled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Markers {
+    /// Sampling interval, s.
+    pub dt: f64,
+    /// Time of the first sample, s.
+    pub t0: f64,
+    /// Greater trochanter.
+    pub hip: Trajectory,
+    /// Lateral femoral condyle.
+    pub knee: Trajectory,
+    /// Lateral malleolus.
+    pub ankle: Trajectory,
+    /// Heel and toe, for gait events (optional in CSV input).
+    pub heel: Option<Trajectory>,
+    pub toe: Option<Trajectory>,
+}
+
+impl Markers {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.hip.x.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Reads Winter's Table A.1 format (quoted header, cm) or a CSV with a
+    /// header `time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y` and
+    /// optionally `heel_x, heel_y, toe_x, toe_y` (s and m), by content.
+    pub fn read(path: &Path) -> Result<Self, GaitError> {
+        let text = std::fs::read_to_string(path).map_err(|source| GaitError::Io {
+            file: path.to_owned(),
+            source,
+        })?;
+        if text.trim_start().starts_with('\'') {
+            parse_winter(path, &text)
+        } else {
+            parse_marker_csv(path, &text)
+        }
+    }
+}
+
+fn parse_error(file: &Path, line: u64, column: usize, message: impl Into<String>) -> GaitError {
+    GaitError::Parse {
+        file: file.to_owned(),
+        line,
+        column,
+        message: message.into(),
+    }
+}
+
+/// Marker names in Winter's file for the hip, knee, ankle, heel and toe.
+const WINTER_MARKERS: [&str; 5] = [
+    "RIGHT HIP",
+    "RIGHT KNEE",
+    "RIGHT ANKLE",
+    "RIGHT HEEL",
+    "RIGHT TOE",
+];
+
+fn parse_winter(file: &Path, text: &str) -> Result<Markers, GaitError> {
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i as u64 + 1, l));
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| parse_error(file, 1, 1, "empty file"))?;
+    let names: Vec<&str> = header.split('\'').skip(1).step_by(2).collect();
+    if names.len() < 2 || names[0] != "FRAME" || names[1] != "TIME" {
+        return Err(parse_error(
+            file,
+            1,
+            1,
+            "expected a header 'FRAME' 'TIME' then marker names",
+        ));
+    }
+    let markers = &names[2..];
+    let mut index = [0usize; 5];
+    for (slot, wanted) in index.iter_mut().zip(WINTER_MARKERS) {
+        *slot =
+            markers
+                .iter()
+                .position(|m| *m == wanted)
+                .ok_or_else(|| GaitError::MissingMarker {
+                    file: file.to_owned(),
+                    marker: wanted.to_owned(),
+                    needed: "the hip, knee, ankle, heel and toe markers",
+                })?;
+    }
+    // The second line holds units.
+    lines.next();
+    let columns = 2 + 2 * markers.len();
+    let mut rows: Vec<(u64, Vec<f64>)> = Vec::new();
+    for (line_no, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let mut values = Vec::with_capacity(columns);
+        for (col, field) in line.split_whitespace().enumerate() {
+            let v: f64 = field.parse().map_err(|_| {
+                parse_error(file, line_no, col + 1, format!("not a number: {field:?}"))
+            })?;
+            if !v.is_finite() {
+                return Err(parse_error(file, line_no, col + 1, "value is not finite"));
+            }
+            values.push(v);
+        }
+        if values.len() != columns {
+            return Err(parse_error(
+                file,
+                line_no,
+                values.len().min(columns) + 1,
+                format!("expected {columns} columns, found {}", values.len()),
+            ));
+        }
+        rows.push((line_no, values));
+    }
+    for (k, (line_no, row)) in rows.iter().enumerate() {
+        let expected = k as f64 * WINTER_DT;
+        if (row[1] - expected).abs() > 0.5e-3 + 1e-9 {
+            return Err(GaitError::NonUniformSampling {
+                file: file.to_owned(),
+                line: *line_no,
+                time: row[1],
+                expected,
+            });
+        }
+    }
+    let cm = 0.01;
+    let traj = |m: usize| Trajectory {
+        x: rows.iter().map(|(_, r)| r[2 + 2 * m] * cm).collect(),
+        y: rows.iter().map(|(_, r)| r[3 + 2 * m] * cm).collect(),
+    };
+    Ok(Markers {
+        dt: WINTER_DT,
+        t0: 0.0,
+        hip: traj(index[0]),
+        knee: traj(index[1]),
+        ankle: traj(index[2]),
+        heel: Some(traj(index[3])),
+        toe: Some(traj(index[4])),
+    })
+}
+
+/// Reads a CSV of named numeric columns: returns the header and the rows,
+/// with errors giving file, line and column.
+pub fn read_numeric_csv(
+    file: &Path,
+    text: &str,
+) -> Result<(Vec<String>, Vec<(u64, Vec<f64>)>), GaitError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| csv_error(file, e))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| csv_error(file, e))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let mut values = Vec::with_capacity(record.len());
+        for (col, field) in record.iter().enumerate() {
+            let v: f64 = field.parse().map_err(|_| {
+                parse_error(
+                    file,
+                    line,
+                    col + 1,
+                    format!("column {}: not a number: {field:?}", header[col]),
+                )
+            })?;
+            values.push(v);
+        }
+        rows.push((line, values));
+    }
+    Ok((header, rows))
+}
+
+fn csv_error(file: &Path, e: csv::Error) -> GaitError {
+    let line = e.position().map_or(0, |p| p.line());
+    parse_error(file, line, 1, e.to_string())
+}
+
+/// Finds a column by name in a CSV header.
+pub fn column(file: &Path, header: &[String], name: &str) -> Result<Option<usize>, GaitError> {
+    let mut found = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.as_str() == name);
+    let first = found.next().map(|(i, _)| i);
+    if let Some((i, _)) = found.next() {
+        return Err(parse_error(
+            file,
+            1,
+            i + 1,
+            format!("column {name} appears twice"),
+        ));
+    }
+    Ok(first)
+}
+
+/// Checks that `time` is uniform and returns (t0, dt).
+pub fn uniform_grid(file: &Path, lines: &[u64], time: &[f64]) -> Result<(f64, f64), GaitError> {
+    if time.len() < 2 {
+        return Err(GaitError::TooShort {
+            what: "time column",
+            samples: time.len(),
+            needed: 2,
+        });
+    }
+    let t0 = time[0];
+    let dt = (time[time.len() - 1] - t0) / (time.len() - 1) as f64;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(parse_error(
+            file,
+            lines[0],
+            1,
+            format!("time must increase (sampling interval {dt} s)"),
+        ));
+    }
+    for (k, (&t, &line)) in time.iter().zip(lines).enumerate() {
+        let expected = t0 + k as f64 * dt;
+        if !t.is_finite() || (t - expected).abs() > 0.1 * dt {
+            return Err(GaitError::NonUniformSampling {
+                file: file.to_owned(),
+                line,
+                time: t,
+                expected,
+            });
+        }
+    }
+    Ok((t0, dt))
+}
+
+fn parse_marker_csv(file: &Path, text: &str) -> Result<Markers, GaitError> {
+    let (header, rows) = read_numeric_csv(file, text)?;
+    let lines: Vec<u64> = rows.iter().map(|(l, _)| *l).collect();
+    let need = |name: &str| -> Result<Vec<f64>, GaitError> {
+        let i = column(file, &header, name)?.ok_or_else(|| GaitError::MissingMarker {
+            file: file.to_owned(),
+            marker: name.to_owned(),
+            needed: "columns time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y",
+        })?;
+        Ok(rows.iter().map(|(_, r)| r[i]).collect())
+    };
+    let optional = |marker: &str| -> Result<Option<Trajectory>, GaitError> {
+        let (x, y) = (format!("{marker}_x"), format!("{marker}_y"));
+        match (column(file, &header, &x)?, column(file, &header, &y)?) {
+            (Some(ix), Some(iy)) => Ok(Some(Trajectory {
+                x: rows.iter().map(|(_, r)| r[ix]).collect(),
+                y: rows.iter().map(|(_, r)| r[iy]).collect(),
+            })),
+            _ => Ok(None),
+        }
+    };
+    let time = need("time")?;
+    let (t0, dt) = uniform_grid(file, &lines, &time)?;
+    let markers = Markers {
+        dt,
+        t0,
+        hip: Trajectory {
+            x: need("hip_x")?,
+            y: need("hip_y")?,
+        },
+        knee: Trajectory {
+            x: need("knee_x")?,
+            y: need("knee_y")?,
+        },
+        ankle: Trajectory {
+            x: need("ankle_x")?,
+            y: need("ankle_y")?,
+        },
+        heel: optional("heel")?,
+        toe: optional("toe")?,
+    };
+    for (row, (line, values)) in rows.iter().enumerate() {
+        if let Some(col) = values.iter().position(|v| !v.is_finite()) {
+            return Err(parse_error(
+                file,
+                *line,
+                col + 1,
+                format!("row {}: column {} is not finite", row + 1, header[col]),
+            ));
+        }
+    }
+    Ok(markers)
+}
+
+/// A second-order digital filter y = (b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²) x.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Biquad {
+    pub b: [f64; 3],
+    /// Denominator coefficients a1, a2 (a0 = 1).
+    pub a: [f64; 2],
+}
+
+impl Biquad {
+    /// Second-order Butterworth low-pass by the bilinear transform with
+    /// pre-warping (scipy's `butter(2, fc, fs=fs)`).
+    pub fn butterworth_lowpass(cutoff_hz: f64, sample_hz: f64) -> Result<Self, GaitError> {
+        if !(cutoff_hz > 0.0 && cutoff_hz < sample_hz / 2.0) {
+            return Err(GaitError::Filter {
+                reason: format!(
+                    "cut-off {cutoff_hz} Hz must lie between 0 and the Nyquist frequency {} Hz",
+                    sample_hz / 2.0
+                ),
+            });
+        }
+        let k = (PI * cutoff_hz / sample_hz).tan();
+        let norm = 1.0 + std::f64::consts::SQRT_2 * k + k * k;
+        let b0 = k * k / norm;
+        Ok(Biquad {
+            b: [b0, 2.0 * b0, b0],
+            a: [
+                2.0 * (k * k - 1.0) / norm,
+                (1.0 - std::f64::consts::SQRT_2 * k + k * k) / norm,
+            ],
+        })
+    }
+
+    /// The transposed direct-form II state for a unit step in steady state
+    /// (scipy's `lfilter_zi`).
+    fn step_state(&self) -> [f64; 2] {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        let gain = (b0 + b1 + b2) / (1.0 + a1 + a2);
+        let z1 = b2 - a2 * gain;
+        [b1 - a1 * gain + z1, z1]
+    }
+
+    /// Filters `x` in place from state `z` (transposed direct form II).
+    fn run(&self, x: &mut [f64], mut z: [f64; 2]) {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        for v in x.iter_mut() {
+            let input = *v;
+            let y = b0 * input + z[0];
+            z[0] = b1 * input - a1 * y + z[1];
+            z[1] = b2 * input - a2 * y;
+            *v = y;
+        }
+    }
+
+    /// Zero-phase filtering, forward then backward, as `scipy.signal.filtfilt`
+    /// with its defaults: odd reflection of [`PAD_LEN`] samples at each end
+    /// and steady-state initial conditions scaled by the first sample.
+    pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, GaitError> {
+        let n = x.len();
+        if n <= PAD_LEN {
+            return Err(GaitError::TooShort {
+                what: "signal to filter",
+                samples: n,
+                needed: PAD_LEN + 1,
+            });
+        }
+        let mut ext = Vec::with_capacity(n + 2 * PAD_LEN);
+        ext.extend((1..=PAD_LEN).rev().map(|i| 2.0 * x[0] - x[i]));
+        ext.extend_from_slice(x);
+        ext.extend((1..=PAD_LEN).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
+        let zi = self.step_state();
+        let first = ext[0];
+        self.run(&mut ext, [zi[0] * first, zi[1] * first]);
+        ext.reverse();
+        let first = ext[0];
+        self.run(&mut ext, [zi[0] * first, zi[1] * first]);
+        ext.reverse();
+        Ok(ext[PAD_LEN..PAD_LEN + n].to_vec())
+    }
+}
+
+/// First derivative: central differences inside, second-order one-sided at the ends.
+pub fn first_derivative(x: &[f64], dt: f64) -> Vec<f64> {
+    let n = x.len();
+    (0..n)
+        .map(|i| {
+            if i == 0 {
+                (-3.0 * x[0] + 4.0 * x[1] - x[2]) / (2.0 * dt)
+            } else if i == n - 1 {
+                (3.0 * x[n - 1] - 4.0 * x[n - 2] + x[n - 3]) / (2.0 * dt)
+            } else {
+                (x[i + 1] - x[i - 1]) / (2.0 * dt)
+            }
+        })
+        .collect()
+}
+
+/// Second derivative: central differences inside, second-order one-sided at the ends.
+pub fn second_derivative(x: &[f64], dt: f64) -> Vec<f64> {
+    let n = x.len();
+    let dt2 = dt * dt;
+    (0..n)
+        .map(|i| {
+            if i == 0 {
+                (2.0 * x[0] - 5.0 * x[1] + 4.0 * x[2] - x[3]) / dt2
+            } else if i == n - 1 {
+                (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) / dt2
+            } else {
+                (x[i + 1] - 2.0 * x[i] + x[i - 1]) / dt2
+            }
+        })
+        .collect()
+}
+
+/// Removes 2π jumps between consecutive samples (as numpy's `unwrap`).
+pub fn unwrap(angles: &mut [f64]) {
+    let mut correction = 0.0;
+    let mut previous = angles.first().copied().unwrap_or(0.0);
+    for a in angles.iter_mut().skip(1) {
+        let raw = *a;
+        let jump = raw - previous;
+        if jump.abs() > PI {
+            correction -= 2.0 * PI * (jump / (2.0 * PI)).round();
+        }
+        previous = raw;
+        *a = raw + correction;
+    }
+}
+
+/// Absolute angle of the segment from proximal P to distal D (MODEL.md §1).
+pub fn segment_angle(px: f64, py: f64, dx: f64, dy: f64) -> f64 {
+    (dx - px).atan2(py - dy)
+}
+
+/// Kinematics of the leg, one entry per sample, in SI units.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Kinematics {
+    pub time: Vec<f64>,
+    pub theta1: Vec<f64>,
+    pub theta2: Vec<f64>,
+    pub omega1: Vec<f64>,
+    pub omega2: Vec<f64>,
+    pub alpha1: Vec<f64>,
+    pub alpha2: Vec<f64>,
+    pub hip_ax: Vec<f64>,
+    pub hip_ay: Vec<f64>,
+}
+
+/// The kinematics CSV's columns, named like the FMU's inputs.
+pub const KINEMATICS_COLUMNS: [&str; 9] = [
+    "time", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay",
+];
+
+impl Kinematics {
+    /// Angles, rates and hip accelerations from markers, low-passed first
+    /// unless `filter` is false.
+    pub fn from_markers(m: &Markers, filter: bool) -> Result<Self, GaitError> {
+        let n = m.len();
+        if n < 4 {
+            return Err(GaitError::TooShort {
+                what: "marker record",
+                samples: n,
+                needed: 4,
+            });
+        }
+        let smooth = |x: &[f64]| -> Result<Vec<f64>, GaitError> {
+            if filter {
+                Biquad::butterworth_lowpass(CUTOFF_HZ, 1.0 / m.dt)?.filtfilt(x)
+            } else {
+                Ok(x.to_vec())
+            }
+        };
+        let (hx, hy) = (smooth(&m.hip.x)?, smooth(&m.hip.y)?);
+        let (kx, ky) = (smooth(&m.knee.x)?, smooth(&m.knee.y)?);
+        let (ax, ay) = (smooth(&m.ankle.x)?, smooth(&m.ankle.y)?);
+        let mut theta1: Vec<f64> = (0..n)
+            .map(|i| segment_angle(hx[i], hy[i], kx[i], ky[i]))
+            .collect();
+        let mut theta2: Vec<f64> = (0..n)
+            .map(|i| segment_angle(kx[i], ky[i], ax[i], ay[i]))
+            .collect();
+        unwrap(&mut theta1);
+        unwrap(&mut theta2);
+        Ok(Kinematics {
+            time: (0..n).map(|i| m.t0 + i as f64 * m.dt).collect(),
+            omega1: first_derivative(&theta1, m.dt),
+            omega2: first_derivative(&theta2, m.dt),
+            alpha1: second_derivative(&theta1, m.dt),
+            alpha2: second_derivative(&theta2, m.dt),
+            hip_ax: second_derivative(&hx, m.dt),
+            hip_ay: second_derivative(&hy, m.dt),
+            theta1,
+            theta2,
+        })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    fn columns(&self) -> [&Vec<f64>; 9] {
+        [
+            &self.time,
+            &self.theta1,
+            &self.theta2,
+            &self.omega1,
+            &self.omega2,
+            &self.alpha1,
+            &self.alpha2,
+            &self.hip_ax,
+            &self.hip_ay,
+        ]
+    }
+
+    /// The samples as model inputs with the given β2 and forces; `grf_scale`
+    /// multiplies the forces per sample (None: constant forces).
+    pub fn inputs(&self, beta2: f64, f1: f64, f2: f64, grf_scale: Option<&[f64]>) -> Vec<Inputs> {
+        (0..self.len())
+            .map(|i| {
+                let s = grf_scale.map_or(1.0, |g| g[i]);
+                Inputs {
+                    theta1: self.theta1[i],
+                    theta2: self.theta2[i],
+                    omega1: self.omega1[i],
+                    omega2: self.omega2[i],
+                    alpha1: self.alpha1[i],
+                    alpha2: self.alpha2[i],
+                    hip_ax: self.hip_ax[i],
+                    hip_ay: self.hip_ay[i],
+                    beta2,
+                    f1: f1 * s,
+                    f2: f2 * s,
+                }
+            })
+            .collect()
+    }
+
+    /// A sub-range of samples.
+    pub fn window(&self, range: std::ops::RangeInclusive<usize>) -> Kinematics {
+        let cut = |v: &Vec<f64>| v[range.clone()].to_vec();
+        Kinematics {
+            time: cut(&self.time),
+            theta1: cut(&self.theta1),
+            theta2: cut(&self.theta2),
+            omega1: cut(&self.omega1),
+            omega2: cut(&self.omega2),
+            alpha1: cut(&self.alpha1),
+            alpha2: cut(&self.alpha2),
+            hip_ax: cut(&self.hip_ax),
+            hip_ay: cut(&self.hip_ay),
+        }
+    }
+
+    /// Writes the CSV with [`KINEMATICS_COLUMNS`]; values in Rust's shortest
+    /// round-trip form, so reading it back is exact.
+    pub fn write_csv<W: std::io::Write>(&self, out: W) -> Result<(), csv::Error> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(KINEMATICS_COLUMNS)?;
+        let cols = self.columns();
+        for i in 0..self.len() {
+            w.write_record(cols.iter().map(|c| format!("{:?}", c[i])))?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+
+    /// Reads a kinematics CSV (columns by name, in any order; extra columns
+    /// are ignored).
+    pub fn read_csv(path: &Path) -> Result<Self, GaitError> {
+        let text = std::fs::read_to_string(path).map_err(|source| GaitError::Io {
+            file: path.to_owned(),
+            source,
+        })?;
+        let (header, rows) = read_numeric_csv(path, &text)?;
+        let mut columns: Vec<Vec<f64>> = Vec::new();
+        for name in KINEMATICS_COLUMNS {
+            let i = column(path, &header, name)?.ok_or_else(|| GaitError::MissingMarker {
+                file: path.to_owned(),
+                marker: name.to_owned(),
+                needed: "the kinematics columns time, theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay",
+            })?;
+            columns.push(rows.iter().map(|(_, r)| r[i]).collect());
+        }
+        let mut it = columns.into_iter();
+        let mut next = || it.next().expect("nine columns");
+        Ok(Kinematics {
+            time: next(),
+            theta1: next(),
+            theta2: next(),
+            omega1: next(),
+            omega2: next(),
+            alpha1: next(),
+            alpha2: next(),
+            hip_ax: next(),
+            hip_ay: next(),
+        })
+    }
+}
+
+/// Which foot event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    HeelStrike,
+    ToeOff,
+}
+
+impl fmt::Display for EventKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            EventKind::HeelStrike => "heel strike",
+            EventKind::ToeOff => "toe-off",
+        })
+    }
+}
+
+/// One gait event at a sample index (0-based; the file's frame is index + 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GaitEvent {
+    pub kind: EventKind,
+    pub index: usize,
+}
+
+/// Frames a speed must stay below (after heel strike) or have stayed below
+/// (before toe-off) the threshold.
+pub const EVENT_HOLD_FRAMES: usize = 5;
+/// The threshold as a fraction of the peak forward speed.
+pub const EVENT_SPEED_FRACTION: f64 = 0.10;
+
+/// Gait events of the right foot, in time order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GaitEvents {
+    pub events: Vec<GaitEvent>,
+}
+
+impl GaitEvents {
+    /// Heel strike: the heel's forward speed falls below 10 % of its peak and
+    /// stays there for 5 frames. Toe-off: the toe's forward speed rises above
+    /// 10 % of its peak after 5 frames below. From raw (unfiltered) markers.
+    pub fn detect(m: &Markers) -> Result<Self, GaitError> {
+        let (Some(heel), Some(toe)) = (&m.heel, &m.toe) else {
+            return Err(GaitError::TooShort {
+                what: "heel and toe markers (needed for gait events)",
+                samples: 0,
+                needed: 1,
+            });
+        };
+        if m.len() < 4 {
+            return Err(GaitError::TooShort {
+                what: "marker record",
+                samples: m.len(),
+                needed: 4,
+            });
+        }
+        let below = |v: &[f64]| {
+            let peak = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            v.iter()
+                .map(|s| *s < EVENT_SPEED_FRACTION * peak)
+                .collect::<Vec<bool>>()
+        };
+        let heel_low = below(&first_derivative(&heel.x, m.dt));
+        let toe_low = below(&first_derivative(&toe.x, m.dt));
+        let hold = EVENT_HOLD_FRAMES;
+        let mut events = Vec::new();
+        for i in 1..m.len() {
+            if !heel_low[i - 1] && i + hold <= m.len() && heel_low[i..i + hold].iter().all(|&b| b) {
+                events.push(GaitEvent {
+                    kind: EventKind::HeelStrike,
+                    index: i,
+                });
+            }
+            if i >= hold && !toe_low[i] && toe_low[i - hold..i].iter().all(|&b| b) {
+                events.push(GaitEvent {
+                    kind: EventKind::ToeOff,
+                    index: i,
+                });
+            }
+        }
+        events.sort_by_key(|e| e.index);
+        Ok(GaitEvents { events })
+    }
+
+    /// Indices of the heel strikes.
+    pub fn heel_strikes(&self) -> Vec<usize> {
+        self.of(EventKind::HeelStrike)
+    }
+
+    /// Indices of the toe-offs.
+    pub fn toe_offs(&self) -> Vec<usize> {
+        self.of(EventKind::ToeOff)
+    }
+
+    fn of(&self, kind: EventKind) -> Vec<usize> {
+        self.events
+            .iter()
+            .filter(|e| e.kind == kind)
+            .map(|e| e.index)
+            .collect()
+    }
+
+    /// The first stride: from a heel strike to the next, both included.
+    pub fn first_stride(&self) -> Option<std::ops::RangeInclusive<usize>> {
+        let hs = self.heel_strikes();
+        (hs.len() >= 2).then(|| hs[0]..=hs[1])
+    }
+
+    /// 1.0 in stance (from heel strike up to, not including, toe-off) and 0.0
+    /// in swing, for `n` samples. Before the first event the phase is the one
+    /// that the first event ends.
+    pub fn stance_mask(&self, n: usize) -> Vec<f64> {
+        let mut stance = match self.events.first() {
+            Some(e) => e.kind == EventKind::ToeOff,
+            None => true,
+        };
+        let mut events = self.events.iter().peekable();
+        (0..n)
+            .map(|i| {
+                while let Some(e) = events.next_if(|e| e.index <= i) {
+                    stance = e.kind == EventKind::HeelStrike;
+                }
+                if stance { 1.0 } else { 0.0 }
+            })
+            .collect()
+    }
+}
