@@ -633,9 +633,18 @@ impl Kinematics {
             source,
         })?;
         let (header, rows) = read_numeric_csv(path, &text)?;
+        Self::from_table(path, &header, &rows)
+    }
+
+    /// The kinematics columns of a table read by [`read_numeric_csv`].
+    pub fn from_table(
+        path: &Path,
+        header: &[String],
+        rows: &[(u64, Vec<f64>)],
+    ) -> Result<Self, GaitError> {
         let mut columns: Vec<Vec<f64>> = Vec::new();
         for name in KINEMATICS_COLUMNS {
-            let i = column(path, &header, name)?.ok_or_else(|| GaitError::MissingMarker {
+            let i = column(path, header, name)?.ok_or_else(|| GaitError::MissingMarker {
                 file: path.to_owned(),
                 marker: name.to_owned(),
                 needed: "the kinematics columns time, theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay",
