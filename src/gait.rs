@@ -189,10 +189,10 @@ fn parse_winter(file: &Path, text: &str) -> Result<Markers, GaitError> {
             });
         }
     }
-    let cm = 0.01;
+    // cm → m, divided so that the result is the correctly rounded value
     let traj = |m: usize| Trajectory {
-        x: rows.iter().map(|(_, r)| r[2 + 2 * m] * cm).collect(),
-        y: rows.iter().map(|(_, r)| r[3 + 2 * m] * cm).collect(),
+        x: rows.iter().map(|(_, r)| r[2 + 2 * m] / 100.0).collect(),
+        y: rows.iter().map(|(_, r)| r[3 + 2 * m] / 100.0).collect(),
     };
     Ok(Markers {
         dt: WINTER_DT,
