@@ -205,12 +205,15 @@ fn parse_winter(file: &Path, text: &str) -> Result<Markers, GaitError> {
     })
 }
 
+/// One numeric CSV row with its line number in the file.
+pub type NumericRow = (u64, Vec<f64>);
+
 /// Reads a CSV of named numeric columns: returns the header and the rows,
 /// with errors giving file, line and column.
 pub fn read_numeric_csv(
     file: &Path,
     text: &str,
-) -> Result<(Vec<String>, Vec<(u64, Vec<f64>)>), GaitError> {
+) -> Result<(Vec<String>, Vec<NumericRow>), GaitError> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))

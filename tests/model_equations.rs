@@ -47,7 +47,6 @@ fn random_params(rng: &mut StdRng, friction_model: FrictionModel) -> Params {
 // Hand-computed with the default parameters: m2 = 3.46, r2 = 0.2576,
 // I2 = 0.108, L1 = 0.314, L2 = 0.425, m1 = 8, r1 = 0.433·0.314 = 0.135962,
 // I1 = 8·(0.323·0.314)² = 8·0.101422² = 0.0822925...
-const J2: f64 = 0.108 + 3.46 * 0.066_357_76; // I2 + m2 r2² = 0.3375978496
 const K: f64 = 0.279_866_944; // m2 L1 r2 = 3.46 · 0.314 · 0.2576
 
 #[test]
@@ -59,6 +58,7 @@ fn inertial_terms_at_straight_leg() {
         ..Inputs::default()
     });
     let out = out.unwrap();
+    // I2 + m2 r2² = 0.108 + 3.46 · 0.06635776
     assert!(close(out.tau2, 0.337_597_849_6, 1e-12), "{}", out.tau2);
     assert!(close(out.tau1, K, 1e-12), "{}", out.tau1);
     let out = p

@@ -1,0 +1,28 @@
+"""Shared fixtures: the repository, the built `knee` binary, Winter's data."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+WINTER = ROOT / "data" / "WinterTableA1.txt"
+
+
+@pytest.fixture(scope="session")
+def knee():
+    """Path of the release `knee` binary (built on first use)."""
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--bin", "knee"], cwd=ROOT, check=True)
+    return ROOT / "target" / "release" / "knee"
+
+
+def run(*args, **kwargs):
+    return subprocess.run([str(a) for a in args], check=True, capture_output=True, text=True, **kwargs)
+
+
+def read_csv(path):
+    """A CSV with a header as a dict of numpy columns."""
+    data = np.genfromtxt(path, delimiter=",", names=True, dtype=float)
+    return {name: np.asarray(data[name]) for name in data.dtype.names}
