@@ -5,9 +5,18 @@
 //! - [`model`]: the equations (pure; no FFI, no `unsafe`).
 //! - [`analysis`]: NRMSE, the friction threshold, optimal (β2, F1, F2).
 //! - [`gait`]: marker data → kinematics, gait events.
+//! - [`variables`]: the FMU's variable table, the single source of truth.
+//! - [`instance`]: the FMU instance and FMI state machine, in safe Rust.
+//! - [`fmi`]: the FMI 2.0 C ABI (the only `unsafe` code).
+
+#![deny(unsafe_code)]
 
 pub mod analysis;
+#[allow(unsafe_code)]
+pub mod fmi;
 pub mod gait;
+pub mod instance;
 pub mod model;
+pub mod variables;
 
 pub use model::{FrictionModel, Inputs, ModelError, Outputs, Params, Tau2Components};

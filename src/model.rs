@@ -70,30 +70,35 @@ pub struct Params {
 }
 
 impl Default for Params {
-    /// MODEL.md §5: the paper's Table 1 and Winter's anthropometry for the thigh.
     fn default() -> Self {
-        let l1 = 0.314;
-        let m1 = 0.100 * 80.0;
-        Params {
-            m1,
-            r1: 0.433 * l1,
-            i1: m1 * (0.323 * l1) * (0.323 * l1),
-            l1,
-            m2: 3.46,
-            r2: 0.2576,
-            i2: 0.108,
-            l2: 0.425,
-            g: 9.81,
-            beta1: 0.0,
-            friction_model: FrictionModel::PaperAbsolute,
-        }
+        Self::DEFAULT
     }
 }
+
+const DEFAULT_L1: f64 = 0.314;
+const DEFAULT_M1: f64 = 0.100 * 80.0;
 
 /// The default value of the knee friction coefficient β2 (paper's base case).
 pub const DEFAULT_BETA2: f64 = 0.3;
 
 impl Params {
+    /// MODEL.md §5: the paper's Table 1, and Winter's anthropometry for the
+    /// thigh (mass fraction 0.100 of 80 kg, COM at 0.433 L1, radius of
+    /// gyration 0.323 L1).
+    pub const DEFAULT: Params = Params {
+        m1: DEFAULT_M1,
+        r1: 0.433 * DEFAULT_L1,
+        i1: DEFAULT_M1 * (0.323 * DEFAULT_L1) * (0.323 * DEFAULT_L1),
+        l1: DEFAULT_L1,
+        m2: 3.46,
+        r2: 0.2576,
+        i2: 0.108,
+        l2: 0.425,
+        g: 9.81,
+        beta1: 0.0,
+        friction_model: FrictionModel::PaperAbsolute,
+    };
+
     /// Checks every parameter: finite; masses, lengths and inertias > 0;
     /// 0 ≤ r ≤ L; friction ≥ 0; g ≥ 0.
     pub fn validate(&self) -> Result<(), ModelError> {

@@ -1,0 +1,596 @@
+//! The FMU's variable table: the single source of truth for value
+//! references, modelDescription.xml, the C header, the documentation and the
+//! get/set dispatch. A variable's value reference is its index in
+//! [`VARIABLES`].
+
+use crate::model::{DEFAULT_BETA2, FrictionModel, Inputs, Outputs, Params};
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// FMI 2.0 variability (the ones this FMU uses).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Set before the end of initialization, constant afterwards.
+    Fixed,
+    Continuous,
+}
+
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// Where a variable's value lives in an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Storage {
+    /// Index into the model inputs ([`Inputs::NAMES`] order).
+    Input(usize),
+    /// Index into the model outputs ([`Outputs::NAMES`] order).
+    Output(usize),
+    /// Index into the real parameters ([`PARAMETER_NAMES`] order).
+    Parameter(usize),
+    /// Index into the enumeration parameters ([`ENUMERATIONS`] order).
+    Enumeration(usize),
+}
+
+/// A real variable's attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealAttributes {
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Start value (inputs and parameters; outputs are calculated).
+    pub start: Option<f64>,
+}
+
+/// An enumeration type: item values are 1, 2, … in order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (name, description) per item.
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// The type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    Real(RealAttributes),
+    /// An enumeration parameter with its type (index into [`ENUMERATIONS`]) and start item value.
+    Enumeration {
+        type_index: usize,
+        start: i32,
+    },
+}
+
+/// One scalar variable of the FMU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub kind: Kind,
+    pub storage: Storage,
+}
+
+impl Variable {
+    /// The value reference (the index in [`VARIABLES`]).
+    pub fn value_reference(&self) -> u32 {
+        VARIABLES
+            .iter()
+            .position(|v| v.name == self.name)
+            .expect("a variable of the table") as u32
+    }
+
+    /// The real attributes, if a real variable.
+    pub fn real(&self) -> Option<&RealAttributes> {
+        match &self.kind {
+            Kind::Real(r) => Some(r),
+            Kind::Enumeration { .. } => None,
+        }
+    }
+}
+
+/// Real parameter names in storage order (the paper's symbols).
+pub const PARAMETER_NAMES: [&str; 10] =
+    ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2", "g", "beta1"];
+
+/// The enumeration types.
+pub const ENUMERATIONS: [EnumerationType; 2] = [
+    EnumerationType {
+        name: "FrictionModel",
+        description: "How the knee friction coefficient beta2 enters the dissipation function",
+        items: &[
+            (
+                "paper",
+                "beta2*omega2: friction on the absolute shank velocity (the paper's form)",
+            ),
+            (
+                "relative",
+                "beta2*(omega2-omega1): a damper between thigh and shank on the knee velocity",
+            ),
+        ],
+    },
+    EnumerationType {
+        name: "DerivativeSource",
+        description: "Where the angular velocities and accelerations come from",
+        items: &[
+            ("inputs", "the omega1, omega2, alpha1, alpha2 inputs"),
+            (
+                "input_derivatives",
+                "Co-Simulation: first and second time derivatives of theta1, theta2 set with fmi2SetRealInputDerivatives",
+            ),
+            (
+                "differentiate",
+                "Co-Simulation: backward differences of theta1, theta2 over the last three communication points",
+            ),
+        ],
+    },
+];
+
+/// Item values of the `DerivativeSource` enumeration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DerivativeSource {
+    Inputs = 1,
+    InputDerivatives = 2,
+    Differentiate = 3,
+}
+
+impl DerivativeSource {
+    pub fn from_item(value: i32) -> Option<Self> {
+        match value {
+            1 => Some(Self::Inputs),
+            2 => Some(Self::InputDerivatives),
+            3 => Some(Self::Differentiate),
+            _ => None,
+        }
+    }
+}
+
+/// The friction model of an item value of the `FrictionModel` enumeration.
+pub fn friction_model_from_item(value: i32) -> Option<FrictionModel> {
+    match value {
+        1 => Some(FrictionModel::PaperAbsolute),
+        2 => Some(FrictionModel::RelativeKnee),
+        _ => None,
+    }
+}
+
+/// Index of the `friction_model` and `derivative_source` parameters in
+/// [`Storage::Enumeration`].
+pub const FRICTION_MODEL: usize = 0;
+pub const DERIVATIVE_SOURCE: usize = 1;
+
+const fn input(
+    index: usize,
+    description: &'static str,
+    unit: &'static str,
+    display_unit: Option<&'static str>,
+    min: Option<f64>,
+    start: f64,
+) -> Variable {
+    Variable {
+        name: Inputs::NAMES[index],
+        description,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        kind: Kind::Real(RealAttributes {
+            unit,
+            display_unit,
+            min,
+            max: None,
+            start: Some(start),
+        }),
+        storage: Storage::Input(index),
+    }
+}
+
+const fn parameter(
+    index: usize,
+    description: &'static str,
+    unit: &'static str,
+    min: f64,
+    max: f64,
+    start: f64,
+) -> Variable {
+    Variable {
+        name: PARAMETER_NAMES[index],
+        description,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Real(RealAttributes {
+            unit,
+            display_unit: None,
+            min: Some(min),
+            max: Some(max),
+            start: Some(start),
+        }),
+        storage: Storage::Parameter(index),
+    }
+}
+
+const fn output(
+    index: usize,
+    description: &'static str,
+    unit: &'static str,
+    display_unit: Option<&'static str>,
+) -> Variable {
+    Variable {
+        name: Outputs::NAMES[index],
+        description,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        kind: Kind::Real(RealAttributes {
+            unit,
+            display_unit,
+            min: None,
+            max: None,
+            start: None,
+        }),
+        storage: Storage::Output(index),
+    }
+}
+
+const fn enumeration(name: &'static str, description: &'static str, index: usize) -> Variable {
+    Variable {
+        name,
+        description,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Enumeration {
+            type_index: index,
+            start: 1,
+        },
+        storage: Storage::Enumeration(index),
+    }
+}
+
+const P: Params = Params::DEFAULT;
+
+/// Every variable of the FMU; the value reference is the index.
+pub const VARIABLES: [Variable; 34] = [
+    input(
+        0,
+        "Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
+        "rad",
+        Some("deg"),
+        None,
+        0.0,
+    ),
+    input(
+        1,
+        "Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee",
+        "rad",
+        Some("deg"),
+        None,
+        0.0,
+    ),
+    input(
+        2,
+        "Thigh angular velocity d(theta1)/dt",
+        "rad/s",
+        Some("deg/s"),
+        None,
+        0.0,
+    ),
+    input(
+        3,
+        "Shank angular velocity d(theta2)/dt",
+        "rad/s",
+        Some("deg/s"),
+        None,
+        0.0,
+    ),
+    input(
+        4,
+        "Thigh angular acceleration d2(theta1)/dt2",
+        "rad/s2",
+        Some("deg/s2"),
+        None,
+        0.0,
+    ),
+    input(
+        5,
+        "Shank angular acceleration d2(theta2)/dt2",
+        "rad/s2",
+        Some("deg/s2"),
+        None,
+        0.0,
+    ),
+    input(
+        6,
+        "Horizontal (forward) acceleration of the hip joint",
+        "m/s2",
+        None,
+        None,
+        0.0,
+    ),
+    input(
+        7,
+        "Vertical (upward) acceleration of the hip joint",
+        "m/s2",
+        None,
+        None,
+        0.0,
+    ),
+    input(
+        8,
+        "Knee friction coefficient beta2 (an input, so that a controller can vary the damping)",
+        "N.m.s/rad",
+        None,
+        Some(0.0),
+        DEFAULT_BETA2,
+    ),
+    input(
+        9,
+        "Horizontal ground reaction force on the foot, positive forward",
+        "N",
+        None,
+        None,
+        0.0,
+    ),
+    input(
+        10,
+        "Vertical ground reaction force on the foot, positive upward",
+        "N",
+        None,
+        None,
+        0.0,
+    ),
+    parameter(0, "Thigh mass", "kg", 0.01, 100.0, P.m1),
+    parameter(
+        1,
+        "Distance from the hip to the thigh centre of mass",
+        "m",
+        0.0,
+        2.0,
+        P.r1,
+    ),
+    parameter(
+        2,
+        "Thigh moment of inertia about its centre of mass",
+        "kg.m2",
+        1e-6,
+        10.0,
+        P.i1,
+    ),
+    parameter(3, "Thigh length, hip to knee", "m", 0.01, 2.0, P.l1),
+    parameter(
+        4,
+        "Shank and foot (prosthesis) mass",
+        "kg",
+        0.01,
+        100.0,
+        P.m2,
+    ),
+    parameter(
+        5,
+        "Distance from the knee to the shank centre of mass",
+        "m",
+        0.0,
+        2.0,
+        P.r2,
+    ),
+    parameter(
+        6,
+        "Shank moment of inertia about its centre of mass",
+        "kg.m2",
+        1e-6,
+        10.0,
+        P.i2,
+    ),
+    parameter(
+        7,
+        "Shank length, knee to the point where the ground reaction force acts",
+        "m",
+        0.01,
+        2.0,
+        P.l2,
+    ),
+    parameter(8, "Gravitational acceleration", "m/s2", 0.0, 30.0, P.g),
+    parameter(
+        9,
+        "Hip friction coefficient beta1",
+        "N.m.s/rad",
+        0.0,
+        1000.0,
+        P.beta1,
+    ),
+    enumeration(
+        "friction_model",
+        "How beta2 enters the dissipation: paper (absolute shank velocity) or relative (knee velocity)",
+        FRICTION_MODEL,
+    ),
+    enumeration(
+        "derivative_source",
+        "Where omega and alpha come from: the inputs, input derivatives or differentiation (the last two in Co-Simulation only)",
+        DERIVATIVE_SOURCE,
+    ),
+    output(
+        0,
+        "Generalized torque conjugate to theta1 (the paper's tau1): hip joint torque minus knee joint torque",
+        "N.m",
+        None,
+    ),
+    output(
+        1,
+        "Knee joint torque exerted by the thigh side on the shank",
+        "N.m",
+        None,
+    ),
+    output(
+        2,
+        "Hip joint torque exerted by the pelvis on the thigh (tau1 + tau2)",
+        "N.m",
+        None,
+    ),
+    output(
+        3,
+        "Knee flexion angle theta1 - theta2 (0 at full extension, positive in flexion)",
+        "rad",
+        Some("deg"),
+    ),
+    output(
+        4,
+        "Knee joint power tau2*(omega2 - omega1), positive when the knee actuator does positive work",
+        "W",
+        None,
+    ),
+    output(
+        5,
+        "Inertial part of tau2: (I2 + m2 r2^2) alpha2 + m2 L1 r2 cos(theta1 - theta2) alpha1",
+        "N.m",
+        None,
+    ),
+    output(
+        6,
+        "Centripetal part of tau2: -m2 L1 r2 sin(theta1 - theta2) omega1^2",
+        "N.m",
+        None,
+    ),
+    output(
+        7,
+        "Hip-acceleration part of tau2: m2 r2 (hip_ax cos theta2 + hip_ay sin theta2)",
+        "N.m",
+        None,
+    ),
+    output(8, "Gravity part of tau2: m2 g r2 sin theta2", "N.m", None),
+    output(
+        9,
+        "Friction part of tau2: beta2 omega2 (paper) or beta2 (omega2 - omega1) (relative)",
+        "N.m",
+        None,
+    ),
+    output(
+        10,
+        "Ground-reaction part of tau2: -L2 (F1 cos theta2 + F2 sin theta2)",
+        "N.m",
+        None,
+    ),
+];
+
+/// The variable with a value reference.
+pub fn by_value_reference(vr: u32) -> Option<&'static Variable> {
+    VARIABLES.get(vr as usize)
+}
+
+/// The variable with a name.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.name == name)
+}
+
+/// Value reference of the model input with index `i` ([`Inputs::NAMES`] order).
+pub fn input_value_reference(i: usize) -> u32 {
+    VARIABLES
+        .iter()
+        .position(|v| v.storage == Storage::Input(i))
+        .expect("every input is in the table") as u32
+}
+
+/// The model parameters from their stored values.
+pub fn params_from_values(values: &[f64; 10], friction_model: FrictionModel) -> Params {
+    let [m1, r1, i1, l1, m2, r2, i2, l2, g, beta1] = *values;
+    Params {
+        m1,
+        r1,
+        i1,
+        l1,
+        m2,
+        r2,
+        i2,
+        l2,
+        g,
+        beta1,
+        friction_model,
+    }
+}
+
+/// The model identifier of the FMU.
+pub const MODEL_IDENTIFIER: &str = "TransfemoralKnee";
+
+/// A GUID derived from the variable table and the crate version: any change
+/// of a variable changes it.
+pub fn guid() -> String {
+    let mut text = format!("{MODEL_IDENTIFIER} {}\n", env!("CARGO_PKG_VERSION"));
+    for (vr, v) in VARIABLES.iter().enumerate() {
+        text += &format!("{vr} {v:?}\n");
+    }
+    for e in &ENUMERATIONS {
+        text += &format!("{e:?}\n");
+    }
+    let namespace = uuid::Uuid::from_u128(0x5f1c_4a2e_9d8b_4c1e_a7f0_3b6d_2e9c_1a04);
+    format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn storage_indices_cover_every_model_quantity_once() {
+        for i in 0..Inputs::COUNT {
+            assert_eq!(
+                VARIABLES
+                    .iter()
+                    .filter(|v| v.storage == Storage::Input(i))
+                    .count(),
+                1
+            );
+        }
+        for i in 0..Outputs::COUNT {
+            assert_eq!(
+                VARIABLES
+                    .iter()
+                    .filter(|v| v.storage == Storage::Output(i))
+                    .count(),
+                1
+            );
+        }
+        for (i, name) in PARAMETER_NAMES.iter().enumerate() {
+            let v = by_name(name).unwrap();
+            assert_eq!(v.storage, Storage::Parameter(i));
+        }
+        let mut names: Vec<_> = VARIABLES.iter().map(|v| v.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), VARIABLES.len());
+    }
+
+    #[test]
+    fn parameter_start_values_are_the_model_defaults() {
+        let values: Vec<f64> = PARAMETER_NAMES
+            .iter()
+            .map(|n| by_name(n).unwrap().real().unwrap().start.unwrap())
+            .collect();
+        let p = params_from_values(&values.try_into().unwrap(), FrictionModel::PaperAbsolute);
+        assert_eq!(p, Params::default());
+    }
+
+    #[test]
+    fn guid_is_stable_and_braced() {
+        assert_eq!(guid(), guid());
+        assert!(guid().starts_with('{') && guid().ends_with('}') && guid().len() == 38);
+    }
+}
