@@ -293,8 +293,11 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetDebugLogging(
+pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     nCategories: size_t,
@@ -312,14 +315,18 @@ pub extern "C" fn fmi2SetDebugLogging(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Instantiate(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2Instantiate(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
-    _fmuResourceLocation: fmi2String,
+    fmuResourceLocation: fmi2String,
     functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
+    visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
     let outcome = catch_unwind(|| {
@@ -379,8 +386,11 @@ pub extern "C" fn fmi2Instantiate(
     outcome.unwrap_or(std::ptr::null_mut())
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let status = call(c, Function::FreeInstance, |_| Ok(Status::Ok));
     if status == fmi2OK {
         let component = component(c).expect("checked by call");
@@ -391,8 +401,11 @@ pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetupExperiment(
+pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
     toleranceDefined: fmi2Boolean,
     tolerance: fmi2Real,
@@ -409,8 +422,11 @@ pub extern "C" fn fmi2SetupExperiment(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     call(
         c,
         Function::EnterInitializationMode,
@@ -418,8 +434,11 @@ pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     )
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     call(
         c,
         Function::ExitInitializationMode,
@@ -427,18 +446,27 @@ pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     )
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     call(c, Function::Terminate, Instance::terminate)
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     call(c, Function::Reset, Instance::reset)
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetReal(
+pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -452,8 +480,11 @@ pub extern "C" fn fmi2GetReal(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetInteger(
+pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -467,8 +498,11 @@ pub extern "C" fn fmi2GetInteger(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetBoolean(
+pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -482,8 +516,11 @@ pub extern "C" fn fmi2GetBoolean(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetString(
+pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -497,8 +534,11 @@ pub extern "C" fn fmi2GetString(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetReal(
+pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -512,8 +552,11 @@ pub extern "C" fn fmi2SetReal(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetInteger(
+pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -527,8 +570,11 @@ pub extern "C" fn fmi2SetInteger(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetBoolean(
+pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -542,8 +588,11 @@ pub extern "C" fn fmi2SetBoolean(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetString(
+pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -557,8 +606,11 @@ pub extern "C" fn fmi2SetString(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::GetFMUstate;
     call(c, f, |inst| {
         let slot = output_ref(f, "FMUstate", FMUstate)?;
@@ -573,8 +625,11 @@ pub extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate)
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     let f = Function::SetFMUstate;
     call(c, f, |inst| {
         let state = state_box(f, FMUstate)?;
@@ -588,8 +643,11 @@ pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> f
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::FreeFMUstate;
     call(c, f, |_| {
         let slot = output_ref(f, "FMUstate", FMUstate)?;
@@ -606,8 +664,11 @@ pub extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     size: *mut size_t,
@@ -621,8 +682,11 @@ pub extern "C" fn fmi2SerializedFMUstateSize(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializeFMUstate(
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     serializedState: *mut fmi2Byte,
@@ -649,8 +713,11 @@ pub extern "C" fn fmi2SerializeFMUstate(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
     serializedState: *const fmi2Byte,
     size: size_t,
@@ -670,8 +737,11 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
     vUnknown_ref: *const fmi2ValueReference,
     nUnknown: size_t,
@@ -694,13 +764,19 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
 // Model Exchange (FMI 2.0 chapter 3): no continuous states, no event indicators
 // ---------------------------------------------------------------------------
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
     call(c, Function::EnterEventMode, Instance::enter_event_mode)
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2NewDiscreteStates(
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
     fmi2eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
@@ -719,8 +795,11 @@ pub extern "C" fn fmi2NewDiscreteStates(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     call(
         c,
         Function::EnterContinuousTimeMode,
@@ -728,10 +807,14 @@ pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     )
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2CompletedIntegratorStep(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
     enterEventMode: *mut fmi2Boolean,
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
@@ -745,55 +828,78 @@ pub extern "C" fn fmi2CompletedIntegratorStep(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
     call(c, Function::SetTime, |inst| inst.set_time(time))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetContinuousStates(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: fmi2Component,
-    _x: *const fmi2Real,
+    x: *const fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::SetContinuousStates;
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetDerivatives(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetDerivatives(
     c: fmi2Component,
-    _derivatives: *mut fmi2Real,
+    derivatives: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetDerivatives;
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetEventIndicators(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: fmi2Component,
-    _eventIndicators: *mut fmi2Real,
+    eventIndicators: *mut fmi2Real,
     ni: size_t,
 ) -> fmi2Status {
     let f = Function::GetEventIndicators;
     call(c, f, |inst| inst.check_no_states(f, "ni", ni))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetContinuousStates(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: fmi2Component,
-    _x: *mut fmi2Real,
+    x: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetContinuousStates;
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetNominalsOfContinuousStates(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
-    _x_nominal: *mut fmi2Real,
+    x_nominal: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetNominalsOfContinuousStates;
@@ -804,8 +910,11 @@ pub extern "C" fn fmi2GetNominalsOfContinuousStates(
 // Co-Simulation (FMI 2.0 chapter 4)
 // ---------------------------------------------------------------------------
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: size_t,
@@ -821,13 +930,17 @@ pub extern "C" fn fmi2SetRealInputDerivatives(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetRealOutputDerivatives(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: size_t,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
     call(c, Function::GetRealOutputDerivatives, |_| {
         Err(Failure::error(
@@ -836,20 +949,27 @@ pub extern "C" fn fmi2GetRealOutputDerivatives(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2DoStep(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     call(c, Function::DoStep, |inst| {
         inst.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // The state table allows no state (steps are synchronous): always an
     // illegal call, reported by `call`.
     call(c, Function::CancelStep, |_| Ok(Status::Ok))
@@ -873,8 +993,11 @@ fn unsupported_status(f: Function, s: fmi2StatusKind) -> Failure {
     ))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStatus(
+pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Status,
@@ -890,8 +1013,11 @@ pub extern "C" fn fmi2GetStatus(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetRealStatus(
+pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
@@ -907,18 +1033,25 @@ pub extern "C" fn fmi2GetRealStatus(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetIntegerStatus(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    _value: *mut fmi2Integer,
+    value: *mut fmi2Integer,
 ) -> fmi2Status {
     let f = Function::GetIntegerStatus;
     call(c, f, |_| Err(unsupported_status(f, s)))
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetBooleanStatus(
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
@@ -934,11 +1067,15 @@ pub extern "C" fn fmi2GetBooleanStatus(
     })
 }
 
+/// # Safety
+/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
+/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStringStatus(
+#[allow(unused_variables)] // unused arguments keep their standard names in the header
+pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    _value: *mut fmi2String,
+    value: *mut fmi2String,
 ) -> fmi2Status {
     let f = Function::GetStringStatus;
     call(c, f, |_| Err(unsupported_status(f, s)))

@@ -1,14 +1,39 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
+//! Code generation and packaging of `TransfemoralKnee.fmu`: every generated
+//! file comes from the variable table of `transfemoral_knee::variables`.
+
+#![deny(unsafe_code)]
+
+pub mod documentation;
+pub mod header;
+pub mod importer;
+pub mod model_description;
+pub mod package;
+
+use std::path::{Path, PathBuf};
+
+/// The repository root (the FMU crate).
+pub fn repository_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("build-fmu lives in the repository")
+        .to_path_buf()
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
+/// The generated files committed under `modelDescription/`: (path relative
+/// to the repository, contents).
+pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
+    Ok(vec![
+        (
+            PathBuf::from("modelDescription/modelDescription.xml"),
+            model_description::model_description(),
+        ),
+        (
+            PathBuf::from("modelDescription/TransfemoralKnee.h"),
+            header::header(root)?,
+        ),
+        (
+            PathBuf::from("modelDescription/documentation/index.html"),
+            documentation::index_html(),
+        ),
+    ])
 }

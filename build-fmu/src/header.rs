@@ -1,0 +1,151 @@
+//! The C header `TransfemoralKnee.h`: the exported functions as cbindgen
+//! reads them from `src/fmi.rs`, checked against the official FMI 2.0
+//! declarations by including `fmi2Functions.h` first (a mismatch is a
+//! compile error), and the value references of the variable table.
+
+use std::mem::{offset_of, size_of};
+use std::path::Path;
+use transfemoral_knee::fmi::{self, fmi2CallbackFunctions, fmi2EventInfo};
+use transfemoral_knee::variables::{self, ENUMERATIONS, Kind, MODEL_IDENTIFIER, VARIABLES};
+
+/// `_Static_assert`s of the Rust `#[repr(C)]` layouts, compiled against the
+/// official definitions when `TRANSFEMORALKNEE_CHECK_ABI` is defined.
+fn layout_checks() -> String {
+    let mut checks: Vec<(String, usize)> = vec![
+        ("sizeof(fmi2Real)".into(), size_of::<fmi::fmi2Real>()),
+        ("sizeof(fmi2Integer)".into(), size_of::<fmi::fmi2Integer>()),
+        ("sizeof(fmi2Boolean)".into(), size_of::<fmi::fmi2Boolean>()),
+        (
+            "sizeof(fmi2ValueReference)".into(),
+            size_of::<fmi::fmi2ValueReference>(),
+        ),
+        ("sizeof(fmi2Byte)".into(), size_of::<fmi::fmi2Byte>()),
+        ("sizeof(fmi2Status)".into(), size_of::<fmi::fmi2Status>()),
+        ("sizeof(fmi2Type)".into(), size_of::<fmi::fmi2Type>()),
+        (
+            "sizeof(fmi2StatusKind)".into(),
+            size_of::<fmi::fmi2StatusKind>(),
+        ),
+        (
+            "sizeof(fmi2Component)".into(),
+            size_of::<fmi::fmi2Component>(),
+        ),
+        (
+            "sizeof(fmi2CallbackFunctions)".into(),
+            size_of::<fmi2CallbackFunctions>(),
+        ),
+        ("sizeof(fmi2EventInfo)".into(), size_of::<fmi2EventInfo>()),
+    ];
+    macro_rules! offsets {
+        ($t:ident: $($field:ident),*) => {
+            $(checks.push((format!("offsetof({}, {})", stringify!($t), stringify!($field)), offset_of!($t, $field)));)*
+        };
+    }
+    offsets!(fmi2CallbackFunctions: logger, allocateMemory, freeMemory, stepFinished, componentEnvironment);
+    offsets!(fmi2EventInfo: newDiscreteStatesNeeded, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
+    let mut out = String::from(
+        "\n#ifdef TRANSFEMORALKNEE_CHECK_ABI\n/* The layout of the FMU's Rust types, asserted against the official definitions */\n#include <stddef.h>\n",
+    );
+    for (expr, value) in checks {
+        out += &format!(
+            "_Static_assert({expr} == {value}, \"{expr} differs from the Rust definition\");\n"
+        );
+    }
+    out += "#endif\n";
+    out
+}
+
+/// The FMI types and constants that `fmi2Functions.h` defines.
+const OFFICIAL: [&str; 24] = [
+    "fmi2Component",
+    "fmi2ComponentEnvironment",
+    "fmi2FMUstate",
+    "fmi2ValueReference",
+    "fmi2Real",
+    "fmi2Integer",
+    "fmi2Boolean",
+    "fmi2Char",
+    "fmi2String",
+    "fmi2Byte",
+    "fmi2Status",
+    "fmi2Type",
+    "fmi2StatusKind",
+    "fmi2CallbackLogger",
+    "fmi2CallbackAllocateMemory",
+    "fmi2CallbackFreeMemory",
+    "fmi2StepFinished",
+    "fmi2CallbackFunctions",
+    "fmi2EventInfo",
+    "fmi2True",
+    "fmi2False",
+    "size_t",
+    "c_char",
+    "c_void",
+];
+
+/// `#define`s of the value references, enumeration items and the GUID.
+fn definitions() -> String {
+    let prefix = MODEL_IDENTIFIER.to_uppercase();
+    let mut out = String::new();
+    out += &format!(
+        "\n/* GUID of this build: must equal the guid attribute of modelDescription.xml */\n#define {prefix}_GUID \"{}\"\n",
+        variables::guid()
+    );
+    out += "\n/* Value references (fmi2ValueReference), from the variable table */\n";
+    for (vr, v) in VARIABLES.iter().enumerate() {
+        let unit = match v.kind {
+            Kind::Real(r) => r.unit.to_owned(),
+            Kind::Enumeration { type_index, .. } => {
+                format!("enumeration {}", ENUMERATIONS[type_index].name)
+            }
+        };
+        out += &format!(
+            "#define {prefix}_VR_{} {vr}u /* {} {}, {unit} */\n",
+            v.name.to_uppercase(),
+            v.causality.as_str(),
+            v.name
+        );
+    }
+    for e in &ENUMERATIONS {
+        out += &format!(
+            "\n/* Items of the {} enumeration (fmi2SetInteger) */\n",
+            e.name
+        );
+        for (i, (name, _)) in e.items.iter().enumerate() {
+            out += &format!(
+                "#define {prefix}_{}_{} {}\n",
+                e.name.to_uppercase(),
+                name.to_uppercase(),
+                i + 1
+            );
+        }
+    }
+    out
+}
+
+/// The header text for the crate at `crate_dir`.
+pub fn header(crate_dir: &Path) -> anyhow::Result<String> {
+    let mut config = cbindgen::Config {
+        language: cbindgen::Language::C,
+        include_guard: Some(format!("{}_H", MODEL_IDENTIFIER.to_uppercase())),
+        header: Some(
+            "/* TransfemoralKnee FMU: generated by build-fmu from the variable table and src/fmi.rs.\n   Do not edit; run `cargo run --release -p build-fmu`. */"
+                .into(),
+        ),
+        sys_includes: vec![],
+        includes: vec!["fmi2Functions.h".into()],
+        no_includes: true,
+        cpp_compat: true,
+        after_includes: Some(definitions() + &layout_checks()),
+        documentation: true,
+        ..Default::default()
+    };
+    config.export.exclude = OFFICIAL.iter().map(|s| s.to_string()).collect();
+    let bindings = cbindgen::Builder::new()
+        .with_config(config)
+        .with_src(crate_dir.join("src/fmi.rs"))
+        .generate()?;
+    let mut out = Vec::new();
+    bindings.write(&mut out);
+    Ok(String::from_utf8(out)?)
+}

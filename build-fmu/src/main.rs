@@ -1,0 +1,186 @@
+//! `build-fmu`: regenerates modelDescription/, builds the release shared
+//! library, packages `target/fmu/TransfemoralKnee.fmu`, then loads the
+//! packaged binary and runs it on Winter's gait data.
+
+use anyhow::{Context, Result, bail};
+use build_fmu::importer::Fmu;
+use build_fmu::model_description::output_value_reference;
+use build_fmu::package::{Entry, extract, write_fmu};
+use build_fmu::{generated_files, repository_root};
+use clap::Parser;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use transfemoral_knee::analysis::nrmse;
+use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
+use transfemoral_knee::model::Inputs;
+use transfemoral_knee::variables::{self, MODEL_IDENTIFIER};
+
+#[derive(Parser)]
+#[command(about = "Build and package TransfemoralKnee.fmu, then run it on Winter's gait data")]
+struct Args {
+    /// Only check that the committed files in modelDescription/ are up to date.
+    #[arg(long)]
+    check: bool,
+    /// Skip the demo run of the packaged FMU.
+    #[arg(long)]
+    no_demo: bool,
+    /// Where to write the .fmu (default: target/fmu/TransfemoralKnee.fmu).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// The paper's Table 2 cases: (F1, F2, β2, NRMSE % in the paper).
+const TABLE2: [(f64, f64, f64, f64); 6] = [
+    (200.0, 400.0, 0.3, 1.00966),
+    (200.0, 400.0, 0.5, 1.48975),
+    (200.0, 400.0, 0.9, 2.77402),
+    (320.0, 400.0, 0.3, 5.63867),
+    (320.0, 560.0, 0.3, 3.83856),
+    (320.0, 800.0, 0.3, 0.342868),
+];
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"))
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let root = repository_root();
+    let mut stale = Vec::new();
+    for (path, contents) in generated_files(&root)? {
+        let full = root.join(&path);
+        let current = std::fs::read_to_string(&full).unwrap_or_default();
+        if current != contents {
+            stale.push(path.clone());
+            if !args.check {
+                std::fs::create_dir_all(full.parent().expect("a file in a folder"))?;
+                std::fs::write(&full, &contents)?;
+                println!("updated   {}", path.display());
+            }
+        }
+    }
+    if args.check {
+        if !stale.is_empty() {
+            bail!("stale generated files (run `cargo run --release -p build-fmu`): {stale:?}");
+        }
+        println!("generated files are up to date");
+        return Ok(());
+    }
+
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
+        .current_dir(&root)
+        .status()
+        .context("cannot run cargo")?;
+    if !status.success() {
+        bail!("cargo build of the shared library failed");
+    }
+    let library = target_dir(&root)
+        .join("release")
+        .join("libtransfemoral_knee.so");
+    let binary =
+        std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))?;
+    let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
+    let entries = [
+        Entry {
+            path: "modelDescription.xml".into(),
+            contents: read("modelDescription/modelDescription.xml")?,
+            executable: false,
+        },
+        Entry {
+            path: format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
+            contents: binary,
+            executable: true,
+        },
+        Entry {
+            path: "documentation/index.html".into(),
+            contents: read("modelDescription/documentation/index.html")?,
+            executable: false,
+        },
+    ];
+    let fmu = args.output.unwrap_or_else(|| {
+        target_dir(&root)
+            .join("fmu")
+            .join(format!("{MODEL_IDENTIFIER}.fmu"))
+    });
+    write_fmu(&fmu, &entries)?;
+    let size = std::fs::metadata(&fmu)?.len();
+    println!(
+        "built     {} ({} kB; FMI 2.0 ME + CS; binaries/linux64)",
+        fmu.display(),
+        size / 1024
+    );
+    println!("GUID      {}", variables::guid());
+    if !args.no_demo {
+        demo(&root, &fmu)?;
+    }
+    Ok(())
+}
+
+/// Loads the packaged binary and runs the paper's cases on Winter's data.
+fn demo(root: &Path, fmu: &Path) -> Result<()> {
+    let dir = fmu.with_extension("extracted");
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir)?;
+    }
+    extract(fmu, &dir)?;
+    let loaded = Fmu::load(
+        &dir.join(format!("binaries/linux64/{MODEL_IDENTIFIER}.so")),
+        &variables::guid(),
+    )?;
+    let markers = Markers::read(&root.join("data/WinterTableA1.txt"))?;
+    let kinematics = Kinematics::from_markers(&markers, true)?;
+    let events = GaitEvents::detect(&markers)?;
+    let stride = events
+        .first_stride()
+        .context("no full stride in Winter's data")?;
+    let input_vrs: Vec<u32> = (0..Inputs::COUNT)
+        .map(variables::input_value_reference)
+        .collect();
+    let tau2 = output_value_reference(1);
+    let run = |beta2: f64, f1: f64, f2: f64| -> Result<Vec<f64>> {
+        let samples: Vec<Vec<(u32, f64)>> = kinematics
+            .inputs(beta2, f1, f2, None)
+            .iter()
+            .map(|x| input_vrs.iter().copied().zip(x.to_array()).collect())
+            .collect();
+        Ok(loaded
+            .co_simulate(markers.dt, &samples, &[tau2])?
+            .into_iter()
+            .map(|r| r[0])
+            .collect())
+    };
+    let base = run(0.3, 0.0, 0.0)?;
+    let (lo, hi) = base
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    println!(
+        "\nRan the packaged FMU (Co-Simulation) on Winter's record: {} samples, dt = {} s, stride frames {}-{}",
+        kinematics.len(),
+        markers.dt,
+        stride.start() + 1,
+        stride.end() + 1
+    );
+    println!("knee torque tau2 with beta2 = 0.3, no ground force: {lo:.2} to {hi:.2} N.m");
+    let desired = run(0.0, 0.0, 0.0)?;
+    println!(
+        "\nNRMSE of tau2 against beta2 = F1 = F2 = 0 (paper's Table 2 cases, constant forces):"
+    );
+    println!(
+        "{:>7} {:>7} {:>6} {:>14} {:>14} {:>12}",
+        "F1 (N)", "F2 (N)", "beta2", "stride (%)", "record (%)", "paper (%)"
+    );
+    for (f1, f2, beta2, paper) in TABLE2 {
+        let tau = run(beta2, f1, f2)?;
+        let s = nrmse(&tau[stride.clone()], &desired[stride.clone()])?;
+        let r = nrmse(&tau, &desired)?;
+        println!("{f1:>7} {f2:>7} {beta2:>6} {s:>14.3} {r:>14.3} {paper:>12}");
+    }
+    println!("\n(The paper's constant forces dominate the knee torque; see MODEL.md section 6.)");
+    Ok(())
+}

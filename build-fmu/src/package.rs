@@ -1,0 +1,45 @@
+//! Writing the .fmu archive: fixed entry order, timestamps and permissions,
+//! so that two builds of the same sources give identical bytes.
+
+use anyhow::{Context, Result};
+use std::io::Write;
+use std::path::Path;
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// One file of the archive.
+pub struct Entry {
+    pub path: String,
+    pub contents: Vec<u8>,
+    pub executable: bool,
+}
+
+/// Writes `entries` (in the given order) to `fmu`.
+pub fn write_fmu(fmu: &Path, entries: &[Entry]) -> Result<()> {
+    if let Some(dir) = fmu.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let file =
+        std::fs::File::create(fmu).with_context(|| format!("cannot create {}", fmu.display()))?;
+    let mut zip = ZipWriter::new(file);
+    for e in entries {
+        let options = SimpleFileOptions::default()
+            .compression_method(CompressionMethod::Deflated)
+            .compression_level(Some(9))
+            .last_modified_time(DateTime::default())
+            .unix_permissions(if e.executable { 0o755 } else { 0o644 });
+        zip.start_file(e.path.as_str(), options)?;
+        zip.write_all(&e.contents)?;
+    }
+    zip.finish()?;
+    Ok(())
+}
+
+/// Extracts `fmu` into `dir` (for the demo and tests).
+pub fn extract(fmu: &Path, dir: &Path) -> Result<()> {
+    let file =
+        std::fs::File::open(fmu).with_context(|| format!("cannot open {}", fmu.display()))?;
+    let mut archive = zip::ZipArchive::new(file)?;
+    archive.extract(dir)?;
+    Ok(())
+}
