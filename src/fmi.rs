@@ -610,7 +610,10 @@ pub unsafe extern "C" fn fmi2SetString(
 /// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
 /// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     let f = Function::GetFMUstate;
     call(c, f, |inst| {
         let slot = output_ref(f, "FMUstate", FMUstate)?;
@@ -647,7 +650,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 /// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
 /// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     let f = Function::FreeFMUstate;
     call(c, f, |_| {
         let slot = output_ref(f, "FMUstate", FMUstate)?;

@@ -1,0 +1,153 @@
+/*
+ * A minimal FMI 2.0 Co-Simulation importer for TransfemoralKnee.
+ *
+ * Loads binaries/<platform>/TransfemoralKnee.so from an extracted FMU, feeds
+ * it a kinematics CSV written by `knee inputs` (columns time, theta1, theta2,
+ * omega1, omega2, alpha1, alpha2, hip_ax, hip_ay), and prints every output
+ * at every sample as CSV.
+ *
+ * Build (the FMI 2.0 headers come from the pinned fmpy package):
+ *   cc -std=c11 -DTRANSFEMORALKNEE_CHECK_ABI -I<fmpy>/c-code -ImodelDescription \
+ *      examples/c/importer.c -ldl -o importer
+ * Run:
+ *   ./importer <fmu-dir> kinematics.csv [beta2 F1 F2] > outputs.csv
+ */
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "TransfemoralKnee.h"
+
+#define MAX_ROWS 100000
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                   fmi2String category, fmi2String message, ...) {
+    (void)env;
+    va_list args;
+    va_start(args, message);
+    fprintf(stderr, "[%s] %s (status %d): ", category, instance, (int)status);
+    vfprintf(stderr, message, args);
+    fputc('\n', stderr);
+    va_end(args);
+}
+
+#define LOAD(name)                                                                   \
+    name##TYPE *name;                                                                \
+    *(void **)(&name) = dlsym(library, #name); /* POSIX: object to function */       \
+    if (!name) {                                                                     \
+        fprintf(stderr, "missing symbol %s\n", #name);                               \
+        return 1;                                                                    \
+    }
+
+#define CHECK(call)                                                                  \
+    do {                                                                             \
+        fmi2Status s_ = (call);                                                      \
+        if (s_ > fmi2Warning) {                                                      \
+            fprintf(stderr, "%s failed with status %d\n", #call, (int)s_);           \
+            return 1;                                                                \
+        }                                                                            \
+    } while (0)
+
+int main(int argc, char **argv) {
+    if (argc != 3 && argc != 6) {
+        fprintf(stderr, "usage: %s <fmu-dir> kinematics.csv [beta2 F1 F2]\n", argv[0]);
+        return 2;
+    }
+    char path[4096];
+    snprintf(path, sizeof path, "%s/binaries/linux64/TransfemoralKnee.so", argv[1]);
+    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!library) {
+        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+        return 1;
+    }
+    LOAD(fmi2Instantiate)
+    LOAD(fmi2SetupExperiment)
+    LOAD(fmi2EnterInitializationMode)
+    LOAD(fmi2ExitInitializationMode)
+    LOAD(fmi2SetReal)
+    LOAD(fmi2GetReal)
+    LOAD(fmi2DoStep)
+    LOAD(fmi2Terminate)
+    LOAD(fmi2FreeInstance)
+
+    FILE *csv = fopen(argv[2], "r");
+    if (!csv) {
+        perror(argv[2]);
+        return 1;
+    }
+    static double rows[MAX_ROWS][9];
+    char line[4096];
+    size_t n = 0;
+    if (!fgets(line, sizeof line, csv)) {
+        fprintf(stderr, "%s: empty file\n", argv[2]);
+        return 1;
+    }
+    while (n < MAX_ROWS && fgets(line, sizeof line, csv)) {
+        char *p = line;
+        for (int j = 0; j < 9; j++) {
+            char *end;
+            rows[n][j] = strtod(p, &end);
+            if (end == p) {
+                fprintf(stderr, "%s:%zu: column %d is not a number\n", argv[2], n + 2, j + 1);
+                return 1;
+            }
+            p = (*end == ',') ? end + 1 : end;
+        }
+        n++;
+    }
+    fclose(csv);
+    if (n < 2) {
+        fprintf(stderr, "%s: need at least two rows\n", argv[2]);
+        return 1;
+    }
+    double beta2 = argc == 6 ? atof(argv[3]) : 0.3;
+    double f1 = argc == 6 ? atof(argv[4]) : 0.0;
+    double f2 = argc == 6 ? atof(argv[5]) : 0.0;
+
+    fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("importer", fmi2CoSimulation, TRANSFEMORALKNEE_GUID, "",
+                                      &callbacks, fmi2False, fmi2False);
+    if (!c) {
+        fprintf(stderr, "fmi2Instantiate failed\n");
+        return 1;
+    }
+    double t0 = rows[0][0];
+    double dt = (rows[n - 1][0] - t0) / (double)(n - 1);
+    CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, t0, fmi2False, 0.0));
+    CHECK(fmi2EnterInitializationMode(c));
+    CHECK(fmi2ExitInitializationMode(c));
+
+    const fmi2ValueReference inputs[11] = {
+        TRANSFEMORALKNEE_VR_THETA1, TRANSFEMORALKNEE_VR_THETA2, TRANSFEMORALKNEE_VR_OMEGA1,
+        TRANSFEMORALKNEE_VR_OMEGA2, TRANSFEMORALKNEE_VR_ALPHA1, TRANSFEMORALKNEE_VR_ALPHA2,
+        TRANSFEMORALKNEE_VR_HIP_AX, TRANSFEMORALKNEE_VR_HIP_AY, TRANSFEMORALKNEE_VR_BETA2,
+        TRANSFEMORALKNEE_VR_F1,     TRANSFEMORALKNEE_VR_F2};
+    const fmi2ValueReference outputs[11] = {
+        TRANSFEMORALKNEE_VR_TAU1,          TRANSFEMORALKNEE_VR_TAU2,
+        TRANSFEMORALKNEE_VR_TAU_HIP,       TRANSFEMORALKNEE_VR_KNEE_ANGLE,
+        TRANSFEMORALKNEE_VR_KNEE_POWER,    TRANSFEMORALKNEE_VR_TAU2_INERTIAL,
+        TRANSFEMORALKNEE_VR_TAU2_CENTRIPETAL, TRANSFEMORALKNEE_VR_TAU2_HIP_ACCELERATION,
+        TRANSFEMORALKNEE_VR_TAU2_GRAVITY,  TRANSFEMORALKNEE_VR_TAU2_FRICTION,
+        TRANSFEMORALKNEE_VR_TAU2_GRF};
+    printf("time,tau1,tau2,tau_hip,knee_angle,knee_power,tau2_inertial,tau2_centripetal,"
+           "tau2_hip_acceleration,tau2_gravity,tau2_friction,tau2_grf\n");
+    for (size_t i = 0; i < n; i++) {
+        double u[11], y[11];
+        for (int j = 0; j < 8; j++) u[j] = rows[i][j + 1];
+        u[8] = beta2;
+        u[9] = f1;
+        u[10] = f2;
+        CHECK(fmi2SetReal(c, inputs, 11, u));
+        CHECK(fmi2GetReal(c, outputs, 11, y));
+        printf("%.17g", rows[i][0]);
+        for (int j = 0; j < 11; j++) printf(",%.17g", y[j]);
+        printf("\n");
+        if (i + 1 < n) CHECK(fmi2DoStep(c, t0 + (double)i * dt, dt, fmi2True));
+    }
+    CHECK(fmi2Terminate(c));
+    fmi2FreeInstance(c);
+    dlclose(library);
+    return 0;
+}
