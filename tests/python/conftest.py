@@ -26,3 +26,22 @@ def read_csv(path):
     """A CSV with a header as a dict of numpy columns."""
     data = np.genfromtxt(path, delimiter=",", names=True, dtype=float)
     return {name: np.asarray(data[name]) for name in data.dtype.names}
+
+
+FMU = ROOT / "target" / "fmu" / "TransfemoralKnee.fmu"
+
+
+@pytest.fixture(scope="session")
+def fmu():
+    """Path of TransfemoralKnee.fmu, packaged by build-fmu (built on first use)."""
+    subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo"],
+                   cwd=ROOT, check=True, capture_output=True)
+    return FMU
+
+
+@pytest.fixture(scope="session")
+def winter_kinematics(knee, tmp_path_factory):
+    """Winter's kinematics CSV written by `knee inputs`, and its columns."""
+    path = tmp_path_factory.mktemp("kinematics") / "winter.csv"
+    run(knee, "inputs", WINTER, "-o", path)
+    return path, read_csv(path)

@@ -1,0 +1,98 @@
+"""The packaged FMU: FMPy's validation, the archive's contents, the exported
+symbols, the shared library's dependencies and reproducible packaging."""
+
+import subprocess
+import zipfile
+
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from conftest import ROOT
+
+# The FMI 2.0 functions (common, Model Exchange, Co-Simulation), from the standard.
+FMI2_FUNCTIONS = sorted("""
+fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
+fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset
+fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean
+fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize
+fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative
+fmi2EnterEventMode fmi2NewDiscreteStates fmi2EnterContinuousTimeMode fmi2CompletedIntegratorStep
+fmi2SetTime fmi2SetContinuousStates fmi2GetEventIndicators fmi2GetContinuousStates
+fmi2GetDerivatives fmi2GetNominalsOfContinuousStates
+fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep fmi2GetStatus
+fmi2GetRealStatus fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus
+""".split())
+
+
+def test_validate_fmu_reports_no_problems(fmu):
+    assert validate_fmu(str(fmu)) == []
+
+
+def test_archive_contents(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+    assert names == ["modelDescription.xml", "binaries/linux64/TransfemoralKnee.so", "documentation/index.html"]
+
+
+def extracted_library(fmu, tmp_path):
+    with zipfile.ZipFile(fmu) as z:
+        return z.extract("binaries/linux64/TransfemoralKnee.so", tmp_path)
+
+
+def test_exports_exactly_the_fmi2_functions(fmu, tmp_path):
+    library = extracted_library(fmu, tmp_path)
+    out = subprocess.run(["nm", "-D", "--defined-only", library], check=True, capture_output=True, text=True).stdout
+    symbols = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
+    assert symbols == FMI2_FUNCTIONS
+
+
+def test_depends_only_on_the_c_runtime(fmu, tmp_path):
+    library = extracted_library(fmu, tmp_path)
+    out = subprocess.run(["readelf", "-d", library], check=True, capture_output=True, text=True).stdout
+    needed = {line.split("[")[1].rstrip("]") for line in out.splitlines() if "(NEEDED)" in line}
+    # glibc, libm, the dynamic loader and GCC's unwinder, present on every glibc system
+    assert needed <= {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}, needed
+
+
+def test_model_description_contract(fmu):
+    md = read_model_description(fmu)
+    assert md.fmiVersion == "2.0"
+    assert md.coSimulation.modelIdentifier == md.modelExchange.modelIdentifier == "TransfemoralKnee"
+    cs = md.coSimulation
+    assert cs.canHandleVariableCommunicationStepSize and cs.canInterpolateInputs
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.providesDirectionalDerivative
+    assert md.numberOfEventIndicators == 0 and md.numberOfContinuousStates == 0
+    by_name = {v.name: v for v in md.modelVariables}
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == ["theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay", "beta2", "F1", "F2"]
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    assert outputs == ["tau1", "tau2", "tau_hip", "knee_angle", "knee_power", "tau2_inertial", "tau2_centripetal",
+                       "tau2_hip_acceleration", "tau2_gravity", "tau2_friction", "tau2_grf"]
+    units = {u.name: u for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit in units, v.name
+    assert {d.name for d in units["rad"].displayUnits} == {"deg"}
+    assert units["N.m"].baseUnit.kg == 1 and units["N.m"].baseUnit.m == 2 and units["N.m"].baseUnit.s == -2
+    assert by_name["beta2"].start == "0.3"
+    assert by_name["friction_model"].declaredType.name == "FrictionModel"
+    assert md.defaultExperiment.stepSize == "0.0143"
+    # knee_angle = theta1 - theta2: depends on exactly those two, with constant factors
+    knee = next(u for u in md.outputs if u.variable.name == "knee_angle")
+    assert [d.name for d in knee.dependencies] == ["theta1", "theta2"]
+    assert knee.dependenciesKind == ["constant", "constant"]
+    # the knee torque depends on F1 but the knee angle does not; tau2_gravity on theta2 only
+    gravity = next(u for u in md.outputs if u.variable.name == "tau2_gravity")
+    assert [d.name for d in gravity.dependencies] == ["theta2"]
+
+
+def test_two_builds_are_byte_identical(fmu, tmp_path):
+    outputs = []
+    for name in ["a.fmu", "b.fmu"]:
+        out = tmp_path / name
+        subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo", "-o", str(out)],
+                       cwd=ROOT, check=True, capture_output=True)
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+    assert outputs[0] == fmu.read_bytes()
