@@ -821,7 +821,7 @@ impl Instance {
             self.settable(f, v)?;
             if !value.is_finite() {
                 return Err(Failure::error(format!(
-                    "{}: {} = {value} rejected: the value must be finite; {} keeps {}",
+                    "{}: {} = {value:?} rejected: the value must be finite; {} keeps {:?}",
                     f.name(),
                     v.name,
                     v.name,
@@ -830,12 +830,12 @@ impl Instance {
             }
             if r.min.is_some_and(|m| value < m) || r.max.is_some_and(|m| value > m) {
                 return Err(Failure::error(format!(
-                    "{}: {} = {value} {} rejected: outside [{}, {}]; {} keeps {}",
+                    "{}: {} = {value:?} {} rejected: outside [{}, {}]; {} keeps {:?}",
                     f.name(),
                     v.name,
                     r.unit,
-                    r.min.map_or("-inf".into(), |m| m.to_string()),
-                    r.max.map_or("inf".into(), |m| m.to_string()),
+                    r.min.map_or("-inf".into(), |m| format!("{m:?}")),
+                    r.max.map_or("inf".into(), |m| format!("{m:?}")),
                     v.name,
                     self.stored_real(v)
                 )));
@@ -1241,7 +1241,7 @@ impl Instance {
             }
             if !value.is_finite() {
                 return Err(Failure::error(format!(
-                    "{}: derivative of order {order} of {} = {value} rejected: must be finite",
+                    "{}: derivative of order {order} of {} = {value:?} rejected: must be finite",
                     f.name(),
                     v.name
                 )));
@@ -1293,7 +1293,7 @@ impl Instance {
                 if !value.is_finite() || !rate.is_finite() {
                     self.core = before;
                     return Err(Failure::discard(format!(
-                        "{}: input {} extrapolated over the step is not finite ({value})",
+                        "{}: input {} extrapolated over the step is not finite ({value:?})",
                         f.name(),
                         Inputs::NAMES[i]
                     )));
@@ -1343,7 +1343,7 @@ fn describe_inputs(x: &Inputs) -> String {
     Inputs::NAMES
         .iter()
         .zip(x.to_array())
-        .map(|(n, v)| format!("{n} = {v}"))
+        .map(|(n, v)| format!("{n} = {v:?}"))
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -17,17 +17,17 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ModelError {
     /// A parameter is outside its admissible range.
-    #[error("invalid parameter {name} = {value}: {reason}")]
+    #[error("invalid parameter {name} = {value:?}: {reason}")]
     InvalidParameter {
         name: &'static str,
         value: f64,
         reason: &'static str,
     },
     /// An input is NaN or infinite.
-    #[error("invalid input {name} = {value}: must be finite")]
+    #[error("invalid input {name} = {value:?}: must be finite")]
     NonFiniteInput { name: &'static str, value: f64 },
     /// The inputs are finite but a result overflowed.
-    #[error("output {name} is not finite ({value}) for the given inputs")]
+    #[error("output {name} is not finite ({value:?}) for the given inputs")]
     NonFiniteOutput { name: &'static str, value: f64 },
 }
 

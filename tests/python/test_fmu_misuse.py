@@ -1,0 +1,189 @@
+"""Misuse from Python through the C ABI: every mistake gets the standard
+status and a logged message naming the cause, and the instance stays usable."""
+
+import math
+from ctypes import byref, c_char_p, c_int, c_void_p, create_string_buffer
+
+import pytest
+
+from fmu_helpers import OUTPUTS, Opened, reals, vrs
+
+OK, WARNING, DISCARD, ERROR, FATAL = range(5)
+
+
+@pytest.fixture
+def cs(fmu):
+    opened = Opened(fmu)
+    yield opened
+    opened.close()
+
+
+def test_null_pointers_are_named(cs):
+    cs.init()
+    get_real = cs.raw("fmi2GetReal")
+    assert get_real(cs.fmu.component, None, 2, reals([0, 0])) == ERROR
+    assert "vr[] is NULL" in cs.last_message() and "fmi2GetReal" in cs.last_message()
+    assert get_real(cs.fmu.component, vrs([cs.vr["tau2"]]), 1, None) == ERROR
+    assert "value[] is NULL" in cs.last_message()
+    # nvr = 0 with NULL arrays is fine
+    assert get_real(cs.fmu.component, None, 0, None) == OK
+    assert cs.raw("fmi2GetFMUstate")(cs.fmu.component, None) == ERROR
+    assert "FMUstate is NULL" in cs.last_message()
+    assert cs.raw("fmi2GetRealStatus")(cs.fmu.component, 2, None) == ERROR
+    assert "value is NULL" in cs.last_message()
+    # a NULL instance cannot be logged, but it is rejected
+    assert cs.raw("fmi2DoStep")(None, 0.0, 0.1, 1) == ERROR
+    cs.fmu.doStep(0.0, 0.01)  # still usable
+
+
+def test_unknown_value_reference(cs):
+    cs.init()
+    value = reals([0.0])
+    assert cs.raw("fmi2GetReal")(cs.fmu.component, vrs([9999]), 1, value) == ERROR
+    assert "unknown value reference 9999" in cs.last_message()
+    assert cs.raw("fmi2SetReal")(cs.fmu.component, vrs([cs.vr["theta1"], 4242]), 2, reals([0.5, 1.0])) == ERROR
+    # nothing of a rejected batch is applied
+    assert cs.get("theta1") == [0.0]
+
+
+def test_wrong_type(cs):
+    cs.init()
+    assert cs.raw("fmi2GetReal")(cs.fmu.component, vrs([cs.vr["friction_model"]]), 1, reals([0.0])) == ERROR
+    assert "friction_model" in cs.last_message() and "fmi2GetInteger" in cs.last_message()
+    assert cs.raw("fmi2GetBoolean")(cs.fmu.component, vrs([cs.vr["tau2"]]), 1, (c_int * 1)()) == ERROR
+    assert "tau2" in cs.last_message()
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_non_finite_input_is_rejected_and_the_old_value_kept(cs, value):
+    cs.init()
+    cs.set(theta2=0.25)
+    assert cs.raw("fmi2SetReal")(cs.fmu.component, vrs([cs.vr["theta2"]]), 1, reals([value])) == ERROR
+    message = cs.last_message()
+    assert "theta2" in message and "finite" in message and "keeps 0.25" in message
+    assert cs.get("theta2") == [0.25]
+    assert all(math.isfinite(v) for v in cs.get(*OUTPUTS))
+
+
+def test_out_of_range_values(cs):
+    cs.init()
+    assert cs.raw("fmi2SetReal")(cs.fmu.component, vrs([cs.vr["beta2"]]), 1, reals([-0.1])) == ERROR
+    assert "beta2 = -0.1" in cs.last_message() and "outside" in cs.last_message()
+    assert cs.get("beta2") == [0.3]
+
+
+def test_parameters_cannot_change_after_initialization(cs):
+    cs.init()
+    assert cs.raw("fmi2SetReal")(cs.fmu.component, vrs([cs.vr["m2"]]), 1, reals([4.0])) == ERROR
+    assert "m2 is a fixed parameter" in cs.last_message()
+    assert cs.get("m2") == [3.46]
+    set_integer = cs.raw("fmi2SetInteger")
+    assert set_integer(cs.fmu.component, vrs([cs.vr["friction_model"]]), 1, (c_int * 1)(2)) == ERROR
+
+
+def test_outputs_cannot_be_set(cs):
+    cs.init()
+    assert cs.raw("fmi2SetReal")(cs.fmu.component, vrs([cs.vr["tau2"]]), 1, reals([1.0])) == ERROR
+    assert "tau2 is an output" in cs.last_message()
+
+
+def test_invalid_parameter_combination_is_reported_at_initialization(cs):
+    cs.fmu.setupExperiment(startTime=0.0)
+    cs.fmu.enterInitializationMode()
+    cs.fmu.setReal([cs.vr["r2"]], [0.5])  # beyond L2 = 0.425
+    assert cs.raw("fmi2ExitInitializationMode")(cs.fmu.component) == ERROR
+    assert "r2 = 0.5" in cs.last_message()
+    cs.fmu.setReal([cs.vr["r2"]], [0.2])  # fixed: initialization can finish
+    cs.fmu.exitInitializationMode()
+
+
+def test_illegal_call_sequence_changes_nothing(cs):
+    assert cs.raw("fmi2DoStep")(cs.fmu.component, 0.0, 0.1, 1) == ERROR
+    assert "illegal call sequence" in cs.last_message() and "Instantiated" in cs.last_message()
+    enter_event_mode = cs.raw("fmi2EnterEventMode")  # not wrapped by FMU2Slave
+    enter_event_mode.argtypes, enter_event_mode.restype = [c_void_p], c_int
+    assert enter_event_mode(cs.fmu.component) == ERROR
+    assert "Model Exchange function" in cs.last_message()
+    cs.init()
+    assert cs.raw("fmi2EnterInitializationMode")(cs.fmu.component) == ERROR
+    assert cs.raw("fmi2CancelStep")(cs.fmu.component) == ERROR
+    cs.fmu.doStep(0.0, 0.01)
+
+
+def test_step_arguments(cs):
+    cs.init()
+    do_step = cs.raw("fmi2DoStep")
+    for t, h in [(0.0, 0.0), (0.0, -0.1), (0.0, math.nan), (0.5, 0.1)]:
+        assert do_step(cs.fmu.component, t, h, 1) == ERROR, (t, h)
+    assert "differs from the FMU's time" in cs.last_message()
+    cs.fmu.doStep(0.0, 0.01)
+
+
+def test_non_finite_result_discards_the_step(cs):
+    cs.init()
+    cs.fmu.doStep(0.0, 0.01)
+    state = cs.fmu.getFMUstate()
+    cs.set(theta1=1.0, omega1=1e200)
+    assert cs.raw("fmi2DoStep")(cs.fmu.component, 0.01, 0.01, 1) == DISCARD
+    message = cs.last_message()
+    assert "not finite" in message and "omega1 = 1e200" in message, message
+    value = reals([0.0])
+    assert cs.raw("fmi2GetRealStatus")(cs.fmu.component, 2, value) == OK
+    assert value[0] == 0.01  # the last successful time
+    # restore the state saved before the failure and go on
+    cs.fmu.setFMUstate(state)
+    cs.fmu.freeFMUstate(state)
+    cs.fmu.doStep(0.01, 0.01)
+
+
+def test_wrong_guid_is_refused_with_both_guids(fmu):
+    opened = Opened(fmu, guid="{00000000-0000-0000-0000-000000000000}", instantiate=False)
+    try:
+        with pytest.raises(Exception):
+            opened.fmu.instantiate(callbacks=opened.callbacks)
+        message = opened.last_message()
+        assert "00000000-0000-0000-0000-000000000000" in message and opened.md.guid in message
+    finally:
+        opened.fmu.freeLibrary()
+
+
+def test_hostile_state_buffers(cs):
+    cs.init()
+    state = cs.fmu.getFMUstate()
+    data = bytearray(cs.fmu.serializeFMUstate(state))
+    cs.fmu.freeFMUstate(state)
+    deserialize = cs.raw("fmi2DeSerializeFMUstate")
+    cases = {
+        "truncated": data[:-1],
+        "oversized": data + b"\0",
+        "bit flip": data[:40] + bytes([data[40] ^ 1]) + data[41:],
+        "foreign version": data[:8] + b"\x09\0\0\0" + data[12:],
+        "empty": b"",
+    }
+    for what, buffer in cases.items():
+        out = c_void_p()
+        cbuf = create_string_buffer(bytes(buffer), len(buffer)) if buffer else None
+        status = deserialize(cs.fmu.component, cbuf, len(buffer), byref(out))
+        assert status == ERROR, what
+        assert "rejected state buffer" in cs.last_message() or "NULL" in cs.last_message(), what
+        assert not out.value
+    cs.fmu.doStep(0.0, 0.01)
+
+
+def test_logging_categories(fmu):
+    opened = Opened(fmu, logging_on=True)
+    try:
+        opened.init()
+        assert any(category == "logAll" for _, category, _ in opened.messages)
+        categories = (c_char_p * 1)(b"logStatusError")
+        set_debug = opened.raw("fmi2SetDebugLogging")
+        assert set_debug(opened.fmu.component, 0, 1, categories) == OK
+        before = len(opened.messages)
+        opened.raw("fmi2SetReal")(opened.fmu.component, vrs([9999]), 1, reals([0.0]))
+        assert len(opened.messages) == before  # errors switched off
+        assert set_debug(opened.fmu.component, 1, 1, categories) == OK
+        bad = (c_char_p * 1)(b"noSuchCategory")
+        assert set_debug(opened.fmu.component, 1, 1, bad) == ERROR
+        assert "noSuchCategory" in opened.last_message()
+    finally:
+        opened.close()
