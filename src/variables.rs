@@ -533,11 +533,16 @@ pub const MODEL_IDENTIFIER: &str = "TransfemoralKnee";
 /// A GUID derived from the variable table and the crate version: any change
 /// of a variable changes it.
 pub fn guid() -> String {
-    let mut text = format!("{MODEL_IDENTIFIER} {}\n", env!("CARGO_PKG_VERSION"));
-    for (vr, v) in VARIABLES.iter().enumerate() {
+    guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION"))
+}
+
+/// The GUID of a variable table: a name-based UUID (v5) of its full content.
+fn guid_of(variables: &[Variable], enumerations: &[EnumerationType], version: &str) -> String {
+    let mut text = format!("{MODEL_IDENTIFIER} {version}\n");
+    for (vr, v) in variables.iter().enumerate() {
         text += &format!("{vr} {v:?}\n");
     }
-    for e in &ENUMERATIONS {
+    for e in enumerations {
         text += &format!("{e:?}\n");
     }
     let namespace = uuid::Uuid::from_u128(0x5f1c_4a2e_9d8b_4c1e_a7f0_3b6d_2e9c_1a04);
@@ -586,6 +591,23 @@ mod tests {
             .collect();
         let p = params_from_values(&values.try_into().unwrap(), FrictionModel::PaperAbsolute);
         assert_eq!(p, Params::default());
+    }
+
+    #[test]
+    fn guid_changes_with_any_variable_and_the_version() {
+        let base = guid_of(&VARIABLES, &ENUMERATIONS, "1.0.0");
+        let mut changed = VARIABLES;
+        changed[5].description = "another description";
+        assert_ne!(guid_of(&changed, &ENUMERATIONS, "1.0.0"), base);
+        let mut changed = VARIABLES;
+        if let Kind::Real(r) = &mut changed[11].kind {
+            r.start = Some(8.5);
+        }
+        assert_ne!(guid_of(&changed, &ENUMERATIONS, "1.0.0"), base);
+        let mut swapped = VARIABLES;
+        swapped.swap(0, 1);
+        assert_ne!(guid_of(&swapped, &ENUMERATIONS, "1.0.0"), base);
+        assert_ne!(guid_of(&VARIABLES, &ENUMERATIONS, "1.0.1"), base);
     }
 
     #[test]
