@@ -355,19 +355,26 @@ fn parse_marker_csv(file: &Path, text: &str) -> Result<Markers, GaitError> {
     Ok(markers)
 }
 
-/// A second-order digital filter y = (b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²) x.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Biquad {
-    pub b: [f64; 3],
-    /// Denominator coefficients a1, a2 (a0 = 1).
-    pub a: [f64; 2],
+/// A low-pass Butterworth filter run forward and backward (zero lag).
+///
+/// Designed and applied with sci-rs (`butter` as second-order sections,
+/// `sosfiltfilt`): for one section its odd padding of 3·3 = 9 samples and
+/// steady-state initial conditions are those of `scipy.signal.filtfilt` with
+/// `butter(2, …)` in b/a form; tests/python/test_gait_scipy.py checks the
+/// result against scipy to 1e-9.
+#[derive(Debug, Clone)]
+pub struct ZeroLagLowpass {
+    sections: Vec<sci_rs::signal::filter::design::Sos<f64>>,
 }
 
-impl Biquad {
-    /// Second-order Butterworth low-pass by the bilinear transform with
-    /// pre-warping (scipy's `butter(2, fc, fs=fs)`).
-    pub fn butterworth_lowpass(cutoff_hz: f64, sample_hz: f64) -> Result<Self, GaitError> {
-        if !(cutoff_hz > 0.0 && cutoff_hz < sample_hz / 2.0) {
+impl ZeroLagLowpass {
+    /// A 2nd-order Butterworth design (4th order after the two passes),
+    /// bilinear transform with pre-warping.
+    pub fn butterworth(cutoff_hz: f64, sample_hz: f64) -> Result<Self, GaitError> {
+        use sci_rs::signal::filter::design::{
+            DigitalFilter, FilterBandType, FilterOutputType, butter_dyn,
+        };
+        if !(cutoff_hz > 0.0 && cutoff_hz < sample_hz / 2.0 && sample_hz.is_finite()) {
             return Err(GaitError::Filter {
                 reason: format!(
                     "cut-off {cutoff_hz} Hz must lie between 0 and the Nyquist frequency {} Hz",
@@ -375,65 +382,41 @@ impl Biquad {
                 ),
             });
         }
-        let k = (PI * cutoff_hz / sample_hz).tan();
-        let norm = 1.0 + std::f64::consts::SQRT_2 * k + k * k;
-        let b0 = k * k / norm;
-        Ok(Biquad {
-            b: [b0, 2.0 * b0, b0],
-            a: [
-                2.0 * (k * k - 1.0) / norm,
-                (1.0 - std::f64::consts::SQRT_2 * k + k * k) / norm,
-            ],
-        })
+        let design = butter_dyn(
+            2,
+            vec![cutoff_hz],
+            Some(FilterBandType::Lowpass),
+            Some(false),
+            Some(FilterOutputType::Sos),
+            Some(sample_hz),
+        );
+        let DigitalFilter::Sos(sos) = design else {
+            return Err(GaitError::Filter {
+                reason: "the filter design did not return second-order sections".into(),
+            });
+        };
+        Ok(ZeroLagLowpass { sections: sos.sos })
     }
 
-    /// The transposed direct-form II state for a unit step in steady state
-    /// (scipy's `lfilter_zi`).
-    fn step_state(&self) -> [f64; 2] {
-        let [b0, b1, b2] = self.b;
-        let [a1, a2] = self.a;
-        let gain = (b0 + b1 + b2) / (1.0 + a1 + a2);
-        let z1 = b2 - a2 * gain;
-        [b1 - a1 * gain + z1, z1]
+    /// The numerator and denominator of the single section (b0, b1, b2; a1, a2).
+    pub fn coefficients(&self) -> ([f64; 3], [f64; 2]) {
+        let s = &self.sections[0];
+        (s.b, [s.a[1], s.a[2]])
     }
 
-    /// Filters `x` in place from state `z` (transposed direct form II).
-    fn run(&self, x: &mut [f64], mut z: [f64; 2]) {
-        let [b0, b1, b2] = self.b;
-        let [a1, a2] = self.a;
-        for v in x.iter_mut() {
-            let input = *v;
-            let y = b0 * input + z[0];
-            z[0] = b1 * input - a1 * y + z[1];
-            z[1] = b2 * input - a2 * y;
-            *v = y;
-        }
-    }
-
-    /// Zero-phase filtering, forward then backward, as `scipy.signal.filtfilt`
-    /// with its defaults: odd reflection of [`PAD_LEN`] samples at each end
-    /// and steady-state initial conditions scaled by the first sample.
+    /// Filters `x`, which needs more than [`PAD_LEN`] samples.
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, GaitError> {
-        let n = x.len();
-        if n <= PAD_LEN {
+        if x.len() <= PAD_LEN {
             return Err(GaitError::TooShort {
                 what: "signal to filter",
-                samples: n,
+                samples: x.len(),
                 needed: PAD_LEN + 1,
             });
         }
-        let mut ext = Vec::with_capacity(n + 2 * PAD_LEN);
-        ext.extend((1..=PAD_LEN).rev().map(|i| 2.0 * x[0] - x[i]));
-        ext.extend_from_slice(x);
-        ext.extend((1..=PAD_LEN).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
-        let zi = self.step_state();
-        let first = ext[0];
-        self.run(&mut ext, [zi[0] * first, zi[1] * first]);
-        ext.reverse();
-        let first = ext[0];
-        self.run(&mut ext, [zi[0] * first, zi[1] * first]);
-        ext.reverse();
-        Ok(ext[PAD_LEN..PAD_LEN + n].to_vec())
+        Ok(sci_rs::signal::filter::sosfiltfilt_dyn(
+            x.iter(),
+            &self.sections,
+        ))
     }
 }
 
@@ -523,7 +506,7 @@ impl Kinematics {
         }
         let smooth = |x: &[f64]| -> Result<Vec<f64>, GaitError> {
             if filter {
-                Biquad::butterworth_lowpass(CUTOFF_HZ, 1.0 / m.dt)?.filtfilt(x)
+                ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / m.dt)?.filtfilt(x)
             } else {
                 Ok(x.to_vec())
             }

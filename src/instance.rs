@@ -1278,8 +1278,16 @@ impl Instance {
                 self.core.time
             )));
         }
-        let before = self.core;
         let end = t + h;
+        if let Some(stop) = self.core.stop_time {
+            if end > stop + tolerance {
+                return Err(Failure::error(format!(
+                    "{}: the step to {end:?} goes past stopTime = {stop:?} set in fmi2SetupExperiment",
+                    f.name()
+                )));
+            }
+        }
+        let before = self.core;
         if self.derivative_source() == DerivativeSource::Differentiate {
             self.core
                 .history

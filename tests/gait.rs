@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use transfemoral_knee::gait::{
-    self, Biquad, EventKind, GaitError, GaitEvents, Kinematics, Markers,
+    self, EventKind, GaitError, GaitEvents, Kinematics, Markers, ZeroLagLowpass,
 };
 
 fn winter_path() -> PathBuf {
@@ -48,14 +48,18 @@ fn winter_record_events() {
 fn butterworth_coefficients_by_hand() {
     // fc/fs = 1/4: K = tan(π/4) = 1, norm = 2 + √2: b0 = 1/(2+√2), a1 = 0,
     // a2 = (2 − √2)/(2 + √2)
-    let f = Biquad::butterworth_lowpass(25.0, 100.0).unwrap();
+    let (b, a) = ZeroLagLowpass::butterworth(25.0, 100.0)
+        .unwrap()
+        .coefficients();
     let n = 2.0 + std::f64::consts::SQRT_2;
-    assert!((f.b[0] - 1.0 / n).abs() < 1e-15);
-    assert!((f.b[1] - 2.0 / n).abs() < 1e-15);
-    assert!(f.a[0].abs() < 1e-15);
-    assert!((f.a[1] - (2.0 - std::f64::consts::SQRT_2) / n).abs() < 1e-15);
+    // one section: the gain may sit anywhere in b, the polynomial is fixed
+    let gain = b[0] * n;
+    assert!((b[1] / b[0] - 2.0).abs() < 1e-12 && (b[2] / b[0] - 1.0).abs() < 1e-12);
+    assert!((gain - 1.0).abs() < 1e-12, "{b:?}");
+    assert!(a[0].abs() < 1e-12);
+    assert!((a[1] - (2.0 - std::f64::consts::SQRT_2) / n).abs() < 1e-12);
     assert!(matches!(
-        Biquad::butterworth_lowpass(60.0, 100.0),
+        ZeroLagLowpass::butterworth(60.0, 100.0),
         Err(GaitError::Filter { .. })
     ));
 }
@@ -63,7 +67,7 @@ fn butterworth_coefficients_by_hand() {
 #[test]
 fn filtfilt_keeps_constants() {
     // unit DC gain and a steady-state start: a constant passes unchanged
-    let f = Biquad::butterworth_lowpass(6.0, 1.0 / gait::WINTER_DT).unwrap();
+    let f = ZeroLagLowpass::butterworth(6.0, 1.0 / gait::WINTER_DT).unwrap();
     for v in f.filtfilt(&[2.5; 40]).unwrap() {
         assert!((v - 2.5).abs() < 1e-12, "{v}");
     }

@@ -29,7 +29,11 @@ fn declared_dependencies_cover_every_finite_difference_sensitivity() {
         lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
     };
     for model in [FrictionModel::PaperAbsolute, FrictionModel::RelativeKnee] {
-        let p = Params { friction_model: model, beta1: 0.4, ..Params::default() };
+        let p = Params {
+            friction_model: model,
+            beta1: 0.4,
+            ..Params::default()
+        };
         for _ in 0..50 {
             let x: [f64; Inputs::COUNT] = std::array::from_fn(|_| next(-1.5, 1.5));
             for j in 0..Inputs::COUNT {
@@ -70,8 +74,16 @@ fn declared_dependencies_cover_every_finite_difference_sensitivity() {
 fn packaging_is_reproducible() {
     let dir = std::env::temp_dir().join(format!("build-fmu-test-{}", std::process::id()));
     let entries = [
-        Entry { path: "modelDescription.xml".into(), contents: b"<x/>".to_vec(), executable: false },
-        Entry { path: "binaries/linux64/a.so".into(), contents: vec![7; 1000], executable: true },
+        Entry {
+            path: "modelDescription.xml".into(),
+            contents: b"<x/>".to_vec(),
+            executable: false,
+        },
+        Entry {
+            path: "binaries/linux64/a.so".into(),
+            contents: vec![7; 1000],
+            executable: true,
+        },
     ];
     let (a, b) = (dir.join("a.fmu"), dir.join("b.fmu"));
     write_fmu(&a, &entries).unwrap();

@@ -187,3 +187,30 @@ def test_logging_categories(fmu):
         assert "noSuchCategory" in opened.last_message()
     finally:
         opened.close()
+
+
+def test_steps_past_the_stop_time_are_refused(fmu):
+    opened = Opened(fmu)
+    try:
+        opened.fmu.setupExperiment(startTime=0.0, stopTime=0.02)
+        opened.fmu.enterInitializationMode()
+        opened.fmu.exitInitializationMode()
+        opened.fmu.doStep(0.0, 0.02)
+        assert opened.raw("fmi2DoStep")(opened.fmu.component, 0.02, 0.01, 1) == ERROR
+        assert "stopTime" in opened.last_message()
+    finally:
+        opened.close()
+
+
+def test_model_exchange_rejects_co_simulation_derivative_sources(fmu):
+    opened = Opened(fmu, kind="ModelExchange")
+    try:
+        opened.fmu.setupExperiment(startTime=0.0)
+        opened.fmu.enterInitializationMode()
+        opened.fmu.setInteger([opened.vr["derivative_source"]], [3])
+        assert opened.raw("fmi2ExitInitializationMode")(opened.fmu.component) == ERROR
+        assert "Co-Simulation only" in opened.last_message()
+        opened.fmu.setInteger([opened.vr["derivative_source"]], [1])
+        opened.fmu.exitInitializationMode()
+    finally:
+        opened.close()
