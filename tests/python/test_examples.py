@@ -23,5 +23,5 @@ def test_readme_fmpy_snippet_runs(fmu, winter_kinematics, tmp_path):
     (tmp_path / "winter.csv").write_bytes(path.read_bytes())
     (tmp_path / "target").symlink_to(ROOT / "target")
     out = subprocess.run([sys.executable, "-c", snippet], cwd=tmp_path, check=True, capture_output=True, text=True)
-    low, high = map(float, out.stdout.split())
+    low, high = map(float, out.stdout.splitlines()[-1].split())  # FMPy warns about unset inputs first
     assert -25 < low < high < 15  # the knee torque range of Winter's record with beta2 = 0.3
