@@ -5,6 +5,7 @@
 //! - [`model`]: the equations (pure; no FFI, no `unsafe`).
 //! - [`analysis`]: NRMSE, the friction threshold, optimal (β2, F1, F2).
 //! - [`gait`]: marker data → kinematics, gait events.
+//! - [`table`]: kinematics and output tables (CSV).
 //! - [`variables`]: the FMU's variable table, the single source of truth.
 //! - [`instance`]: the FMU instance and FMI state machine, in safe Rust.
 //! - [`fmi`]: the FMI 2.0 C ABI (the only `unsafe` code).
@@ -17,6 +18,7 @@ pub mod fmi;
 pub mod gait;
 pub mod instance;
 pub mod model;
+pub mod table;
 pub mod variables;
 
 pub use model::{FrictionModel, Inputs, ModelError, Outputs, Params, Tau2Components};

@@ -118,7 +118,7 @@ pub const PARAMETER_NAMES: [&str; 10] =
     ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2", "g", "beta1"];
 
 /// The enumeration types.
-pub const ENUMERATIONS: [EnumerationType; 2] = [
+pub static ENUMERATIONS: [EnumerationType; 2] = [
     EnumerationType {
         name: "FrictionModel",
         description: "How the knee friction coefficient beta2 enters the dissipation function",
@@ -270,7 +270,7 @@ const fn enumeration(name: &'static str, description: &'static str, index: usize
 const P: Params = Params::DEFAULT;
 
 /// Every variable of the FMU; the value reference is the index.
-pub const VARIABLES: [Variable; 34] = [
+pub static VARIABLES: [Variable; 34] = [
     input(
         0,
         "Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
@@ -532,8 +532,10 @@ pub const MODEL_IDENTIFIER: &str = "TransfemoralKnee";
 
 /// A GUID derived from the variable table and the crate version: any change
 /// of a variable changes it.
-pub fn guid() -> String {
-    guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION"))
+pub fn guid() -> &'static str {
+    // Computed once: the table is immutable.
+    static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    GUID.get_or_init(|| guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION")))
 }
 
 /// The GUID of a variable table: a name-based UUID (v5) of its full content.

@@ -129,7 +129,7 @@ fn demo(root: &Path, fmu: &Path) -> Result<()> {
     extract(fmu, &dir)?;
     let loaded = Fmu::load(
         &dir.join(format!("binaries/linux64/{MODEL_IDENTIFIER}.so")),
-        &variables::guid(),
+        variables::guid(),
     )?;
     let markers = Markers::read(&root.join("data/WinterTableA1.txt"))?;
     let kinematics = Kinematics::from_markers(&markers, true)?;

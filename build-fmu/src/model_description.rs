@@ -286,7 +286,7 @@ pub fn model_description() -> String {
         &[
             ("fmiVersion", s("2.0")),
             ("modelName", s(MODEL_IDENTIFIER)),
-            ("guid", variables::guid()),
+            ("guid", s(variables::guid())),
             (
                 "description",
                 s(

@@ -4,8 +4,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers};
-use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, Inputs, Outputs, Params};
+use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
+use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, Inputs, Params};
+use transfemoral_knee::table::{KinematicsTable, write_outputs};
 
 #[derive(Parser)]
 #[command(
@@ -146,38 +147,36 @@ fn evaluate(
 ) -> Result<()> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let (header, rows) = gait::read_numeric_csv(path, &text)?;
-    let kin = Kinematics::from_table(path, &header, &rows)?;
+    let table = KinematicsTable::parse(path, &text)?;
+    let n = table.rows.len();
     // Per-row β2, F1, F2 from optional columns, overridden by flags.
     let per_row = |name: &str, flag: Option<f64>, default: f64| -> Result<Vec<f64>> {
-        Ok(match (flag, gait::column(path, &header, name)?) {
-            (Some(v), _) => vec![v; rows.len()],
-            (None, Some(i)) => rows.iter().map(|(_, r)| r[i]).collect(),
-            (None, None) => vec![default; rows.len()],
+        Ok(match flag {
+            Some(v) => vec![v; n],
+            None => table
+                .column(path, name)?
+                .unwrap_or_else(|| vec![default; n]),
         })
     };
     let beta2 = per_row("beta2", beta2, DEFAULT_BETA2)?;
     let f1 = per_row("F1", f1, 0.0)?;
     let f2 = per_row("F2", f2, 0.0)?;
-    let mut w = csv::Writer::from_writer(open_output(output)?);
-    w.write_record(std::iter::once("time").chain(Outputs::NAMES))?;
-    for (i, sample) in kin.inputs(0.0, 0.0, 0.0, None).iter().enumerate() {
+    let samples = table.kinematics.inputs(0.0, 0.0, 0.0, None);
+    let mut outputs = Vec::with_capacity(n);
+    for (i, sample) in samples.iter().enumerate() {
         let x = Inputs {
             beta2: beta2[i],
             f1: f1[i],
             f2: f2[i],
             ..*sample
         };
-        let out = params
-            .evaluate(&x)
-            .with_context(|| format!("{}:{}", path.display(), rows[i].0))?;
-        w.write_record(
-            std::iter::once(kin.time[i])
-                .chain(out.to_array())
-                .map(|v| format!("{v:?}")),
-        )?;
+        outputs.push(
+            params
+                .evaluate(&x)
+                .with_context(|| format!("{}:{}", path.display(), table.rows[i].0))?,
+        );
     }
-    w.flush()?;
+    write_outputs(open_output(output)?, &table.kinematics.time, &outputs)?;
     Ok(())
 }
 

@@ -1,0 +1,108 @@
+//! The co-simulation hot path (fmi2SetReal of the inputs, fmi2DoStep,
+//! fmi2GetReal of outputs) makes no heap allocation: a counting global
+//! allocator sees none during 10 000 steps.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use transfemoral_knee::fmi::*;
+use transfemoral_knee::variables::{self, by_name};
+
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn set_step_get_do_not_allocate() {
+    // control: the counter does see an allocation
+    COUNTING.store(true, Ordering::SeqCst);
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    COUNTING.store(false, Ordering::SeqCst);
+    drop(probe);
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
+
+    let name = CString::new("no-alloc").unwrap();
+    let guid = CString::new(variables::guid()).unwrap();
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    let inputs: Vec<u32> = transfemoral_knee::Inputs::NAMES
+        .iter()
+        .map(|n| by_name(n).unwrap().value_reference())
+        .collect();
+    let outputs = [
+        by_name("tau1").unwrap().value_reference(),
+        by_name("tau2").unwrap().value_reference(),
+    ];
+    for kind in [1, 0] {
+        // SAFETY: valid arguments throughout; the instance is freed at the end.
+        unsafe {
+            let c = fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &callbacks, 0, 0);
+            assert!(!c.is_null());
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!(fmi2EnterInitializationMode(c), 0);
+            assert_eq!(fmi2ExitInitializationMode(c), 0);
+            let mut values = [0.0; 11];
+            let mut out = [0.0; 2];
+            let dt = 1e-3;
+            ALLOCATIONS.store(0, Ordering::SeqCst);
+            COUNTING.store(true, Ordering::SeqCst);
+            for k in 0..10_000 {
+                let t = k as f64 * dt;
+                for (i, v) in values.iter_mut().enumerate() {
+                    *v = (t * (i + 1) as f64).sin();
+                }
+                values[8] = values[8].abs(); // beta2 >= 0
+                assert_eq!(
+                    fmi2SetReal(c, inputs.as_ptr(), inputs.len(), values.as_ptr()),
+                    0
+                );
+                if kind == 1 {
+                    assert_eq!(fmi2DoStep(c, t, dt, 1), 0);
+                } else {
+                    assert_eq!(fmi2SetTime(c, t), 0);
+                }
+                assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 2, out.as_mut_ptr()), 0);
+            }
+            COUNTING.store(false, Ordering::SeqCst);
+            assert_eq!(
+                ALLOCATIONS.load(Ordering::SeqCst),
+                0,
+                "allocations in the step path (fmuType {kind})"
+            );
+            assert!(out.iter().all(|v| v.is_finite()));
+            fmi2FreeInstance(c);
+        }
+    }
+}
