@@ -96,6 +96,14 @@ type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2
 type Free = unsafe extern "C" fn(fmi2Component);
 
 fn c_abi(c: &mut Criterion) {
+    // `cargo bench` builds the rlib only: bring the shared library up to date.
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .status()
+        .expect("cargo runs");
+    assert!(status.success(), "cargo build of the shared library failed");
     let path = library_path();
     // SAFETY: the FMU's own shared library, built by this `cargo bench`.
     let lib = unsafe { Library::new(&path) }.unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -12,7 +12,7 @@ use crate::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
 use crate::model::{Inputs, Outputs, Params};
 use crate::variables::{
     self, Causality, DERIVATIVE_SOURCE, DerivativeSource, ENUMERATIONS, FRICTION_MODEL, Kind,
-    PARAMETER_NAMES, Storage, VARIABLES, Variability, Variable,
+    PARAMETER_NAMES, REAL_ACCESS, RealAccess, Storage, VARIABLES, Variability, Variable,
 };
 use std::fmt;
 
@@ -649,18 +649,33 @@ impl Instance {
 
     /// The model inputs with ω and α taken from the configured source.
     fn effective_inputs(&self) -> Inputs {
-        let mut x = self.core.inputs;
+        self.effective_inputs_of(
+            &self.core.inputs,
+            &self.core.input_derivatives,
+            &self.core.history,
+            self.core.time,
+        )
+    }
+
+    fn effective_inputs_of(
+        &self,
+        inputs: &[f64; Inputs::COUNT],
+        derivatives: &[[f64; 2]; Inputs::COUNT],
+        history: &History,
+        now: f64,
+    ) -> Inputs {
+        let mut x = *inputs;
         match self.derivative_source() {
             DerivativeSource::Inputs => {}
             DerivativeSource::InputDerivatives => {
                 for (theta, omega, alpha) in [(THETA1, OMEGA1, ALPHA1), (THETA2, OMEGA2, ALPHA2)] {
-                    x[omega] = self.core.input_derivatives[theta][0];
-                    x[alpha] = self.core.input_derivatives[theta][1];
+                    x[omega] = derivatives[theta][0];
+                    x[alpha] = derivatives[theta][1];
                 }
             }
             DerivativeSource::Differentiate => {
-                let (w1, w2) = self.core.history.weights(self.core.time);
-                let h = &self.core.history;
+                let (w1, w2) = history.weights(now);
+                let h = history;
                 for (k, (theta, omega, alpha)) in
                     [(THETA1, OMEGA1, ALPHA1), (THETA2, OMEGA2, ALPHA2)]
                         .into_iter()
@@ -705,28 +720,32 @@ impl Instance {
         // Validate every reference before writing anything.
         let mut needs_outputs = false;
         for &vr in vrs {
-            let v = self.variable(f, vr)?;
-            if v.real().is_none() {
-                return Err(wrong_type(f, v, "fmi2GetInteger"));
+            match REAL_ACCESS.get(vr as usize) {
+                Some(a) if a.target != RealAccess::NOT_REAL => {
+                    needs_outputs |= a.target == RealAccess::OUTPUT;
+                }
+                _ => {
+                    let v = self.variable(f, vr)?;
+                    return Err(wrong_type(f, v, "fmi2GetInteger"));
+                }
             }
-            needs_outputs |= matches!(v.storage, Storage::Output(_));
         }
         let outputs = if needs_outputs {
             if self.core.state == ModelState::InitializationMode {
                 // Parameters may still change: evaluate with the current ones.
                 self.refresh_params_for_initialization(f)?;
             }
-            Some(self.outputs(f)?)
+            self.outputs(f)?
         } else {
-            None
+            [0.0; Outputs::COUNT]
         };
         for (value, &vr) in values.iter_mut().zip(vrs) {
-            let v = &VARIABLES[vr as usize];
-            *value = match v.storage {
-                Storage::Input(i) => self.core.inputs[i],
-                Storage::Parameter(i) => self.core.parameters[i],
-                Storage::Output(i) => outputs.expect("computed above")[i],
-                Storage::Enumeration(_) => unreachable!("checked to be real"),
+            let a = &REAL_ACCESS[vr as usize];
+            let i = a.index as usize;
+            *value = match a.target {
+                RealAccess::INPUT => self.core.inputs[i],
+                RealAccess::PARAMETER => self.core.parameters[i],
+                _ => outputs[i],
             };
         }
         Ok(Status::Ok)
@@ -812,46 +831,73 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        let f = Function::SetReal;
+        // Validate every value before storing any (a rejected call changes
+        // nothing). The common case, an input with a valid value, is a few
+        // comparisons; the error path builds the message.
+        let parameters_settable = matches!(
+            self.core.state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = self.variable(f, vr)?;
-            let Some(r) = v.real() else {
-                return Err(wrong_type(f, v, "fmi2SetInteger"));
-            };
-            self.settable(f, v)?;
-            if !value.is_finite() {
-                return Err(Failure::error(format!(
-                    "{}: {} = {value:?} rejected: the value must be finite; {} keeps {:?}",
-                    f.name(),
-                    v.name,
-                    v.name,
-                    self.stored_real(v)
-                )));
-            }
-            if r.min.is_some_and(|m| value < m) || r.max.is_some_and(|m| value > m) {
-                return Err(Failure::error(format!(
-                    "{}: {} = {value:?} {} rejected: outside [{}, {}]; {} keeps {:?}",
-                    f.name(),
-                    v.name,
-                    r.unit,
-                    r.min.map_or("-inf".into(), |m| format!("{m:?}")),
-                    r.max.map_or("inf".into(), |m| format!("{m:?}")),
-                    v.name,
-                    self.stored_real(v)
-                )));
+            let acceptable = REAL_ACCESS.get(vr as usize).is_some_and(|a| {
+                (a.target == RealAccess::INPUT
+                    || (a.target == RealAccess::PARAMETER && parameters_settable))
+                    && value.is_finite()
+                    && value >= a.min
+                    && value <= a.max
+            });
+            if !acceptable {
+                return Err(self.rejected_real(vr, value));
             }
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            match VARIABLES[vr as usize].storage {
-                Storage::Input(i) => self.core.inputs[i] = value,
-                Storage::Parameter(i) => self.core.parameters[i] = value,
-                _ => unreachable!("checked to be settable reals"),
+            let a = &REAL_ACCESS[vr as usize];
+            if a.target == RealAccess::INPUT {
+                self.core.inputs[a.index as usize] = value;
+            } else {
+                self.core.parameters[a.index as usize] = value;
             }
         }
         if !vrs.is_empty() {
             self.outputs = None;
         }
         Ok(Status::Ok)
+    }
+
+    /// Why fmi2SetReal rejects `value` for `vr`.
+    #[cold]
+    #[inline(never)]
+    fn rejected_real(&self, vr: u32, value: f64) -> Failure {
+        let f = Function::SetReal;
+        let v = match self.variable(f, vr) {
+            Ok(v) => v,
+            Err(failure) => return failure,
+        };
+        let Some(r) = v.real() else {
+            return wrong_type(f, v, "fmi2SetInteger");
+        };
+        if let Err(failure) = self.settable(f, v) {
+            return failure;
+        }
+        if !value.is_finite() {
+            return Failure::error(format!(
+                "{}: {} = {value:?} rejected: the value must be finite; {} keeps {:?}",
+                f.name(),
+                v.name,
+                v.name,
+                self.stored_real(v)
+            ));
+        }
+        Failure::error(format!(
+            "{}: {} = {value:?} {} rejected: outside [{}, {}]; {} keeps {:?}",
+            f.name(),
+            v.name,
+            r.unit,
+            r.min.map_or("-inf".into(), |m| format!("{m:?}")),
+            r.max.map_or("inf".into(), |m| format!("{m:?}")),
+            v.name,
+            self.stored_real(v)
+        ))
     }
 
     fn stored_real(&self, v: &Variable) -> f64 {
@@ -1287,44 +1333,51 @@ impl Instance {
                 )));
             }
         }
-        let before = self.core;
-        if self.derivative_source() == DerivativeSource::Differentiate {
-            self.core
-                .history
-                .push(t, [self.core.inputs[THETA1], self.core.inputs[THETA2]]);
-        }
+        // The step works on copies and commits only when the outputs at its
+        // end are finite: a discarded step changes nothing.
+        let mut inputs = self.core.inputs;
+        let mut derivatives = self.core.input_derivatives;
         for i in 0..Inputs::COUNT {
-            let [d1, d2] = self.core.input_derivatives[i];
+            let [d1, d2] = derivatives[i];
             if d1 != 0.0 || d2 != 0.0 {
-                let value = self.core.inputs[i] + h * (d1 + 0.5 * h * d2);
+                let value = inputs[i] + h * (d1 + 0.5 * h * d2);
                 let rate = d1 + h * d2;
                 if !value.is_finite() || !rate.is_finite() {
-                    self.core = before;
-                    return Err(Failure::discard(format!(
+                    return Err(self.discard_step(format!(
                         "{}: input {} extrapolated over the step is not finite ({value:?})",
                         f.name(),
                         Inputs::NAMES[i]
                     )));
                 }
-                self.core.inputs[i] = value;
-                self.core.input_derivatives[i][0] = rate;
+                inputs[i] = value;
+                derivatives[i][0] = rate;
             }
         }
+        let mut history = self.core.history;
+        if self.derivative_source() == DerivativeSource::Differentiate {
+            history.push(t, [self.core.inputs[THETA1], self.core.inputs[THETA2]]);
+        }
+        let x = self.effective_inputs_of(&inputs, &derivatives, &history, end);
+        let out = self.params.evaluate_unchecked(&x);
+        if let Err(e) = out.check_finite() {
+            return Err(self.discard_step(format!("{}: {e}: {}", f.name(), describe_inputs(&x))));
+        }
+        self.core.inputs = inputs;
+        self.core.input_derivatives = derivatives;
+        self.core.history = history;
         self.core.time = end;
-        self.outputs = None;
-        match self.outputs(f) {
-            Ok(_) => {
-                self.core.last_step = Status::Ok;
-                Ok(Status::Ok)
-            }
-            Err(failure) => {
-                self.core = before;
-                self.outputs = None;
-                self.core.last_step = Status::Discard;
-                self.core.state = ModelState::StepFailed;
-                Err(failure)
-            }
-        }
+        self.core.last_step = Status::Ok;
+        self.outputs = Some(out.to_array());
+        Ok(Status::Ok)
+    }
+
+    /// A discarded step: nothing changes but the state (StepFailed) and the
+    /// step status.
+    #[cold]
+    fn discard_step(&mut self, message: String) -> Failure {
+        self.core.last_step = Status::Discard;
+        self.core.state = ModelState::StepFailed;
+        Failure::discard(message)
     }
 }
 

@@ -270,7 +270,9 @@ const fn enumeration(name: &'static str, description: &'static str, index: usize
 const P: Params = Params::DEFAULT;
 
 /// Every variable of the FMU; the value reference is the index.
-pub static VARIABLES: [Variable; 34] = [
+pub static VARIABLES: [Variable; 34] = TABLE;
+
+const TABLE: [Variable; 34] = [
     input(
         0,
         "Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
@@ -490,6 +492,63 @@ pub static VARIABLES: [Variable; 34] = [
         None,
     ),
 ];
+
+/// What fmi2SetReal and fmi2GetReal need of a variable, packed for the
+/// step path: derived at compile time from [`VARIABLES`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealAccess {
+    /// Where the value lives ([`RealAccess::NOT_REAL`] for enumerations).
+    pub target: u8,
+    /// Index into that storage.
+    pub index: u8,
+    /// Bounds (±∞ where the table has none).
+    pub min: f64,
+    pub max: f64,
+}
+
+impl RealAccess {
+    pub const NOT_REAL: u8 = 0;
+    pub const INPUT: u8 = 1;
+    pub const PARAMETER: u8 = 2;
+    pub const OUTPUT: u8 = 3;
+}
+
+const fn real_access(table: &[Variable; 34]) -> [RealAccess; 34] {
+    let mut out = [RealAccess {
+        target: RealAccess::NOT_REAL,
+        index: 0,
+        min: f64::NEG_INFINITY,
+        max: f64::INFINITY,
+    }; 34];
+    let mut i = 0;
+    while i < table.len() {
+        if let Kind::Real(r) = &table[i].kind {
+            let (target, index) = match table[i].storage {
+                Storage::Input(k) => (RealAccess::INPUT, k),
+                Storage::Parameter(k) => (RealAccess::PARAMETER, k),
+                Storage::Output(k) => (RealAccess::OUTPUT, k),
+                Storage::Enumeration(k) => (RealAccess::NOT_REAL, k),
+            };
+            out[i] = RealAccess {
+                target,
+                index: index as u8,
+                min: match r.min {
+                    Some(m) => m,
+                    None => f64::NEG_INFINITY,
+                },
+                max: match r.max {
+                    Some(m) => m,
+                    None => f64::INFINITY,
+                },
+            };
+        }
+        i += 1;
+    }
+    out
+}
+
+/// [`RealAccess`] per value reference.
+pub static REAL_ACCESS: [RealAccess; 34] = real_access(&TABLE);
 
 /// The variable with a value reference.
 pub fn by_value_reference(vr: u32) -> Option<&'static Variable> {
