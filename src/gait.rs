@@ -8,6 +8,9 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+/// Winter's Table A.1, bundled (see data/README.md for its source).
+pub const WINTER_TABLE_A1: &str = include_str!("../data/WinterTableA1.txt");
+
 /// Winter's sampling interval: the TIME column is this grid rounded to 1 ms.
 pub const WINTER_DT: f64 = 0.0143;
 /// Cut-off of the zero-lag low-pass filter, Hz.
@@ -97,10 +100,15 @@ impl Markers {
             file: path.to_owned(),
             source,
         })?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses marker text; `path` names it in errors.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, GaitError> {
         if text.trim_start().starts_with('\'') {
-            parse_winter(path, &text)
+            parse_winter(path, text)
         } else {
-            parse_marker_csv(path, &text)
+            parse_marker_csv(path, text)
         }
     }
 }

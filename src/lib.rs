@@ -5,6 +5,8 @@
 //! - [`model`]: the equations (pure; no FFI, no `unsafe`).
 //! - [`analysis`]: NRMSE, the friction threshold, optimal (β2, F1, F2).
 //! - [`gait`]: marker data → kinematics, gait events.
+//! - [`study`]: the paper's study on a record (windows, force modes).
+//! - [`figures`]: the paper's figures as SVG.
 //! - [`table`]: kinematics and output tables (CSV).
 //! - [`variables`]: the FMU's variable table, the single source of truth.
 //! - [`instance`]: the FMU instance and FMI state machine, in safe Rust.
@@ -13,11 +15,13 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod figures;
 #[allow(unsafe_code)]
 pub mod fmi;
 pub mod gait;
 pub mod instance;
 pub mod model;
+pub mod study;
 pub mod table;
 pub mod variables;
 

@@ -4,8 +4,10 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use transfemoral_knee::analysis::{Bound, Coefficients};
 use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
 use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, Inputs, Params};
+use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
 use transfemoral_knee::table::{KinematicsTable, write_outputs};
 
 #[derive(Parser)]
@@ -56,6 +58,156 @@ enum Command {
     },
     /// Gait events (heel strike, toe-off) of the right foot from raw markers.
     Events { markers: PathBuf },
+    /// The paper's Table 2: NRMSE of its six (F1, F2, beta2) cases, both windows, beside the paper's.
+    Table2 {
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// Steady-state knee torque tau2,ss(theta2) over the stride's shank angles (paper Fig. 2).
+    Steady {
+        /// Horizontal force F1, N.
+        #[arg(long, default_value_t = 160.0, allow_negative_numbers = true)]
+        f1: f64,
+        /// Vertical force F2, N.
+        #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
+        f2: f64,
+        /// Number of shank angles.
+        #[arg(long, default_value_t = 11)]
+        points: usize,
+        /// Write every point as CSV to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// tau2(t) and NRMSE for a list of beta2, F1 or F2 values, the other two fixed as in the
+    /// paper (Figs. 3, 5, 4).
+    Sweep {
+        /// beta2 values (N.m.s/rad), comma-separated; one value fixes it.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        beta2: Option<Vec<f64>>,
+        /// F1 values (N), comma-separated; one value fixes it.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        f1: Option<Vec<f64>>,
+        /// F2 values (N), comma-separated; one value fixes it.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        f2: Option<Vec<f64>>,
+        /// Write the series (time, desired, one column per value) as CSV to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// The (beta2, F1, F2) that minimise the NRMSE; any of them fixed, with optional bounds.
+    Optimize {
+        /// Fix beta2 at this value.
+        #[arg(long)]
+        beta2: Option<f64>,
+        /// Fix F1 at this value (N).
+        #[arg(long, allow_negative_numbers = true)]
+        f1: Option<f64>,
+        /// Fix F2 at this value (N).
+        #[arg(long, allow_negative_numbers = true)]
+        f2: Option<f64>,
+        /// Lower bound of beta2 (default 0: friction is dissipative).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        beta2_min: f64,
+        /// Upper bound of beta2.
+        #[arg(long)]
+        beta2_max: Option<f64>,
+        /// Bounds of F1 (N).
+        #[arg(long, allow_negative_numbers = true)]
+        f1_min: Option<f64>,
+        #[arg(long, allow_negative_numbers = true)]
+        f1_max: Option<f64>,
+        /// Bounds of F2 (N).
+        #[arg(long, allow_negative_numbers = true)]
+        f2_min: Option<f64>,
+        #[arg(long, allow_negative_numbers = true)]
+        f2_max: Option<f64>,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// The friction threshold (paper eq. 19): the beta2 >= 0 with NRMSE <= tolerance.
+    Threshold {
+        /// Horizontal force F1, N.
+        #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+        f1: f64,
+        /// Vertical force F2, N.
+        #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
+        f2: f64,
+        /// Tolerance on the NRMSE, %.
+        #[arg(long, default_value_t = 1.0)]
+        tolerance: f64,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// Writes the analogues of the paper's Figures 2-5 and the knee angle as SVG.
+    Figures {
+        /// Output folder.
+        #[arg(short, long, default_value = "docs/figures")]
+        output: PathBuf,
+        /// Marker file (default: Winter's Table A.1, bundled).
+        #[arg(long)]
+        markers: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum WindowArg {
+    /// Heel strike to the next heel strike.
+    Stride,
+    /// The whole record.
+    Record,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum GrfArg {
+    /// Constant over the window (the paper's assumption).
+    Constant,
+    /// Only between heel strike and toe-off.
+    Stance,
+}
+
+/// Options of every analysis command.
+#[derive(Args)]
+struct StudyArgs {
+    /// Marker file, Winter's format or CSV (default: Winter's Table A.1, bundled).
+    #[arg(long)]
+    markers: Option<PathBuf>,
+    /// Samples the NRMSE is taken over.
+    #[arg(long, value_enum, default_value = "stride")]
+    window: WindowArg,
+    /// How the ground reaction force is applied.
+    #[arg(long, value_enum, default_value = "constant")]
+    grf: GrfArg,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+impl StudyArgs {
+    fn study(&self) -> Result<Study> {
+        let params = self.params.params()?;
+        Ok(match &self.markers {
+            Some(path) => Study::load(path, params)?,
+            None => Study::winter(params)?,
+        })
+    }
+    fn window(&self) -> Window {
+        match self.window {
+            WindowArg::Stride => Window::Stride,
+            WindowArg::Record => Window::Record,
+        }
+    }
+    fn grf(&self) -> GrfMode {
+        match self.grf {
+            GrfArg::Constant => GrfMode::Constant,
+            GrfArg::Stance => GrfMode::Stance,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -126,6 +278,207 @@ impl ParamArgs {
         p.validate()?;
         Ok(p)
     }
+}
+
+fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct Table2Row {
+    f1: f64,
+    f2: f64,
+    beta2: f64,
+    nrmse_stride: f64,
+    nrmse_record: f64,
+    paper: f64,
+}
+
+fn table2(args: &StudyArgs) -> Result<()> {
+    let study = args.study()?;
+    let stride = study.tracking(Window::Stride, args.grf())?;
+    let record = study.tracking(Window::Record, args.grf())?;
+    let mut rows = Vec::new();
+    for (f1, f2, beta2, paper) in TABLE2 {
+        let k = Coefficients { beta2, f1, f2 };
+        rows.push(Table2Row {
+            f1,
+            f2,
+            beta2,
+            nrmse_stride: stride.nrmse(&k)?,
+            nrmse_record: record.nrmse(&k)?,
+            paper,
+        });
+    }
+    if args.json {
+        return print_json(&rows);
+    }
+    println!(
+        "NRMSE of tau2 against beta2 = F1 = F2 = 0, forces {}:",
+        match args.grf() {
+            GrfMode::Constant => "constant (the paper's assumption)",
+            GrfMode::Stance => "in stance only",
+        }
+    );
+    println!(
+        "{:>7} {:>7} {:>6} {:>12} {:>12} {:>11}",
+        "F1 (N)", "F2 (N)", "beta2", "stride (%)", "record (%)", "paper (%)"
+    );
+    for r in &rows {
+        println!(
+            "{:>7} {:>7} {:>6} {:>12.4} {:>12.4} {:>11}",
+            r.f1, r.f2, r.beta2, r.nrmse_stride, r.nrmse_record, r.paper
+        );
+    }
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct SteadyPoint {
+    theta2_deg: f64,
+    tau2_ss: f64,
+}
+
+fn steady(f1: f64, f2: f64, points: usize, output: Option<&Path>, args: &StudyArgs) -> Result<()> {
+    if points < 2 {
+        bail!("--points must be at least 2, got {points}");
+    }
+    let study = args.study()?;
+    let theta2 = &study.kinematics.theta2[study.range(args.window())?];
+    let (lo, hi) = theta2
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let series: Vec<SteadyPoint> = (0..points)
+        .map(|i| {
+            let t = lo + (hi - lo) * i as f64 / (points - 1) as f64;
+            SteadyPoint {
+                theta2_deg: t.to_degrees(),
+                tau2_ss: study.params.steady_state_tau2(t, f1, f2),
+            }
+        })
+        .collect();
+    if let Some(path) = output {
+        let mut w = csv::Writer::from_writer(open_output(Some(path))?);
+        w.write_record(["theta2", "tau2_ss"])?;
+        for p in &series {
+            w.write_record([
+                format!("{:?}", p.theta2_deg.to_radians()),
+                format!("{:?}", p.tau2_ss),
+            ])?;
+        }
+        w.flush()?;
+    }
+    if args.json {
+        return print_json(&series);
+    }
+    println!("steady-state knee torque, F1 = {f1} N, F2 = {f2} N (no beta2 term):");
+    println!("{:>12} {:>14}", "theta2 (deg)", "tau2,ss (N.m)");
+    for p in &series {
+        println!("{:>12.2} {:>14.3}", p.theta2_deg, p.tau2_ss);
+    }
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct SweepRow {
+    beta2: f64,
+    f1: f64,
+    f2: f64,
+    nrmse: f64,
+}
+
+fn sweep(
+    beta2: Option<Vec<f64>>,
+    f1: Option<Vec<f64>>,
+    f2: Option<Vec<f64>>,
+    output: Option<&Path>,
+    args: &StudyArgs,
+) -> Result<()> {
+    let lists = [("beta2", &beta2), ("F1", &f1), ("F2", &f2)];
+    let swept: Vec<&str> = lists
+        .iter()
+        .filter(|(_, l)| l.as_ref().is_some_and(|v| v.len() > 1))
+        .map(|(n, _)| *n)
+        .collect();
+    let given: Vec<&str> = lists
+        .iter()
+        .filter(|(_, l)| l.is_some())
+        .map(|(n, _)| *n)
+        .collect();
+    let name = match (swept.as_slice(), given.as_slice()) {
+        ([one], _) => *one,
+        ([], [one]) => *one,
+        _ => bail!(
+            "give one list of values to sweep (--beta2, --f1 or --f2); the other two are fixed as in the paper or by single values"
+        ),
+    };
+    // the paper's fixed values for each sweep (Figs. 3, 5 and 4)
+    let (d_beta2, d_f1, d_f2) = match name {
+        "beta2" => (0.3, 200.0, 400.0),
+        "F1" => (0.3, 0.0, 400.0),
+        _ => (0.3, 320.0, 0.0),
+    };
+    let single = |l: &Option<Vec<f64>>, d: f64| l.as_ref().map_or(d, |v| v[0]);
+    let values = lists
+        .iter()
+        .find(|(n, _)| *n == name)
+        .and_then(|(_, l)| l.as_ref())
+        .cloned()
+        .unwrap_or_default();
+    let study = args.study()?;
+    let tracking = study.tracking(args.window(), args.grf())?;
+    let mut rows = Vec::new();
+    let mut columns = Vec::new();
+    for v in &values {
+        let k = Coefficients {
+            beta2: if name == "beta2" {
+                *v
+            } else {
+                single(&beta2, d_beta2)
+            },
+            f1: if name == "F1" { *v } else { single(&f1, d_f1) },
+            f2: if name == "F2" { *v } else { single(&f2, d_f2) },
+        };
+        rows.push(SweepRow {
+            beta2: k.beta2,
+            f1: k.f1,
+            f2: k.f2,
+            nrmse: tracking.nrmse(&k)?,
+        });
+        columns.push(tracking.model.tau2(&k));
+    }
+    if let Some(path) = output {
+        let time = study.time(args.window())?;
+        let mut w = csv::Writer::from_writer(open_output(Some(path))?);
+        let header: Vec<String> = ["time".to_string(), "desired".to_string()]
+            .into_iter()
+            .chain(values.iter().map(|v| format!("tau2_{name}_{v}")))
+            .collect();
+        w.write_record(&header)?;
+        for i in 0..time.len() {
+            let row: Vec<String> = [time[i], tracking.desired[i]]
+                .into_iter()
+                .chain(columns.iter().map(|c| c[i]))
+                .map(|v| format!("{v:?}"))
+                .collect();
+            w.write_record(&row)?;
+        }
+        w.flush()?;
+    }
+    if args.json {
+        return print_json(&rows);
+    }
+    println!(
+        "{:>8} {:>8} {:>8} {:>12}",
+        "beta2", "F1 (N)", "F2 (N)", "NRMSE (%)"
+    );
+    for r in &rows {
+        println!("{:>8} {:>8} {:>8} {:>12.4}", r.beta2, r.f1, r.f2, r.nrmse);
+    }
+    Ok(())
 }
 
 fn open_output(path: Option<&Path>) -> Result<Box<dyn Write>> {
@@ -226,6 +579,100 @@ fn run(cli: Cli) -> Result<()> {
             f2,
             &params.params()?,
         )?,
+        Command::Table2 { study } => table2(&study)?,
+        Command::Steady {
+            f1,
+            f2,
+            points,
+            output,
+            study,
+        } => steady(f1, f2, points, output.as_deref(), &study)?,
+        Command::Sweep {
+            beta2,
+            f1,
+            f2,
+            output,
+            study,
+        } => sweep(beta2, f1, f2, output.as_deref(), &study)?,
+        Command::Optimize {
+            beta2,
+            f1,
+            f2,
+            beta2_min,
+            beta2_max,
+            f1_min,
+            f1_max,
+            f2_min,
+            f2_max,
+            study,
+        } => {
+            let bound = |fixed: Option<f64>, lo: Option<f64>, hi: Option<f64>| match fixed {
+                Some(v) => Bound::fixed(v),
+                None => Bound {
+                    lower: lo.unwrap_or(f64::NEG_INFINITY),
+                    upper: hi.unwrap_or(f64::INFINITY),
+                },
+            };
+            let bounds = [
+                bound(beta2, Some(beta2_min), beta2_max),
+                bound(f1, f1_min, f1_max),
+                bound(f2, f2_min, f2_max),
+            ];
+            let s = study.study()?;
+            let opt = s.tracking(study.window(), study.grf())?.optimize(bounds)?;
+            let k = opt.coefficients;
+            if study.json {
+                print_json(&SweepRow {
+                    beta2: k.beta2,
+                    f1: k.f1,
+                    f2: k.f2,
+                    nrmse: opt.nrmse,
+                })?;
+            } else {
+                println!(
+                    "optimum: beta2 = {:.6} N.m.s/rad, F1 = {:.4} N, F2 = {:.4} N",
+                    k.beta2, k.f1, k.f2
+                );
+                println!("NRMSE at the optimum: {:.6} %", opt.nrmse);
+            }
+        }
+        Command::Threshold {
+            f1,
+            f2,
+            tolerance,
+            study,
+        } => {
+            let s = study.study()?;
+            let th = s
+                .tracking(study.window(), study.grf())?
+                .friction_threshold(f1, f2, tolerance)?;
+            if study.json {
+                print_json(&th.map(|t| serde_json::json!({"lower": t.lower, "upper": t.upper})))?;
+            } else {
+                match th {
+                    Some(t) if t.lower == 0.0 => println!(
+                        "beta2,th = {:.6} N.m.s/rad: NRMSE <= {tolerance} % for 0 <= beta2 <= beta2,th (F1 = {f1} N, F2 = {f2} N)",
+                        t.upper
+                    ),
+                    Some(t) => println!(
+                        "NRMSE <= {tolerance} % only for {:.6} <= beta2 <= {:.6} (beta2 = 0 exceeds it; F1 = {f1} N, F2 = {f2} N)",
+                        t.lower, t.upper
+                    ),
+                    None => println!(
+                        "no beta2 >= 0 keeps the NRMSE <= {tolerance} % (F1 = {f1} N, F2 = {f2} N)"
+                    ),
+                }
+            }
+        }
+        Command::Figures { output, markers } => {
+            let s = match markers {
+                Some(p) => Study::load(&p, Params::default())?,
+                None => Study::winter(Params::default())?,
+            };
+            for path in transfemoral_knee::figures::write_all(&s, &output)? {
+                println!("wrote {}", path.display());
+            }
+        }
         Command::Events { markers } => {
             let m = Markers::read(&markers)?;
             let events = GaitEvents::detect(&m)?;
