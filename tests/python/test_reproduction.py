@@ -127,3 +127,18 @@ def test_figures_are_produced_and_the_committed_ones_are_current(knee, tmp_path)
         assert len(data) > 5000 and b"<svg" in data[:200]
         committed = ROOT / "docs" / "figures" / name
         assert committed.read_bytes() == data, f"{committed} is stale: run `knee figures -o docs/figures`"
+
+
+def test_reproduction_document_quotes_the_commands_numbers(knee):
+    """docs/reproduction.md's Table 2 is what `knee table2` prints today."""
+    doc = (ROOT / "docs" / "reproduction.md").read_text()
+    constant = json.loads(run(knee, "table2", "--json").stdout)
+    stance = json.loads(run(knee, "table2", "--grf", "stance", "--json").stdout)
+    for c, s in zip(constant, stance):
+        row = (f"| {c['f1']:g} | {c['f2']:g} | {c['beta2']:g} | {c['paper']:g} | {c['nrmse_stride']:.2f} | "
+               f"{c['nrmse_record']:.2f} | {s['nrmse_stride']:.2f} | {s['nrmse_record']:.2f} |")
+        assert row in doc, row
+    opt = json.loads(run(knee, "optimize", "--beta2", "0.3", "--f1", "320", "--json").stdout)
+    assert f"**{opt['f2']:.2f} N**" in doc
+    th = json.loads(run(knee, "threshold", "--f1", "0", "--f2", "0", "--json").stdout)
+    assert f"**β2,th = {th['upper']:.4f} N·m·s/rad**" in doc
