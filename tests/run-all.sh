@@ -20,16 +20,26 @@ if ! cmp -s "$requirements" "$venv/.requirements"; then
   cp "$requirements" "$venv/.requirements"
 fi
 
-step "libclang (for the fmi crate's bindgen)"
-if ldconfig -p 2>/dev/null | grep -qE 'libclang(-[0-9.]+)?\.so'; then
-  echo "found"
-elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
-  echo "installed libclang-dev"
-else
-  echo "libclang is missing: install it (Debian/Ubuntu: sudo apt-get install libclang-dev) and run again" >&2
-  exit 1
-fi
+# Debian packages the tests need: installed when missing (as root, with apt).
+apt_updated=
+need_package() { # package, test command
+  if eval "$2" >/dev/null 2>&1; then
+    echo "$1: found"
+  elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    [ -n "$apt_updated" ] || { apt-get update -qq; apt_updated=1; }
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$1" >/dev/null
+    echo "$1: installed"
+  else
+    echo "$1 is missing: install it (Debian/Ubuntu: sudo apt-get install $1) and run again" >&2
+    exit 1
+  fi
+}
+
+step "system packages: libclang (the fmi crate's bindgen), mingw-w64 and Wine (win64 binary)"
+need_package libclang-dev "ldconfig -p | grep -qE 'libclang(-[0-9.]+)?\.so'"
+need_package gcc-mingw-w64-x86-64 "command -v x86_64-w64-mingw32-gcc"
+need_package wine64 "test -x /usr/lib/wine/wine64 || command -v wine64"
+rustup target list --installed | grep -qx x86_64-pc-windows-gnu || rustup target add x86_64-pc-windows-gnu
 
 step "cargo fmt --check"
 cargo fmt --all -- --check

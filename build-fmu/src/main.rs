@@ -27,6 +27,124 @@ struct Args {
     /// Where to write the .fmu (default: target/fmu/TransfemoralKnee.fmu).
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// Platforms to build, comma-separated: linux64 (this machine) and win64
+    /// (cross-built with mingw-w64, installed here when missing and possible).
+    #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+    platforms: Vec<String>,
+}
+
+/// A platform folder of the FMU and how to build its binary.
+struct Platform {
+    folder: &'static str,
+    /// Rust target triple (None: the host).
+    target: Option<&'static str>,
+    /// The file cargo writes, and its name in the FMU.
+    built: &'static str,
+    packaged: &'static str,
+}
+
+const PLATFORMS: [Platform; 2] = [
+    Platform {
+        folder: "linux64",
+        target: None,
+        built: "libtransfemoral_knee.so",
+        packaged: "TransfemoralKnee.so",
+    },
+    Platform {
+        folder: "win64",
+        target: Some("x86_64-pc-windows-gnu"),
+        built: "transfemoral_knee.dll",
+        packaged: "TransfemoralKnee.dll",
+    },
+];
+
+fn command_exists(name: &str) -> bool {
+    Command::new(name)
+        .arg("--version")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+/// Makes the Windows cross toolchain available, installing what is missing
+/// where this machine allows it; otherwise says what to install.
+fn ensure_win64_toolchain() -> Result<(), String> {
+    let target = "x86_64-pc-windows-gnu";
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.trim() == target)
+        });
+    match installed {
+        Ok(true) => {}
+        Ok(false) => {
+            println!("installing the Rust target {target} (rustup target add {target})");
+            let ok = Command::new("rustup")
+                .args(["target", "add", target])
+                .status()
+                .is_ok_and(|s| s.success());
+            if !ok {
+                return Err(format!("`rustup target add {target}` failed"));
+            }
+        }
+        Err(_) => {
+            return Err(format!(
+                "rustup is not available: add the Rust target {target} to your toolchain"
+            ));
+        }
+    }
+    let linker = "x86_64-w64-mingw32-gcc";
+    if !command_exists(linker) {
+        if is_root() && command_exists("apt-get") {
+            println!("installing the mingw-w64 linker (apt-get install gcc-mingw-w64-x86-64)");
+            let apt = |args: &[&str]| {
+                Command::new("apt-get")
+                    .args(args)
+                    .env("DEBIAN_FRONTEND", "noninteractive")
+                    .status()
+                    .is_ok_and(|s| s.success())
+            };
+            if !(apt(&["update", "-qq"]) && apt(&["install", "-y", "-qq", "gcc-mingw-w64-x86-64"]))
+            {
+                return Err("apt-get install gcc-mingw-w64-x86-64 failed".into());
+            }
+        } else {
+            return Err(format!(
+                "the linker {linker} is missing: install mingw-w64 (Debian/Ubuntu: sudo apt-get install gcc-mingw-w64-x86-64)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Builds the release shared library for a platform; returns its bytes.
+fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
+        .current_dir(root);
+    let mut dir = target_dir(root);
+    if let Some(target) = platform.target {
+        cmd.args(["--target", target]);
+        dir = dir.join(target);
+    }
+    let status = cmd.status().context("cannot run cargo")?;
+    if !status.success() {
+        bail!("cargo build of the {} library failed", platform.folder);
+    }
+    let library = dir.join("release").join(platform.built);
+    std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
 }
 
 /// The paper's Table 2 cases: (F1, F2, β2, NRMSE % in the paper).
@@ -69,38 +187,41 @@ fn main() -> Result<()> {
         return Ok(());
     }
 
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = Command::new(cargo)
-        .args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
-        .current_dir(&root)
-        .status()
-        .context("cannot run cargo")?;
-    if !status.success() {
-        bail!("cargo build of the shared library failed");
-    }
-    let library = target_dir(&root)
-        .join("release")
-        .join("libtransfemoral_knee.so");
-    let binary =
-        std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))?;
     let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
-    let entries = [
-        Entry {
-            path: "modelDescription.xml".into(),
-            contents: read("modelDescription/modelDescription.xml")?,
-            executable: false,
-        },
-        Entry {
-            path: format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
-            contents: binary,
+    let mut entries = vec![Entry {
+        path: "modelDescription.xml".into(),
+        contents: read("modelDescription/modelDescription.xml")?,
+        executable: false,
+    }];
+    let mut built = Vec::new();
+    for name in &args.platforms {
+        let Some(platform) = PLATFORMS.iter().find(|p| p.folder == name) else {
+            bail!("unknown platform {name:?}: the platforms are linux64 and win64");
+        };
+        if platform.target.is_some()
+            && let Err(why) = ensure_win64_toolchain()
+        {
+            println!(
+                "warning: {} not built: {why}; the FMU carries the other platforms only",
+                platform.folder
+            );
+            continue;
+        }
+        entries.push(Entry {
+            path: format!("binaries/{}/{}", platform.folder, platform.packaged),
+            contents: build_platform(&root, platform)?,
             executable: true,
-        },
-        Entry {
-            path: "documentation/index.html".into(),
-            contents: read("modelDescription/documentation/index.html")?,
-            executable: false,
-        },
-    ];
+        });
+        built.push(platform.folder);
+    }
+    if built.is_empty() {
+        bail!("no platform was built");
+    }
+    entries.push(Entry {
+        path: "documentation/index.html".into(),
+        contents: read("modelDescription/documentation/index.html")?,
+        executable: false,
+    });
     let fmu = args.output.unwrap_or_else(|| {
         target_dir(&root)
             .join("fmu")
@@ -109,12 +230,13 @@ fn main() -> Result<()> {
     write_fmu(&fmu, &entries)?;
     let size = std::fs::metadata(&fmu)?.len();
     println!(
-        "built     {} ({} kB; FMI 2.0 ME + CS; binaries/linux64)",
+        "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
         fmu.display(),
-        size / 1024
+        size / 1024,
+        built.join(", ")
     );
     println!("GUID      {}", variables::guid());
-    if !args.no_demo {
+    if !args.no_demo && built.contains(&"linux64") {
         demo(&root, &fmu)?;
     }
     Ok(())

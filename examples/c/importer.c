@@ -1,7 +1,8 @@
 /*
  * A minimal FMI 2.0 Co-Simulation importer for TransfemoralKnee.
  *
- * Loads binaries/<platform>/TransfemoralKnee.so from an extracted FMU, feeds
+ * Loads binaries/linux64/TransfemoralKnee.so (or, built for Windows,
+ * binaries/win64/TransfemoralKnee.dll) from an extracted FMU, feeds
  * it a kinematics CSV written by `knee inputs` (columns time, theta1, theta2,
  * omega1, omega2, alpha1, alpha2, hip_ax, hip_ay), and prints every output
  * at every sample as CSV.
@@ -9,16 +10,49 @@
  * Build (the FMI 2.0 headers come from the pinned fmpy package):
  *   cc -std=c11 -DTRANSFEMORALKNEE_CHECK_ABI -I<fmpy>/c-code -ImodelDescription \
  *      examples/c/importer.c -ldl -o importer
+ * or for Windows (run it there, or under Wine):
+ *   x86_64-w64-mingw32-gcc -std=c11 -static -DTRANSFEMORALKNEE_CHECK_ABI -I<fmpy>/c-code \
+ *      -ImodelDescription examples/c/importer.c -o importer.exe
  * Run:
  *   ./importer <fmu-dir> kinematics.csv [beta2 F1 F2] > outputs.csv
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "TransfemoralKnee.h"
+
+/* Loading a shared library and its symbols, on POSIX and on Windows. */
+#ifdef _WIN32
+#include <windows.h>
+#define PLATFORM "win64"
+#define LIBRARY "TransfemoralKnee.dll"
+typedef HMODULE library_t;
+static library_t library_open(const char *path) { return LoadLibraryA(path); }
+static int library_symbol(library_t library, const char *name, void *out, size_t size) {
+    FARPROC p = GetProcAddress(library, name);
+    if (!p || size != sizeof p) return 0;
+    memcpy(out, &p, sizeof p);
+    return 1;
+}
+static void library_close(library_t library) { FreeLibrary(library); }
+static const char *library_error(void) { return "LoadLibrary failed"; }
+#else
+#include <dlfcn.h>
+#define PLATFORM "linux64"
+#define LIBRARY "TransfemoralKnee.so"
+typedef void *library_t;
+static library_t library_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static int library_symbol(library_t library, const char *name, void *out, size_t size) {
+    void *p = dlsym(library, name);
+    if (!p || size != sizeof p) return 0;
+    memcpy(out, &p, sizeof p); /* POSIX: a symbol's address converts to a function pointer */
+    return 1;
+}
+static void library_close(library_t library) { dlclose(library); }
+static const char *library_error(void) { return dlerror(); }
+#endif
 
 #define MAX_ROWS 100000
 
@@ -35,8 +69,7 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
 
 #define LOAD(name)                                                                   \
     name##TYPE *name;                                                                \
-    *(void **)(&name) = dlsym(library, #name); /* POSIX: object to function */       \
-    if (!name) {                                                                     \
+    if (!library_symbol(library, #name, &name, sizeof name)) {                       \
         fprintf(stderr, "missing symbol %s\n", #name);                               \
         return 1;                                                                    \
     }
@@ -56,10 +89,10 @@ int main(int argc, char **argv) {
         return 2;
     }
     char path[4096];
-    snprintf(path, sizeof path, "%s/binaries/linux64/TransfemoralKnee.so", argv[1]);
-    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/" LIBRARY, argv[1]);
+    library_t library = library_open(path);
     if (!library) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+        fprintf(stderr, "cannot load %s: %s\n", path, library_error());
         return 1;
     }
     LOAD(fmi2Instantiate)
@@ -90,7 +123,8 @@ int main(int argc, char **argv) {
             char *end;
             rows[n][j] = strtod(p, &end);
             if (end == p) {
-                fprintf(stderr, "%s:%zu: column %d is not a number\n", argv[2], n + 2, j + 1);
+                fprintf(stderr, "%s:%lu: column %d is not a number\n", argv[2],
+                        (unsigned long)(n + 2), j + 1);
                 return 1;
             }
             p = (*end == ',') ? end + 1 : end;
@@ -148,6 +182,6 @@ int main(int argc, char **argv) {
     }
     CHECK(fmi2Terminate(c));
     fmi2FreeInstance(c);
-    dlclose(library);
+    library_close(library);
     return 0;
 }

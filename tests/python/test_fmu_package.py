@@ -31,7 +31,8 @@ def test_validate_fmu_reports_no_problems(fmu):
 def test_archive_contents(fmu):
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
-    assert names == ["modelDescription.xml", "binaries/linux64/TransfemoralKnee.so", "documentation/index.html"]
+    assert names == ["modelDescription.xml", "binaries/linux64/TransfemoralKnee.so",
+                     "binaries/win64/TransfemoralKnee.dll", "documentation/index.html"]
 
 
 def extracted_library(fmu, tmp_path):
