@@ -406,6 +406,13 @@ pub struct Core {
 }
 
 impl Core {
+    /// The model parameters stored in this core.
+    fn params(&self) -> Params {
+        let friction = variables::friction_model_from_item(self.enumerations[FRICTION_MODEL])
+            .expect("stored enumeration values are validated");
+        variables::params_from_values(&self.parameters, friction)
+    }
+
     fn start() -> Self {
         let mut inputs = [0.0; Inputs::COUNT];
         let mut parameters = [0.0; 10];
@@ -593,9 +600,7 @@ impl Instance {
     }
 
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        let friction = variables::friction_model_from_item(self.core.enumerations[FRICTION_MODEL])
-            .expect("stored enumeration values are validated");
-        let params = variables::params_from_values(&self.core.parameters, friction);
+        let params = self.core.params();
         params.validate().map_err(|e| {
             Failure::error(format!("fmi2ExitInitializationMode: {e}; still in initialization mode, set a valid value and call again"))
         })?;
@@ -753,9 +758,7 @@ impl Instance {
 
     /// In initialization mode, outputs use the parameters as set so far.
     fn refresh_params_for_initialization(&mut self, f: Function) -> CallResult<()> {
-        let friction = variables::friction_model_from_item(self.core.enumerations[FRICTION_MODEL])
-            .expect("validated");
-        let params = variables::params_from_values(&self.core.parameters, friction);
+        let params = self.core.params();
         params
             .validate()
             .map_err(|e| Failure::error(format!("{}: cannot compute outputs: {e}", f.name())))?;
@@ -1053,10 +1056,7 @@ impl Instance {
             self.core.state,
             ModelState::Instantiated | ModelState::InitializationMode
         ) {
-            let friction =
-                variables::friction_model_from_item(self.core.enumerations[FRICTION_MODEL])
-                    .expect("validated");
-            self.params = variables::params_from_values(&self.core.parameters, friction);
+            self.params = self.core.params();
         }
         Ok(Status::Ok)
     }
@@ -1218,9 +1218,7 @@ impl Instance {
             state,
             ModelState::Instantiated | ModelState::InitializationMode
         ) {
-            let friction =
-                variables::friction_model_from_item(enumerations[FRICTION_MODEL]).expect("checked");
-            variables::params_from_values(&parameters, friction)
+            core.params()
                 .validate()
                 .map_err(|e| bad(format!("invalid parameters: {e}")))?;
         }

@@ -13,6 +13,7 @@ use std::process::Command;
 use transfemoral_knee::analysis::nrmse;
 use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
 use transfemoral_knee::model::Inputs;
+use transfemoral_knee::study::TABLE2;
 use transfemoral_knee::variables::{self, MODEL_IDENTIFIER};
 
 #[derive(Parser)]
@@ -146,16 +147,6 @@ fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
     let library = dir.join("release").join(platform.built);
     std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
 }
-
-/// The paper's Table 2 cases: (F1, F2, β2, NRMSE % in the paper).
-const TABLE2: [(f64, f64, f64, f64); 6] = [
-    (200.0, 400.0, 0.3, 1.00966),
-    (200.0, 400.0, 0.5, 1.48975),
-    (200.0, 400.0, 0.9, 2.77402),
-    (320.0, 400.0, 0.3, 5.63867),
-    (320.0, 560.0, 0.3, 3.83856),
-    (320.0, 800.0, 0.3, 0.342868),
-];
 
 fn target_dir(root: &Path) -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
