@@ -592,9 +592,14 @@ pub const MODEL_IDENTIFIER: &str = "TransfemoralKnee";
 /// A GUID derived from the variable table and the crate version: any change
 /// of a variable changes it.
 pub fn guid() -> &'static str {
-    // Computed once: the table is immutable.
-    static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    GUID.get_or_init(|| guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION")))
+    // Computed once, kept without a heap allocation: the library may be
+    // unloaded (dlclose) with its statics, and a heap block would leak.
+    static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
+    let bytes = GUID.get_or_init(|| {
+        let text = guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION"));
+        text.as_bytes().try_into().expect("a braced UUID has 38 characters")
+    });
+    std::str::from_utf8(bytes).expect("ASCII")
 }
 
 /// The GUID of a variable table: a name-based UUID (v5) of its full content.

@@ -15,6 +15,7 @@
  *      -ImodelDescription examples/c/importer.c -o importer.exe
  * Run:
  *   ./importer <fmu-dir> kinematics.csv [beta2 F1 F2] > outputs.csv
+ *   ./importer <fmu-dir> --cycles N      (N instantiate/initialize/free cycles, for leak checks)
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -83,9 +84,12 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
         }                                                                            \
     } while (0)
 
+static fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
+
 int main(int argc, char **argv) {
-    if (argc != 3 && argc != 6) {
-        fprintf(stderr, "usage: %s <fmu-dir> kinematics.csv [beta2 F1 F2]\n", argv[0]);
+    if (argc != 3 && argc != 4 && argc != 6) {
+        fprintf(stderr, "usage: %s <fmu-dir> kinematics.csv [beta2 F1 F2]\n"
+                        "       %s <fmu-dir> --cycles N\n", argv[0], argv[0]);
         return 2;
     }
     char path[4096];
@@ -104,6 +108,29 @@ int main(int argc, char **argv) {
     LOAD(fmi2DoStep)
     LOAD(fmi2Terminate)
     LOAD(fmi2FreeInstance)
+
+    if (argc == 4) {
+        if (strcmp(argv[2], "--cycles") != 0) {
+            fprintf(stderr, "expected --cycles N\n");
+            return 2;
+        }
+        long cycles = atol(argv[3]);
+        for (long k = 0; k < cycles; k++) {
+            fmi2Component c = fmi2Instantiate("cycle", k % 2 ? fmi2CoSimulation : fmi2ModelExchange,
+                                              TRANSFEMORALKNEE_GUID, "", &callbacks, fmi2False, fmi2False);
+            if (!c) {
+                fprintf(stderr, "fmi2Instantiate failed in cycle %ld\n", k);
+                return 1;
+            }
+            CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+            CHECK(fmi2EnterInitializationMode(c));
+            CHECK(fmi2ExitInitializationMode(c));
+            fmi2FreeInstance(c);
+        }
+        library_close(library);
+        printf("%ld cycles\n", cycles);
+        return 0;
+    }
 
     FILE *csv = fopen(argv[2], "r");
     if (!csv) {
@@ -140,7 +167,6 @@ int main(int argc, char **argv) {
     double f1 = argc == 6 ? atof(argv[4]) : 0.0;
     double f2 = argc == 6 ? atof(argv[5]) : 0.0;
 
-    fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
     fmi2Component c = fmi2Instantiate("importer", fmi2CoSimulation, TRANSFEMORALKNEE_GUID, "",
                                       &callbacks, fmi2False, fmi2False);
     if (!c) {
