@@ -597,7 +597,9 @@ pub fn guid() -> &'static str {
     static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
     let bytes = GUID.get_or_init(|| {
         let text = guid_of(&VARIABLES, &ENUMERATIONS, env!("CARGO_PKG_VERSION"));
-        text.as_bytes().try_into().expect("a braced UUID has 38 characters")
+        text.as_bytes()
+            .try_into()
+            .expect("a braced UUID has 38 characters")
     });
     std::str::from_utf8(bytes).expect("ASCII")
 }

@@ -358,7 +358,7 @@ fn inputs_strategy() -> impl Strategy<Value = Vec<[f64; 11]>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2_000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases() / 50, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// A state saved before a failure restores a run that continues exactly
     /// as the uninterrupted one (also in the `differentiate` mode).
