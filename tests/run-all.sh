@@ -35,12 +35,16 @@ need_package() { # package, test command
   fi
 }
 
-step "system packages: libclang (the fmi crate's bindgen), mingw-w64 and Wine (win64 binary), valgrind"
+step "system packages: libclang (fmi crate), mingw-w64 + Wine (win64), aarch64 gcc + qemu-user, valgrind"
 need_package libclang-dev "ldconfig -p | grep -qE 'libclang(-[0-9.]+)?\.so'"
 need_package gcc-mingw-w64-x86-64 "command -v x86_64-w64-mingw32-gcc"
 need_package wine64 "test -x /usr/lib/wine/wine64 || command -v wine64"
 need_package valgrind "command -v valgrind"
-rustup target list --installed | grep -qx x86_64-pc-windows-gnu || rustup target add x86_64-pc-windows-gnu
+need_package gcc-aarch64-linux-gnu "command -v aarch64-linux-gnu-gcc"
+need_package qemu-user "command -v qemu-aarch64"
+for target in x86_64-pc-windows-gnu aarch64-unknown-linux-gnu; do
+  rustup target list --installed | grep -qx "$target" || rustup target add "$target"
+done
 
 step "cargo fmt --check"
 cargo fmt --all -- --check

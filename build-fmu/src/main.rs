@@ -28,23 +28,29 @@ struct Args {
     /// Where to write the .fmu (default: target/fmu/TransfemoralKnee.fmu).
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Platforms to build, comma-separated: linux64 (this machine) and win64
-    /// (cross-built with mingw-w64, installed here when missing and possible).
-    #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+    /// Platforms to build, comma-separated: linux64 (this machine), win64
+    /// (mingw-w64) and aarch64-linux (the FMI 3 folder name; FMI 2 has none),
+    /// the cross toolchains installed here when missing and possible.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "linux64,win64,aarch64-linux"
+    )]
     platforms: Vec<String>,
 }
 
 /// A platform folder of the FMU and how to build its binary.
 struct Platform {
     folder: &'static str,
-    /// Rust target triple (None: the host).
-    target: Option<&'static str>,
+    /// Rust target triple, C linker and the Debian package that has it
+    /// (None: the host).
+    target: Option<(&'static str, &'static str, &'static str)>,
     /// The file cargo writes, and its name in the FMU.
     built: &'static str,
     packaged: &'static str,
 }
 
-const PLATFORMS: [Platform; 2] = [
+const PLATFORMS: [Platform; 3] = [
     Platform {
         folder: "linux64",
         target: None,
@@ -53,9 +59,23 @@ const PLATFORMS: [Platform; 2] = [
     },
     Platform {
         folder: "win64",
-        target: Some("x86_64-pc-windows-gnu"),
+        target: Some((
+            "x86_64-pc-windows-gnu",
+            "x86_64-w64-mingw32-gcc",
+            "gcc-mingw-w64-x86-64",
+        )),
         built: "transfemoral_knee.dll",
         packaged: "TransfemoralKnee.dll",
+    },
+    Platform {
+        folder: "aarch64-linux",
+        target: Some((
+            "aarch64-unknown-linux-gnu",
+            "aarch64-linux-gnu-gcc",
+            "gcc-aarch64-linux-gnu",
+        )),
+        built: "libtransfemoral_knee.so",
+        packaged: "TransfemoralKnee.so",
     },
 ];
 
@@ -75,10 +95,9 @@ fn is_root() -> bool {
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 
-/// Makes the Windows cross toolchain available, installing what is missing
-/// where this machine allows it; otherwise says what to install.
-fn ensure_win64_toolchain() -> Result<(), String> {
-    let target = "x86_64-pc-windows-gnu";
+/// Makes a cross toolchain available, installing what is missing where this
+/// machine allows it; otherwise says what to install.
+fn ensure_cross_toolchain(target: &str, linker: &str, package: &str) -> Result<(), String> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()
@@ -105,10 +124,9 @@ fn ensure_win64_toolchain() -> Result<(), String> {
             ));
         }
     }
-    let linker = "x86_64-w64-mingw32-gcc";
     if !command_exists(linker) {
         if is_root() && command_exists("apt-get") {
-            println!("installing the mingw-w64 linker (apt-get install gcc-mingw-w64-x86-64)");
+            println!("installing the linker {linker} (apt-get install {package})");
             let apt = |args: &[&str]| {
                 Command::new("apt-get")
                     .args(args)
@@ -136,8 +154,12 @@ fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
     cmd.args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
         .current_dir(root);
     let mut dir = target_dir(root);
-    if let Some(target) = platform.target {
-        cmd.args(["--target", target]);
+    if let Some((target, linker, _)) = platform.target {
+        let variable = format!(
+            "CARGO_TARGET_{}_LINKER",
+            target.to_uppercase().replace('-', "_")
+        );
+        cmd.args(["--target", target]).env(variable, linker);
         dir = dir.join(target);
     }
     let status = cmd.status().context("cannot run cargo")?;
@@ -187,10 +209,10 @@ fn main() -> Result<()> {
     let mut built = Vec::new();
     for name in &args.platforms {
         let Some(platform) = PLATFORMS.iter().find(|p| p.folder == name) else {
-            bail!("unknown platform {name:?}: the platforms are linux64 and win64");
+            bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
         };
-        if platform.target.is_some()
-            && let Err(why) = ensure_win64_toolchain()
+        if let Some((target, linker, package)) = platform.target
+            && let Err(why) = ensure_cross_toolchain(target, linker, package)
         {
             println!(
                 "warning: {} not built: {why}; the FMU carries the other platforms only",

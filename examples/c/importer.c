@@ -1,8 +1,9 @@
 /*
  * A minimal FMI 2.0 Co-Simulation importer for TransfemoralKnee.
  *
- * Loads binaries/linux64/TransfemoralKnee.so (or, built for Windows,
- * binaries/win64/TransfemoralKnee.dll) from an extracted FMU, feeds
+ * Loads binaries/linux64/TransfemoralKnee.so (built for Windows,
+ * binaries/win64/TransfemoralKnee.dll; for aarch64 Linux,
+ * binaries/aarch64-linux/TransfemoralKnee.so) from an extracted FMU, feeds
  * it a kinematics CSV written by `knee inputs` (columns time, theta1, theta2,
  * omega1, omega2, alpha1, alpha2, hip_ax, hip_ay), and prints every output
  * at every sample as CSV.
@@ -41,7 +42,11 @@ static void library_close(library_t library) { FreeLibrary(library); }
 static const char *library_error(void) { return "LoadLibrary failed"; }
 #else
 #include <dlfcn.h>
+#if defined(__aarch64__)
+#define PLATFORM "aarch64-linux" /* FMI 2.0 names no aarch64 folder: the FMI 3.0 name */
+#else
 #define PLATFORM "linux64"
+#endif
 #define LIBRARY "TransfemoralKnee.so"
 typedef void *library_t;
 static library_t library_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }

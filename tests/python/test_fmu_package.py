@@ -32,7 +32,8 @@ def test_archive_contents(fmu):
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
     assert names == ["modelDescription.xml", "binaries/linux64/TransfemoralKnee.so",
-                     "binaries/win64/TransfemoralKnee.dll", "documentation/index.html"]
+                     "binaries/win64/TransfemoralKnee.dll", "binaries/aarch64-linux/TransfemoralKnee.so",
+                     "documentation/index.html"]
 
 
 def extracted_library(fmu, tmp_path):
