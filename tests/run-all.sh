@@ -42,6 +42,10 @@ need_package wine64 "test -x /usr/lib/wine/wine64 || command -v wine64"
 need_package valgrind "command -v valgrind"
 need_package gcc-aarch64-linux-gnu "command -v aarch64-linux-gnu-gcc"
 need_package qemu-user "command -v qemu-aarch64"
+if ! command -v rustup >/dev/null; then
+  echo "rustup is missing: the cross targets x86_64-pc-windows-gnu and aarch64-unknown-linux-gnu are needed" >&2
+  exit 1
+fi
 for target in x86_64-pc-windows-gnu aarch64-unknown-linux-gnu; do
   rustup target list --installed | grep -qx "$target" || rustup target add "$target"
 done
