@@ -163,21 +163,10 @@ pub fn write_all(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> 
     let mut written = Vec::new();
 
     // Figure 2: steady-state knee torque over the stride's θ2 range
-    let range = study.range(window)?;
-    let theta2 = &study.kinematics.theta2[range];
-    let (lo, hi) = theta2
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(*v), b.max(*v))
-        });
-    let points: Vec<(f64, f64)> = (0..=200)
-        .map(|i| {
-            let t = lo + (hi - lo) * i as f64 / 200.0;
-            (
-                t.to_degrees(),
-                study.params.steady_state_tau2(t, 160.0, 400.0),
-            )
-        })
+    let points: Vec<(f64, f64)> = study
+        .steady_state_curve(window, 160.0, 400.0, 201)?
+        .into_iter()
+        .map(|(t, tau)| (t.to_degrees(), tau))
         .collect();
     let path = dir.join("fig2_steady_state.svg");
     chart(

@@ -125,6 +125,34 @@ impl Study {
         Ok(self.kinematics.time[self.range(window)?].to_vec())
     }
 
+    /// The steady-state knee torque (paper eq. 18) at `points` ≥ 2 shank
+    /// angles spanning the window's θ2 range: (θ2 in rad, τ2,ss in N·m).
+    pub fn steady_state_curve(
+        &self,
+        window: Window,
+        f1: f64,
+        f2: f64,
+        points: usize,
+    ) -> Result<Vec<(f64, f64)>, StudyError> {
+        if points < 2 {
+            return Err(StudyError::Window(format!(
+                "the steady-state curve needs at least 2 points, got {points}"
+            )));
+        }
+        let theta2 = &self.kinematics.theta2[self.range(window)?];
+        let (lo, hi) = theta2
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        Ok((0..points)
+            .map(|i| {
+                let t = lo + (hi - lo) * i as f64 / (points - 1) as f64;
+                (t, self.params.steady_state_tau2(t, f1, f2))
+            })
+            .collect())
+    }
+
     /// NRMSE (%) of one case.
     pub fn nrmse(&self, window: Window, grf: GrfMode, k: Coefficients) -> Result<f64, StudyError> {
         Ok(self.tracking(window, grf)?.nrmse(&k)?)

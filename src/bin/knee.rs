@@ -336,38 +336,27 @@ fn table2(args: &StudyArgs) -> Result<()> {
 
 #[derive(serde::Serialize)]
 struct SteadyPoint {
+    theta2: f64,
     theta2_deg: f64,
     tau2_ss: f64,
 }
 
 fn steady(f1: f64, f2: f64, points: usize, output: Option<&Path>, args: &StudyArgs) -> Result<()> {
-    if points < 2 {
-        bail!("--points must be at least 2, got {points}");
-    }
     let study = args.study()?;
-    let theta2 = &study.kinematics.theta2[study.range(args.window())?];
-    let (lo, hi) = theta2
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(*v), b.max(*v))
-        });
-    let series: Vec<SteadyPoint> = (0..points)
-        .map(|i| {
-            let t = lo + (hi - lo) * i as f64 / (points - 1) as f64;
-            SteadyPoint {
-                theta2_deg: t.to_degrees(),
-                tau2_ss: study.params.steady_state_tau2(t, f1, f2),
-            }
+    let series: Vec<SteadyPoint> = study
+        .steady_state_curve(args.window(), f1, f2, points)?
+        .into_iter()
+        .map(|(t, tau2_ss)| SteadyPoint {
+            theta2: t,
+            theta2_deg: t.to_degrees(),
+            tau2_ss,
         })
         .collect();
     if let Some(path) = output {
         let mut w = csv::Writer::from_writer(open_output(Some(path))?);
         w.write_record(["theta2", "tau2_ss"])?;
         for p in &series {
-            w.write_record([
-                format!("{:?}", p.theta2_deg.to_radians()),
-                format!("{:?}", p.tau2_ss),
-            ])?;
+            w.write_record([format!("{:?}", p.theta2), format!("{:?}", p.tau2_ss)])?;
         }
         w.flush()?;
     }
