@@ -1,6 +1,8 @@
 //! Misuse from Rust through the exported C functions: the standard statuses,
 //! and an instance that stays usable after every rejected call.
 
+mod common;
+
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
@@ -16,36 +18,18 @@ fn vr(name: &str) -> fmi2ValueReference {
 
 struct Cs {
     c: fmi2Component,
-    _name: CString,
 }
 
 impl Cs {
     fn new(kind: fmi2Type) -> Cs {
-        let name = CString::new("rust-test").unwrap();
-        let guid = CString::new(variables::guid()).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        // SAFETY: valid strings and callbacks for the call.
-        let c = unsafe {
-            fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &callbacks, 0, 0)
-        };
-        assert!(!c.is_null());
-        Cs { c, _name: name }
+        Cs {
+            c: common::instantiate("rust-test", kind),
+        }
     }
 
     fn initialized(kind: fmi2Type) -> Cs {
         let cs = Cs::new(kind);
-        // SAFETY: a live instance.
-        unsafe {
-            assert_eq!(fmi2SetupExperiment(cs.c, 0, 0.0, 0.0, 0, 0.0), OK);
-            assert_eq!(fmi2EnterInitializationMode(cs.c), OK);
-            assert_eq!(fmi2ExitInitializationMode(cs.c), OK);
-        }
+        common::initialize(cs.c, &[]);
         cs
     }
 
@@ -75,13 +59,7 @@ fn instantiate_refuses_bad_arguments() {
     let name = CString::new("x").unwrap();
     let guid = CString::new(variables::guid()).unwrap();
     let wrong = CString::new("{not-the-guid}").unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
+    let callbacks = common::callbacks();
     // SAFETY: pointers are valid or NULL, as each case states.
     unsafe {
         assert!(

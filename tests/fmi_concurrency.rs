@@ -1,45 +1,22 @@
 //! Many instances in many threads at once give exactly the results of
 //! sequential runs: instances share no mutable state.
 
-use std::ffi::CString;
-use std::ptr::{null, null_mut};
+mod common;
+
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables::{self, by_name};
 
 /// A Co-Simulation run of `steps` steps whose inputs depend on `seed`;
 /// returns every tau2 and tau_hip bit pattern.
 fn run(seed: u64, steps: usize) -> Vec<u64> {
-    let name = CString::new(format!("thread-{seed}")).unwrap();
-    let guid = CString::new(variables::guid()).unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
-    let inputs: Vec<u32> = transfemoral_knee::Inputs::NAMES
-        .iter()
-        .map(|n| by_name(n).unwrap().value_reference())
-        .collect();
-    let outputs = [
-        by_name("tau2").unwrap().value_reference(),
-        by_name("tau_hip").unwrap().value_reference(),
-    ];
-    let source = by_name("derivative_source").unwrap().value_reference();
+    let inputs = common::input_vrs();
+    let outputs = [common::vr("tau2"), common::vr("tau_hip")];
+    // odd seeds differentiate θ: the history is per instance
+    let source = (common::vr("derivative_source"), 1 + 2 * (seed % 2) as i32);
     let mut result = Vec::with_capacity(2 * steps);
     // SAFETY: valid arguments throughout; the instance is freed at the end.
     unsafe {
-        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &callbacks, 0, 0);
-        assert!(!c.is_null());
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!(fmi2EnterInitializationMode(c), 0);
-        // odd seeds differentiate θ: the history is per instance
-        assert_eq!(
-            fmi2SetInteger(c, &source, 1, &(1 + 2 * (seed % 2) as i32)),
-            0
-        );
-        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let c = common::instantiate(&format!("thread-{seed}"), 1);
+        common::initialize(c, &[source]);
         let dt = 0.01;
         let mut x = [0.0; 11];
         let mut y = [0.0; 2];

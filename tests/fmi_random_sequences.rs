@@ -7,8 +7,9 @@
 //!
 //! `PROPTEST_CASES` sets the number of sequences (default 100 000 here).
 
+mod common;
+
 use proptest::prelude::*;
-use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
 use transfemoral_knee::variables;
@@ -128,28 +129,7 @@ struct Harness {
 
 impl Harness {
     fn new(cs: bool) -> Self {
-        let name = CString::new("random").unwrap();
-        let guid = CString::new(variables::guid()).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        // SAFETY: valid arguments.
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                cs as i32,
-                guid.as_ptr(),
-                null(),
-                &callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
+        let c = common::instantiate("random", cs as i32);
         Harness {
             c,
             cs,

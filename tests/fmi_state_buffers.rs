@@ -3,12 +3,12 @@
 //! fmi2Error, and the instance keeps its state. Soak mode:
 //! `PROPTEST_CASES=1000000 cargo test --release --test fmi_state_buffers`.
 
+mod common;
+
 use proptest::prelude::*;
-use std::ffi::CString;
-use std::ptr::{null, null_mut};
+use std::ptr::null_mut;
 use std::sync::OnceLock;
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables;
 
 struct Instance(fmi2Component);
 // SAFETY: the component is used by one test thread at a time (a Mutex below).
@@ -17,25 +17,12 @@ unsafe impl Send for Instance {}
 fn instance() -> &'static std::sync::Mutex<Instance> {
     static INSTANCE: OnceLock<std::sync::Mutex<Instance>> = OnceLock::new();
     INSTANCE.get_or_init(|| {
-        let name = CString::new("buffers").unwrap();
-        let guid = CString::new(variables::guid()).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        // SAFETY: valid arguments; the instance lives for the whole test run.
-        unsafe {
-            let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &callbacks, 0, 0);
-            assert!(!c.is_null());
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!(fmi2EnterInitializationMode(c), 0);
-            assert_eq!(fmi2ExitInitializationMode(c), 0);
-            assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), 0);
-            std::sync::Mutex::new(Instance(c))
-        }
+        // the instance lives for the whole test run
+        let c = common::instantiate("buffers", 1);
+        common::initialize(c, &[]);
+        // SAFETY: a live instance.
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.01, 1) }, 0);
+        std::sync::Mutex::new(Instance(c))
     })
 }
 

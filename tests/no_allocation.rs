@@ -2,12 +2,11 @@
 //! fmi2GetReal of outputs) makes no heap allocation: a counting global
 //! allocator sees none during 10 000 steps.
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::ffi::CString;
-use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables::{self, by_name};
 
 struct Counting;
 
@@ -48,31 +47,13 @@ fn set_step_get_do_not_allocate() {
     drop(probe);
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
 
-    let name = CString::new("no-alloc").unwrap();
-    let guid = CString::new(variables::guid()).unwrap();
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
-    let inputs: Vec<u32> = transfemoral_knee::Inputs::NAMES
-        .iter()
-        .map(|n| by_name(n).unwrap().value_reference())
-        .collect();
-    let outputs = [
-        by_name("tau1").unwrap().value_reference(),
-        by_name("tau2").unwrap().value_reference(),
-    ];
+    let inputs = common::input_vrs();
+    let outputs = [common::vr("tau1"), common::vr("tau2")];
     for kind in [1, 0] {
         // SAFETY: valid arguments throughout; the instance is freed at the end.
         unsafe {
-            let c = fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &callbacks, 0, 0);
-            assert!(!c.is_null());
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!(fmi2EnterInitializationMode(c), 0);
-            assert_eq!(fmi2ExitInitializationMode(c), 0);
+            let c = common::instantiate("no-alloc", kind);
+            common::initialize(c, &[]);
             let mut values = [0.0; 11];
             let mut out = [0.0; 2];
             let dt = 1e-3;
