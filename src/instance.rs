@@ -1314,7 +1314,7 @@ impl Instance {
                 f.name()
             )));
         }
-        let tolerance = 1e-9 * t.abs().max(h).max(1.0);
+        let tolerance = 1e-9 * t.abs().max(self.core.time.abs()).max(1.0);
         if (t - self.core.time).abs() > tolerance {
             return Err(Failure::error(format!(
                 "{}: currentCommunicationPoint = {t} differs from the FMU's time {} (the end of the previous step)",
@@ -1323,6 +1323,12 @@ impl Instance {
             )));
         }
         let end = t + h;
+        if !end.is_finite() {
+            return Err(Failure::error(format!(
+                "{}: the step from {t:?} by {h:?} ends at a non-finite time",
+                f.name()
+            )));
+        }
         if let Some(stop) = self.core.stop_time {
             if end > stop + tolerance {
                 return Err(Failure::error(format!(

@@ -174,3 +174,17 @@ fn model_exchange_has_no_states() {
         assert_eq!(fmi2DoStep(me.c, 0.0, 0.1, 1), ERROR); // a Co-Simulation function
     }
 }
+
+#[test]
+fn a_step_to_a_non_finite_time_is_refused() {
+    // found by tests/fmi_random_sequences.rs: two steps of 1e308 reached t = inf
+    let cs = Cs::initialized(1);
+    // SAFETY: a live instance.
+    unsafe {
+        assert_eq!(fmi2DoStep(cs.c, 0.0, 1e308, 1), OK);
+        assert_eq!(fmi2DoStep(cs.c, 1e308, 1e308, 1), ERROR);
+        let mut t = 0.0;
+        assert_eq!(fmi2GetRealStatus(cs.c, 2, &mut t), OK);
+        assert_eq!(t, 1e308);
+    }
+}
