@@ -5,7 +5,8 @@
 //! not change the state; OK outputs are finite; the state machine follows
 //! the FMI 2.0 tables (restated here, independently of `src/instance.rs`).
 //!
-//! `PROPTEST_CASES` sets the number of sequences (default 100 000 here).
+//! `PROPTEST_CASES` sets the number of sequences (default 100 000 here);
+//! the seed is fixed unless `PROPTEST_RNG_SEED` is given (`random`: soak).
 
 mod common;
 
@@ -285,15 +286,8 @@ impl Drop for Harness {
     }
 }
 
-fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(100_000)
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(100_000))]
 
     #[test]
     fn random_call_sequences_keep_the_invariants(cs in any::<bool>(), ops in prop::collection::vec(any_op(), 1..24)) {
@@ -338,7 +332,7 @@ fn inputs_strategy() -> impl Strategy<Value = Vec<[f64; 11]>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases() / 50, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(2_000))]
 
     /// A state saved before a failure restores a run that continues exactly
     /// as the uninterrupted one (also in the `differentiate` mode).

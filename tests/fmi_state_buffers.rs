@@ -57,14 +57,6 @@ fn deserialize(c: fmi2Component, bytes: &[u8]) -> fmi2Status {
     status
 }
 
-/// `PROPTEST_CASES` overrides the number of cases (the soak mode).
-fn cases(default: u32) -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 #[derive(Debug, Clone)]
 enum Damage {
     Truncate(usize),
@@ -94,7 +86,7 @@ fn the_intact_buffer_round_trips() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(50_000), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(50_000))]
 
     #[test]
     fn damaged_buffers_are_rejected_and_change_nothing(d in damage()) {
