@@ -4,7 +4,6 @@ FMU's aarch64 library under qemu-user and gives the linux64 outputs.
 FMI 2.0 names no folder for aarch64 Linux; the FMU uses FMI 3.0's
 "aarch64-linux" (see README, "Platforms")."""
 
-import csv
 import shutil
 import subprocess
 import zipfile
@@ -12,7 +11,7 @@ import zipfile
 import pytest
 
 from conftest import ROOT
-from test_c_importer import FMI_HEADERS, compile_c
+from test_c_importer import FMI_HEADERS, assert_matches_linux64
 from test_fmu_package import FMI2_FUNCTIONS
 
 SYSROOT = "/usr/aarch64-linux-gnu"
@@ -49,14 +48,4 @@ def test_aarch64_importer_under_qemu_equals_linux64(fmu_dir, winter_kinematics, 
     with open(tmp_path / "arm.csv", "w") as out:
         subprocess.run([qemu, "-L", SYSROOT, exe, fmu_dir, path, "0.5", "200", "400"], check=True, stdout=out,
                        timeout=600)
-    linux = tmp_path / "linux"
-    result = compile_c(ROOT / "examples/c/importer.c", linux, [FMI_HEADERS, ROOT / "modelDescription"])
-    assert result.returncode == 0, result.stderr
-    with open(tmp_path / "linux.csv", "w") as out:
-        subprocess.run([linux, fmu_dir, path, "0.5", "200", "400"], check=True, stdout=out)
-    arm = list(csv.reader(open(tmp_path / "arm.csv")))
-    x86 = list(csv.reader(open(tmp_path / "linux.csv")))
-    assert len(arm) == len(x86) == 107 and arm[0] == x86[0]
-    for a_row, x_row in zip(arm[1:], x86[1:]):
-        for a, b in zip(a_row, x_row):
-            assert abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(b))), (a, b)
+    assert_matches_linux64(tmp_path / "arm.csv", fmu_dir, path, tmp_path)

@@ -2,6 +2,7 @@
 fmpy package and the generated header (signatures and struct layouts are
 then checked by the C compiler), drives the FMU on Winter's kinematics."""
 
+import csv
 import os
 import shutil
 import subprocess
@@ -67,3 +68,19 @@ def test_a_layout_mismatch_is_a_compile_error(tmp_path):
     (tmp_path / "main.c").write_text('#include "TransfemoralKnee.h"\nint main(void) { return 0; }\n')
     result = compile_c(tmp_path / "main.c", tmp_path / "main", [FMI_HEADERS, tmp_path])
     assert result.returncode != 0 and "fmi2EventInfo" in result.stderr
+
+
+def assert_matches_linux64(other_csv, fmu_dir, kinematics, tmp_path, args=("0.5", "200", "400")):
+    """Runs the linux64 importer on the same inputs and compares its CSV with
+    `other_csv` (written by a cross-built importer) to 1e-12."""
+    linux = tmp_path / "linux-importer"
+    result = compile_c(ROOT / "examples/c/importer.c", linux, [FMI_HEADERS, ROOT / "modelDescription"])
+    assert result.returncode == 0, result.stderr
+    with open(tmp_path / "linux.csv", "w") as out:
+        subprocess.run([linux, fmu_dir, kinematics, *args], check=True, stdout=out)
+    other = list(csv.reader(open(other_csv)))
+    reference = list(csv.reader(open(tmp_path / "linux.csv")))
+    assert len(other) == len(reference) == 107 and other[0] == reference[0]
+    for o_row, r_row in zip(other[1:], reference[1:]):
+        for a, b in zip(o_row, r_row):
+            assert abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(b))), (a, b)

@@ -2,7 +2,6 @@
 the FMI 2.0 functions, and, driven by the C importer cross-compiled for
 Windows and run under Wine, gives the linux64 outputs."""
 
-import csv
 import os
 import shutil
 import subprocess
@@ -11,7 +10,7 @@ import zipfile
 import pytest
 
 from conftest import ROOT, run
-from test_c_importer import FMI_HEADERS, compile_c
+from test_c_importer import FMI_HEADERS, assert_matches_linux64
 from test_fmu_package import FMI2_FUNCTIONS
 
 MINGW = "x86_64-w64-mingw32-gcc"
@@ -69,14 +68,4 @@ def test_windows_importer_under_wine_equals_linux64(fmu_dir, knee, winter_kinema
     with open(tmp_path / "win.csv", "w") as out:
         subprocess.run([wine(), str(exe), str(fmu_dir), str(path), "0.5", "200", "400"], check=True, stdout=out,
                        stderr=subprocess.DEVNULL, env=env, timeout=600)
-    linux = tmp_path / "linux"
-    result = compile_c(ROOT / "examples/c/importer.c", linux, [FMI_HEADERS, ROOT / "modelDescription"])
-    assert result.returncode == 0, result.stderr
-    with open(tmp_path / "linux.csv", "w") as out:
-        subprocess.run([linux, fmu_dir, path, "0.5", "200", "400"], check=True, stdout=out)
-    win_rows = list(csv.reader(open(tmp_path / "win.csv")))
-    linux_rows = list(csv.reader(open(tmp_path / "linux.csv")))
-    assert len(win_rows) == len(linux_rows) == 107 and win_rows[0] == linux_rows[0]
-    for w, l in zip(win_rows[1:], linux_rows[1:]):
-        for a, b in zip(w, l):
-            assert abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(b))), (a, b)
+    assert_matches_linux64(tmp_path / "win.csv", fmu_dir, path, tmp_path)
