@@ -568,6 +568,14 @@ pub fn input_value_reference(i: usize) -> u32 {
         .expect("every input is in the table") as u32
 }
 
+/// Value reference of the model output with index `i` ([`Outputs::NAMES`] order).
+pub fn output_value_reference(i: usize) -> u32 {
+    VARIABLES
+        .iter()
+        .position(|v| v.storage == Storage::Output(i))
+        .expect("every output is in the table") as u32
+}
+
 /// The model parameters from their stored values.
 pub fn params_from_values(values: &[f64; 10], friction_model: FrictionModel) -> Params {
     let [m1, r1, i1, l1, m2, r2, i2, l2, g, beta1] = *values;

@@ -6,15 +6,13 @@ mod common;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables::{self, by_name};
+use transfemoral_knee::variables;
 
 const OK: fmi2Status = 0;
 const DISCARD: fmi2Status = 2;
 const ERROR: fmi2Status = 3;
 
-fn vr(name: &str) -> fmi2ValueReference {
-    by_name(name).unwrap().value_reference()
-}
+use common::vr;
 
 struct Cs {
     c: fmi2Component,

@@ -13,7 +13,6 @@ mod common;
 use proptest::prelude::*;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum St {
@@ -301,8 +300,8 @@ proptest! {
 /// One co-simulation step with the given inputs; returns tau2's bits, or the
 /// status of the first call that failed.
 fn step(c: fmi2Component, t: f64, dt: f64, x: &[f64; 11]) -> Result<u64, i32> {
-    let inputs: Vec<u32> = (0..11).map(variables::input_value_reference).collect();
-    let tau2 = variables::by_name("tau2").unwrap().value_reference();
+    let inputs = common::input_vrs();
+    let tau2 = common::vr("tau2");
     let mut y = 0.0;
     // SAFETY: a live instance and arrays of the stated lengths.
     unsafe {
@@ -339,16 +338,7 @@ proptest! {
     #[test]
     fn a_saved_state_restores_after_a_failure(xs in inputs_strategy(), at in 1usize..7, failure in 0u8..3, source in 1i32..4) {
         let dt = 0.01;
-        let start = |h: &Harness| {
-            let vr = variables::by_name("derivative_source").unwrap().value_reference();
-            // SAFETY: a live instance.
-            unsafe {
-                assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0), 0);
-                assert_eq!(fmi2EnterInitializationMode(h.c), 0);
-                assert_eq!(fmi2SetInteger(h.c, &vr, 1, &source), 0);
-                assert_eq!(fmi2ExitInitializationMode(h.c), 0);
-            }
-        };
+        let start = |h: &Harness| common::initialize(h.c, &[(common::vr("derivative_source"), source)]);
         let reference = Harness::new(true);
         start(&reference);
         let expected: Vec<u64> = xs.iter().enumerate().map(|(k, x)| step(reference.c, k as f64 * dt, dt, x).unwrap()).collect();

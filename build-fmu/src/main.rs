@@ -4,7 +4,6 @@
 
 use anyhow::{Context, Result, bail};
 use build_fmu::importer::Fmu;
-use build_fmu::model_description::output_value_reference;
 use build_fmu::package::{Entry, extract, write_fmu};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
@@ -275,7 +274,7 @@ fn demo(root: &Path, fmu: &Path) -> Result<()> {
     let input_vrs: Vec<u32> = (0..Inputs::COUNT)
         .map(variables::input_value_reference)
         .collect();
-    let tau2 = output_value_reference(1);
+    let tau2 = variables::output_value_reference(1);
     let run = |beta2: f64, f1: f64, f2: f64| -> Result<Vec<f64>> {
         let samples: Vec<Vec<(u32, f64)>> = kinematics
             .inputs(beta2, f1, f2, None)

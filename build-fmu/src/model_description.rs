@@ -431,31 +431,22 @@ pub fn model_description() -> String {
     }
     close(&mut w, "ModelVariables");
 
-    let index = |vr: u32| (vr + 1).to_string();
     let input_deps = output_dependencies();
     let param_deps = parameter_dependencies();
     open(&mut w, "ModelStructure", &[]);
     open(&mut w, "Outputs", &[]);
     for (i, deps) in input_deps.iter().enumerate() {
-        let vr = output_value_reference(i);
-        let (d, k): (Vec<String>, Vec<&str>) = deps
+        let vr = variables::output_value_reference(i);
+        let known: Vec<(u32, &str)> = deps
             .iter()
-            .map(|(j, kind)| (index(variables::input_value_reference(*j)), kind.as_str()))
-            .unzip();
-        empty(
-            &mut w,
-            "Unknown",
-            &[
-                ("index", index(vr)),
-                ("dependencies", d.join(" ")),
-                ("dependenciesKind", k.join(" ")),
-            ],
-        );
+            .map(|(j, kind)| (variables::input_value_reference(*j), kind.as_str()))
+            .collect();
+        unknown(&mut w, vr, &known);
     }
     close(&mut w, "Outputs");
     open(&mut w, "InitialUnknowns", &[]);
     for (i, deps) in input_deps.iter().enumerate() {
-        let vr = output_value_reference(i);
+        let vr = variables::output_value_reference(i);
         // knowns in initialization: inputs and the parameters (initial = exact)
         let mut known: Vec<(u32, &str)> = deps
             .iter()
@@ -470,16 +461,7 @@ pub fn model_description() -> String {
             .chain(param_deps[i].iter().map(|vr| (*vr, "dependent")))
             .collect();
         known.sort_by_key(|(vr, _)| *vr);
-        let (d, k): (Vec<String>, Vec<&str>) = known.iter().map(|(vr, k)| (index(*vr), *k)).unzip();
-        empty(
-            &mut w,
-            "Unknown",
-            &[
-                ("index", index(vr)),
-                ("dependencies", d.join(" ")),
-                ("dependenciesKind", k.join(" ")),
-            ],
-        );
+        unknown(&mut w, vr, &known);
     }
     close(&mut w, "InitialUnknowns");
     close(&mut w, "ModelStructure");
@@ -489,10 +471,18 @@ pub fn model_description() -> String {
     text
 }
 
-/// Value reference of the model output with index `i`.
-pub fn output_value_reference(i: usize) -> u32 {
-    VARIABLES
-        .iter()
-        .position(|v| v.storage == Storage::Output(i))
-        .expect("every output is in the table") as u32
+/// A ModelStructure `Unknown`: the ScalarVariable index (value reference + 1)
+/// of `vr` and its knowns, given as (value reference, dependenciesKind).
+fn unknown(w: &mut W, vr: u32, known: &[(u32, &str)]) {
+    let index = |vr: u32| (vr + 1).to_string();
+    let (d, k): (Vec<String>, Vec<&str>) = known.iter().map(|(v, kind)| (index(*v), *kind)).unzip();
+    empty(
+        w,
+        "Unknown",
+        &[
+            ("index", index(vr)),
+            ("dependencies", d.join(" ")),
+            ("dependenciesKind", k.join(" ")),
+        ],
+    );
 }

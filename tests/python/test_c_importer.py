@@ -48,25 +48,25 @@ def test_c_importer_matches_knee_evaluate(importer, fmu, knee, winter_kinematics
         assert err <= 1e-12, (name, err)
 
 
-def test_a_signature_mismatch_is_a_compile_error(tmp_path):
-    """Control: the header check is not vacuous."""
+def compile_with_edited_header(tmp_path, old, new):
+    """Compiles a file that includes the generated header with `old` replaced by `new`."""
     header = (ROOT / "modelDescription/TransfemoralKnee.h").read_text()
-    broken = header.replace("fmi2Real tolerance,", "fmi2Integer tolerance,", 1)
+    broken = header.replace(old, new, 1)
     assert broken != header
     (tmp_path / "TransfemoralKnee.h").write_text(broken)
     (tmp_path / "main.c").write_text('#include "TransfemoralKnee.h"\nint main(void) { return 0; }\n')
-    result = compile_c(tmp_path / "main.c", tmp_path / "main", [FMI_HEADERS, tmp_path])
+    return compile_c(tmp_path / "main.c", tmp_path / "main", [FMI_HEADERS, tmp_path])
+
+
+def test_a_signature_mismatch_is_a_compile_error(tmp_path):
+    """Control: the header check is not vacuous."""
+    result = compile_with_edited_header(tmp_path, "fmi2Real tolerance,", "fmi2Integer tolerance,")
     assert result.returncode != 0
     assert "fmi2SetupExperiment" in result.stderr
 
 
 def test_a_layout_mismatch_is_a_compile_error(tmp_path):
-    header = (ROOT / "modelDescription/TransfemoralKnee.h").read_text()
-    broken = header.replace("sizeof(fmi2EventInfo) == 32", "sizeof(fmi2EventInfo) == 24", 1)
-    assert broken != header
-    (tmp_path / "TransfemoralKnee.h").write_text(broken)
-    (tmp_path / "main.c").write_text('#include "TransfemoralKnee.h"\nint main(void) { return 0; }\n')
-    result = compile_c(tmp_path / "main.c", tmp_path / "main", [FMI_HEADERS, tmp_path])
+    result = compile_with_edited_header(tmp_path, "sizeof(fmi2EventInfo) == 32", "sizeof(fmi2EventInfo) == 24")
     assert result.returncode != 0 and "fmi2EventInfo" in result.stderr
 
 
