@@ -118,24 +118,14 @@ fn call(
         return fmi2Error;
     };
     let instance = &mut component.instance;
-    if instance.core.state == crate::instance::ModelState::Fatal && f != Function::FreeInstance {
-        instance.log(
-            Status::Fatal,
-            &format!(
-                "{}: the instance had a fatal error before; only fmi2FreeInstance is possible",
-                f.name()
-            ),
-        );
-        return fmi2Fatal;
+    if !instance.may_call(f) {
+        return refuse(instance, f);
     }
     if instance.tracing() {
         let text = f.name();
         instance.trace(text);
     }
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        instance.check_call(f)?;
-        body(instance)
-    }));
+    let outcome = catch_unwind(AssertUnwindSafe(|| body(instance)));
     match outcome {
         Ok(Ok(status)) => status as fmi2Status,
         Ok(Err(failure)) => {
@@ -157,6 +147,30 @@ fn call(
     }
 }
 
+/// A call the state machine or the interface does not allow: logged and
+/// refused (fmi2Fatal after a fatal error, fmi2Error otherwise).
+#[cold]
+#[inline(never)]
+fn refuse(instance: &mut Instance, f: Function) -> fmi2Status {
+    if instance.core.state == crate::instance::ModelState::Fatal {
+        instance.log(
+            Status::Fatal,
+            &format!(
+                "{}: the instance had a fatal error before; only fmi2FreeInstance is possible",
+                f.name()
+            ),
+        );
+        return fmi2Fatal;
+    }
+    if instance.tracing() {
+        let text = f.name();
+        instance.trace(text);
+    }
+    let failure = instance.refusal(f);
+    instance.log(failure.status, &failure.message);
+    failure.status as fmi2Status
+}
+
 /// The instance behind a component pointer, or None for NULL or a foreign pointer.
 fn component<'a>(c: fmi2Component) -> Option<&'a mut Component> {
     if c.is_null() || (c as usize) % std::mem::align_of::<Component>() != 0 {
@@ -169,16 +183,21 @@ fn component<'a>(c: fmi2Component) -> Option<&'a mut Component> {
     (component.magic == COMPONENT_MAGIC).then_some(component)
 }
 
+#[cold]
+fn null_array(f: Function, what: &str, n: size_t) -> Failure {
+    Failure::error(format!(
+        "{}: {what} is NULL but its length is {n}",
+        f.name()
+    ))
+}
+
 /// An input array of `n` elements; NULL is allowed only when `n == 0`.
 fn input_slice<'a, T>(f: Function, what: &str, ptr: *const T, n: size_t) -> CallResult<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
     }
     if ptr.is_null() {
-        return Err(Failure::error(format!(
-            "{}: {what} is NULL but its length is {n}",
-            f.name()
-        )));
+        return Err(null_array(f, what, n));
     }
     // SAFETY: the importer passes an array of n elements (FMI contract),
     // checked non-NULL above; it outlives this call.
@@ -191,10 +210,7 @@ fn output_slice<'a, T>(f: Function, what: &str, ptr: *mut T, n: size_t) -> CallR
         return Ok(&mut []);
     }
     if ptr.is_null() {
-        return Err(Failure::error(format!(
-            "{}: {what} is NULL but its length is {n}",
-            f.name()
-        )));
+        return Err(null_array(f, what, n));
     }
     // SAFETY: the importer passes a writable array of n elements (FMI
     // contract), checked non-NULL above; it outlives this call.

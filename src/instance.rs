@@ -12,7 +12,8 @@ use crate::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
 use crate::model::{Inputs, Outputs, Params};
 use crate::variables::{
     self, Causality, DERIVATIVE_SOURCE, DerivativeSource, ENUMERATIONS, FRICTION_MODEL, Kind,
-    PARAMETER_NAMES, REAL_ACCESS, RealAccess, Storage, VARIABLES, Variability, Variable,
+    PARAMETER_NAMES, REAL_ACCESS, REAL_SETTERS, RealAccess, SETTABLE_REALS, Storage, VARIABLES,
+    Variability, Variable,
 };
 use std::fmt;
 
@@ -120,6 +121,7 @@ pub enum Function {
 
 impl Function {
     /// The C name.
+    #[inline]
     pub fn name(self) -> &'static str {
         use Function::*;
         match self {
@@ -168,6 +170,7 @@ impl Function {
     }
 
     /// The interface a function belongs to (None: both).
+    #[inline]
     pub fn interface(self) -> Option<InterfaceType> {
         use Function::*;
         match self {
@@ -198,6 +201,7 @@ impl Function {
     /// tables for Model Exchange and Co-Simulation, merged: a state belongs to
     /// one interface only). `FreeInstance` is also accepted in `Fatal`, so
     /// that an importer can always release the memory.
+    #[inline]
     pub fn allowed_states(self) -> u32 {
         use Function::*;
         use ModelState as S;
@@ -510,27 +514,31 @@ impl Instance {
         }
     }
 
-    /// Checks the state machine and the interface for a call.
-    pub fn check_call(&self, f: Function) -> CallResult<()> {
-        if let Some(interface) = f.interface() {
-            if interface != self.interface {
-                return Err(Failure::error(format!(
-                    "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",
-                    f.name(),
-                    f.name(),
-                    interface_name(interface),
-                    interface_name(self.interface)
-                )));
-            }
-        }
-        if f.allowed_states() & self.core.state as u32 == 0 {
-            return Err(Failure::error(format!(
+    /// True when the state machine and the interface allow `f` now: for a
+    /// constant `f` one mask test and one compare (the step path's check).
+    #[inline]
+    pub fn may_call(&self, f: Function) -> bool {
+        f.allowed_states() & self.core.state as u32 != 0
+            && f.interface().is_none_or(|i| i == self.interface)
+    }
+
+    /// Why `f` is refused now (for a call that [`Instance::may_call`] refuses).
+    #[cold]
+    pub fn refusal(&self, f: Function) -> Failure {
+        match f.interface() {
+            Some(interface) if interface != self.interface => Failure::error(format!(
+                "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",
+                f.name(),
+                f.name(),
+                interface_name(interface),
+                interface_name(self.interface)
+            )),
+            _ => Failure::error(format!(
                 "{}: illegal call sequence: not allowed in state {}",
                 f.name(),
                 self.core.state
-            )));
+            )),
         }
-        Ok(())
     }
 
     /// Marks the instance unusable after an internal fault.
@@ -643,13 +651,7 @@ impl Instance {
     // ---- variables ----
 
     fn variable(&self, f: Function, vr: u32) -> CallResult<&'static Variable> {
-        variables::by_value_reference(vr).ok_or_else(|| {
-            Failure::error(format!(
-                "{}: unknown value reference {vr} (this FMU has value references 0 to {})",
-                f.name(),
-                VARIABLES.len() - 1
-            ))
-        })
+        variables::by_value_reference(vr).ok_or_else(|| unknown(f, vr))
     }
 
     /// The model inputs with ω and α taken from the configured source.
@@ -722,38 +724,34 @@ impl Instance {
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
         let f = Function::GetReal;
-        // Validate every reference before writing anything.
-        let mut needs_outputs = false;
-        for &vr in vrs {
-            match REAL_ACCESS.get(vr as usize) {
-                Some(a) if a.target != RealAccess::NOT_REAL => {
-                    needs_outputs |= a.target == RealAccess::OUTPUT;
-                }
-                _ => {
-                    let v = self.variable(f, vr)?;
-                    return Err(wrong_type(f, v, "fmi2GetInteger"));
-                }
-            }
-        }
-        let outputs = if needs_outputs {
-            if self.core.state == ModelState::InitializationMode {
-                // Parameters may still change: evaluate with the current ones.
-                self.refresh_params_for_initialization(f)?;
-            }
-            self.outputs(f)?
-        } else {
-            [0.0; Outputs::COUNT]
-        };
+        // One pass. On an error the importer's array may be partly written
+        // (the standard leaves it undefined); the instance never changes.
         for (value, &vr) in values.iter_mut().zip(vrs) {
-            let a = &REAL_ACCESS[vr as usize];
+            let Some(a) = REAL_ACCESS.get(vr as usize) else {
+                return Err(unknown(f, vr));
+            };
             let i = a.index as usize;
             *value = match a.target {
                 RealAccess::INPUT => self.core.inputs[i],
                 RealAccess::PARAMETER => self.core.parameters[i],
-                _ => outputs[i],
+                RealAccess::OUTPUT => match &self.outputs {
+                    Some(outputs) => outputs[i],
+                    None => self.compute_outputs(f)?[i],
+                },
+                _ => return Err(wrong_type(f, &VARIABLES[vr as usize], "fmi2GetInteger")),
             };
         }
         Ok(Status::Ok)
+    }
+
+    /// The outputs when they are not cached; in initialization mode with the
+    /// parameters as set so far.
+    #[inline(never)]
+    fn compute_outputs(&mut self, f: Function) -> CallResult<[f64; Outputs::COUNT]> {
+        if self.core.state == ModelState::InitializationMode {
+            self.refresh_params_for_initialization(f)?;
+        }
+        self.outputs(f)
     }
 
     /// In initialization mode, outputs use the parameters as set so far.
@@ -834,33 +832,31 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        // Validate every value before storing any (a rejected call changes
-        // nothing). The common case, an input with a valid value, is a few
-        // comparisons; the error path builds the message.
-        let parameters_settable = matches!(
+        // One pass into a copy, committed when every value is accepted: a
+        // rejected call changes nothing. Accepting a value is a table load and
+        // two compares; the error path builds the message.
+        let phase = if matches!(
             self.core.state,
             ModelState::Instantiated | ModelState::InitializationMode
-        );
+        ) {
+            variables::BEFORE_INITIALIZED
+        } else {
+            variables::INITIALIZED
+        };
+        let setters = &REAL_SETTERS[phase];
+        let mut staged = [0.0; SETTABLE_REALS];
+        let (inputs, parameters) = staged.split_at_mut(Inputs::COUNT);
+        inputs.copy_from_slice(&self.core.inputs);
+        parameters.copy_from_slice(&self.core.parameters);
         for (&vr, &value) in vrs.iter().zip(values) {
-            let acceptable = REAL_ACCESS.get(vr as usize).is_some_and(|a| {
-                (a.target == RealAccess::INPUT
-                    || (a.target == RealAccess::PARAMETER && parameters_settable))
-                    && value.is_finite()
-                    && value >= a.min
-                    && value <= a.max
-            });
-            if !acceptable {
-                return Err(self.rejected_real(vr, value));
+            match setters.get(vr as usize) {
+                Some(s) if s.accepts(value) => staged[s.slot as usize] = value,
+                _ => return Err(self.rejected_real(vr, value)),
             }
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let a = &REAL_ACCESS[vr as usize];
-            if a.target == RealAccess::INPUT {
-                self.core.inputs[a.index as usize] = value;
-            } else {
-                self.core.parameters[a.index as usize] = value;
-            }
-        }
+        let (inputs, parameters) = staged.split_at(Inputs::COUNT);
+        self.core.inputs.copy_from_slice(inputs);
+        self.core.parameters.copy_from_slice(parameters);
         if !vrs.is_empty() {
             self.outputs = None;
         }
@@ -1307,38 +1303,90 @@ impl Instance {
     /// outputs are computed. A non-finite result discards the step and
     /// leaves every value as it was before the call.
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
-        let f = Function::DoStep;
-        if !t.is_finite() || !h.is_finite() || h <= 0.0 {
-            return Err(Failure::error(format!(
-                "{}: currentCommunicationPoint = {t}, communicationStepSize = {h}: both must be finite and the step size > 0",
-                f.name()
-            )));
+        // All argument checks as plain compares (NaN fails each); the cold
+        // path finds which one failed and says why.
+        let end = t + h;
+        let tolerance = self.time_tolerance(t);
+        let accepted = t.abs() <= f64::MAX
+            && h > 0.0
+            && end.abs() <= f64::MAX
+            && (t - self.core.time).abs() <= tolerance
+            && self
+                .core
+                .stop_time
+                .is_none_or(|stop| end <= stop + tolerance);
+        if !accepted {
+            return Err(self.rejected_step(t, h));
         }
-        let tolerance = 1e-9 * t.abs().max(self.core.time.abs()).max(1.0);
+        let moving = self
+            .core
+            .input_derivatives
+            .iter()
+            .flatten()
+            .fold(false, |any, &d| any | (d != 0.0));
+        if !moving && self.derivative_source() == DerivativeSource::Inputs {
+            // The common case: inputs constant over the step, ω and α given.
+            // Nothing but the time and the outputs changes, so nothing is copied.
+            let out = self
+                .params
+                .evaluate_unchecked(&Inputs::from_array(self.core.inputs))
+                .to_array();
+            if !all_finite(&out) {
+                let x = self.effective_inputs();
+                return Err(self.non_finite_step(&x));
+            }
+            self.core.time = end;
+            self.core.last_step = Status::Ok;
+            self.outputs = Some(out);
+            return Ok(Status::Ok);
+        }
+        self.do_step_extrapolating(t, h, end)
+    }
+
+    /// How far a communication point may be from the FMU's time (rounding of
+    /// the importer's time grid), independent of the step size.
+    #[inline]
+    fn time_tolerance(&self, t: f64) -> f64 {
+        1e-9 * t.abs().max(self.core.time.abs()).max(1.0)
+    }
+
+    /// Why fmi2DoStep refuses the step from `t` by `h`.
+    #[cold]
+    #[inline(never)]
+    fn rejected_step(&self, t: f64, h: f64) -> Failure {
+        let f = Function::DoStep.name();
+        if !t.is_finite() || !h.is_finite() || h <= 0.0 {
+            return Failure::error(format!(
+                "{f}: currentCommunicationPoint = {t}, communicationStepSize = {h}: both must be finite and the step size > 0"
+            ));
+        }
+        let tolerance = self.time_tolerance(t);
         if (t - self.core.time).abs() > tolerance {
-            return Err(Failure::error(format!(
-                "{}: currentCommunicationPoint = {t} differs from the FMU's time {} (the end of the previous step)",
-                f.name(),
+            return Failure::error(format!(
+                "{f}: currentCommunicationPoint = {t} differs from the FMU's time {} (the end of the previous step)",
                 self.core.time
-            )));
+            ));
         }
         let end = t + h;
         if !end.is_finite() {
-            return Err(Failure::error(format!(
-                "{}: the step from {t:?} by {h:?} ends at a non-finite time",
-                f.name()
-            )));
+            return Failure::error(format!(
+                "{f}: the step from {t:?} by {h:?} ends at a non-finite time"
+            ));
         }
-        if let Some(stop) = self.core.stop_time {
-            if end > stop + tolerance {
-                return Err(Failure::error(format!(
-                    "{}: the step to {end:?} goes past stopTime = {stop:?} set in fmi2SetupExperiment",
-                    f.name()
-                )));
-            }
+        match self.core.stop_time {
+            Some(stop) if end > stop + tolerance => Failure::error(format!(
+                "{f}: the step to {end:?} goes past stopTime = {stop:?} set in fmi2SetupExperiment"
+            )),
+            _ => Failure::error(format!("{f}: the step from {t:?} by {h:?} is refused")),
         }
-        // The step works on copies and commits only when the outputs at its
-        // end are finite: a discarded step changes nothing.
+    }
+
+    /// [`Instance::do_step`] with inputs that move over the step (input
+    /// derivatives) or derivatives taken from θ: the step works on copies and
+    /// commits only when the outputs at its end are finite, so a discarded
+    /// step changes nothing.
+    fn do_step_extrapolating(&mut self, t: f64, h: f64, end: f64) -> CallResult {
+        let f = Function::DoStep;
         let mut inputs = self.core.inputs;
         let mut derivatives = self.core.input_derivatives;
         for i in 0..Inputs::COUNT {
@@ -1362,17 +1410,33 @@ impl Instance {
             history.push(t, [self.core.inputs[THETA1], self.core.inputs[THETA2]]);
         }
         let x = self.effective_inputs_of(&inputs, &derivatives, &history, end);
-        let out = self.params.evaluate_unchecked(&x);
-        if let Err(e) = out.check_finite() {
-            return Err(self.discard_step(format!("{}: {e}: {}", f.name(), describe_inputs(&x))));
+        let out = self.params.evaluate_unchecked(&x).to_array();
+        if !all_finite(&out) {
+            return Err(self.non_finite_step(&x));
         }
         self.core.inputs = inputs;
         self.core.input_derivatives = derivatives;
         self.core.history = history;
         self.core.time = end;
         self.core.last_step = Status::Ok;
-        self.outputs = Some(out.to_array());
+        self.outputs = Some(out);
         Ok(Status::Ok)
+    }
+
+    /// The step's outputs are not finite: discard it, naming the output and the inputs.
+    #[cold]
+    #[inline(never)]
+    fn non_finite_step(&mut self, x: &Inputs) -> Failure {
+        let reason = match self.params.evaluate_unchecked(x).check_finite() {
+            Err(e) => e.to_string(),
+            Ok(()) => "an output is not finite".into(),
+        };
+        let message = format!(
+            "{}: {reason}: {}",
+            Function::DoStep.name(),
+            describe_inputs(x)
+        );
+        self.discard_step(message)
     }
 
     /// A discarded step: nothing changes but the state (StepFailed) and the
@@ -1383,6 +1447,21 @@ impl Instance {
         self.core.state = ModelState::StepFailed;
         Failure::discard(message)
     }
+}
+
+#[cold]
+fn unknown(f: Function, vr: u32) -> Failure {
+    Failure::error(format!(
+        "{}: unknown value reference {vr} (this FMU has value references 0 to {})",
+        f.name(),
+        VARIABLES.len() - 1
+    ))
+}
+
+/// True when every value is finite; branch-free, so it vectorizes.
+#[inline]
+fn all_finite<const N: usize>(values: &[f64; N]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 fn interface_name(i: InterfaceType) -> &'static str {

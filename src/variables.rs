@@ -493,17 +493,14 @@ const TABLE: [Variable; 34] = [
     ),
 ];
 
-/// What fmi2SetReal and fmi2GetReal need of a variable, packed for the
-/// step path: derived at compile time from [`VARIABLES`].
+/// What fmi2GetReal needs of a variable, packed for the step path: derived
+/// at compile time from [`VARIABLES`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RealAccess {
     /// Where the value lives ([`RealAccess::NOT_REAL`] for enumerations).
     pub target: u8,
     /// Index into that storage.
     pub index: u8,
-    /// Bounds (±∞ where the table has none).
-    pub min: f64,
-    pub max: f64,
 }
 
 impl RealAccess {
@@ -517,12 +514,10 @@ const fn real_access(table: &[Variable; 34]) -> [RealAccess; 34] {
     let mut out = [RealAccess {
         target: RealAccess::NOT_REAL,
         index: 0,
-        min: f64::NEG_INFINITY,
-        max: f64::INFINITY,
     }; 34];
     let mut i = 0;
     while i < table.len() {
-        if let Kind::Real(r) = &table[i].kind {
+        if let Kind::Real(_) = &table[i].kind {
             let (target, index) = match table[i].storage {
                 Storage::Input(k) => (RealAccess::INPUT, k),
                 Storage::Parameter(k) => (RealAccess::PARAMETER, k),
@@ -532,14 +527,6 @@ const fn real_access(table: &[Variable; 34]) -> [RealAccess; 34] {
             out[i] = RealAccess {
                 target,
                 index: index as u8,
-                min: match r.min {
-                    Some(m) => m,
-                    None => f64::NEG_INFINITY,
-                },
-                max: match r.max {
-                    Some(m) => m,
-                    None => f64::INFINITY,
-                },
             };
         }
         i += 1;
@@ -549,6 +536,74 @@ const fn real_access(table: &[Variable; 34]) -> [RealAccess; 34] {
 
 /// [`RealAccess`] per value reference.
 pub static REAL_ACCESS: [RealAccess; 34] = real_access(&TABLE);
+
+/// Number of reals fmi2SetReal can store: the inputs, then the real parameters.
+pub const SETTABLE_REALS: usize = Inputs::COUNT + PARAMETER_NAMES.len();
+
+/// What fmi2SetReal needs of a variable in one phase of the instance,
+/// derived at compile time from [`VARIABLES`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealSetter {
+    /// Accepted range: the table's bounds, or ±`f64::MAX` where it has none,
+    /// so that `min <= v && v <= max` also rejects NaN and ±∞. NaN for a
+    /// variable that cannot be set in this phase: no value passes.
+    pub min: f64,
+    pub max: f64,
+    /// Slot in the inputs followed by the real parameters
+    /// ([`SETTABLE_REALS`] of them).
+    pub slot: u8,
+}
+
+impl RealSetter {
+    /// Whether fmi2SetReal accepts `value`: two compares, false for NaN.
+    #[inline]
+    pub fn accepts(&self, value: f64) -> bool {
+        self.min <= value && value <= self.max
+    }
+}
+
+/// The two phases of fmi2SetReal: parameters are settable until
+/// fmi2ExitInitializationMode, inputs always.
+pub const BEFORE_INITIALIZED: usize = 0;
+pub const INITIALIZED: usize = 1;
+
+const fn real_setters(table: &[Variable; 34], parameters_settable: bool) -> [RealSetter; 34] {
+    let refused = RealSetter {
+        min: f64::NAN,
+        max: f64::NAN,
+        slot: 0,
+    };
+    let mut out = [refused; 34];
+    let mut i = 0;
+    while i < table.len() {
+        if let Kind::Real(r) = &table[i].kind {
+            let slot = match table[i].storage {
+                Storage::Input(k) => Some(k),
+                Storage::Parameter(k) if parameters_settable => Some(Inputs::COUNT + k),
+                _ => None,
+            };
+            if let Some(slot) = slot {
+                out[i] = RealSetter {
+                    min: match r.min {
+                        Some(m) => m,
+                        None => f64::MIN,
+                    },
+                    max: match r.max {
+                        Some(m) => m,
+                        None => f64::MAX,
+                    },
+                    slot: slot as u8,
+                };
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
+/// [`RealSetter`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]) and value reference.
+pub static REAL_SETTERS: [[RealSetter; 34]; 2] =
+    [real_setters(&TABLE, true), real_setters(&TABLE, false)];
 
 /// The variable with a value reference.
 pub fn by_value_reference(vr: u32) -> Option<&'static Variable> {
