@@ -402,6 +402,9 @@ pub struct Core {
     pub inputs: [f64; Inputs::COUNT],
     /// First and second time derivatives of each input (Co-Simulation).
     pub input_derivatives: [[f64; 2]; Inputs::COUNT],
+    /// Whether any input derivative is nonzero (so inputs move over a step):
+    /// derived from `input_derivatives` wherever they change, not serialized.
+    pub inputs_move: bool,
     pub parameters: [f64; 10],
     pub enumerations: [i32; 2],
     pub history: History,
@@ -437,6 +440,7 @@ impl Core {
             stop_time: None,
             inputs,
             input_derivatives: [[0.0; 2]; Inputs::COUNT],
+            inputs_move: false,
             parameters,
             enumerations,
             history: History::default(),
@@ -832,9 +836,6 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        // One pass into a copy, committed when every value is accepted: a
-        // rejected call changes nothing. Accepting a value is a table load and
-        // two compares; the error path builds the message.
         let phase = if matches!(
             self.core.state,
             ModelState::Instantiated | ModelState::InitializationMode
@@ -844,15 +845,35 @@ impl Instance {
             variables::INITIALIZED
         };
         let setters = &REAL_SETTERS[phase];
+        if let (Ok(vrs), Ok(values)) = (
+            <&[u32; Inputs::COUNT]>::try_from(vrs),
+            <&[f64; Inputs::COUNT]>::try_from(values),
+        ) {
+            // The usual call, all inputs in their order: fixed-size compares
+            // without branches, then one copy.
+            let block = &variables::INPUT_BLOCK;
+            let accepted = (block.min.iter().zip(&block.max).zip(values))
+                .fold(true, |ok, ((min, max), value)| {
+                    ok & (min <= value) & (value <= max)
+                });
+            if accepted && *vrs == block.value_references {
+                self.core.inputs = *values;
+                self.outputs = None;
+                return Ok(Status::Ok);
+            }
+            // Another set of variables, or a rejected value: the general path.
+        }
+        // One pass into a copy, committed when every value is accepted: a
+        // rejected call changes nothing. The error path builds the message.
         let mut staged = [0.0; SETTABLE_REALS];
         let (inputs, parameters) = staged.split_at_mut(Inputs::COUNT);
         inputs.copy_from_slice(&self.core.inputs);
         parameters.copy_from_slice(&self.core.parameters);
         for (&vr, &value) in vrs.iter().zip(values) {
-            match setters.get(vr as usize) {
-                Some(s) if s.accepts(value) => staged[s.slot as usize] = value,
-                _ => return Err(self.rejected_real(vr, value)),
+            if !setters.accepts(vr as usize, value) {
+                return Err(self.rejected_real(vr, value));
             }
+            staged[setters.slot[vr as usize] as usize] = value;
         }
         let (inputs, parameters) = staged.split_at(Inputs::COUNT);
         self.core.inputs.copy_from_slice(inputs);
@@ -1205,6 +1226,7 @@ impl Instance {
             stop_time: (has_stop == 1).then_some(stop),
             inputs,
             input_derivatives,
+            inputs_move: any_nonzero(&input_derivatives),
             parameters,
             enumerations,
             history,
@@ -1292,6 +1314,7 @@ impl Instance {
                 self.core.input_derivatives[i][order as usize - 1] = value;
             }
         }
+        self.core.inputs_move = any_nonzero(&self.core.input_derivatives);
         if !vrs.is_empty() {
             self.outputs = None;
         }
@@ -1318,13 +1341,7 @@ impl Instance {
         if !accepted {
             return Err(self.rejected_step(t, h));
         }
-        let moving = self
-            .core
-            .input_derivatives
-            .iter()
-            .flatten()
-            .fold(false, |any, &d| any | (d != 0.0));
-        if !moving && self.derivative_source() == DerivativeSource::Inputs {
+        if !self.core.inputs_move && self.derivative_source() == DerivativeSource::Inputs {
             // The common case: inputs constant over the step, ω and α given.
             // Nothing but the time and the outputs changes, so nothing is copied.
             let out = self
@@ -1416,6 +1433,7 @@ impl Instance {
         }
         self.core.inputs = inputs;
         self.core.input_derivatives = derivatives;
+        self.core.inputs_move = any_nonzero(&derivatives);
         self.core.history = history;
         self.core.time = end;
         self.core.last_step = Status::Ok;
@@ -1456,6 +1474,10 @@ fn unknown(f: Function, vr: u32) -> Failure {
         f.name(),
         VARIABLES.len() - 1
     ))
+}
+
+fn any_nonzero(derivatives: &[[f64; 2]; Inputs::COUNT]) -> bool {
+    derivatives.iter().flatten().any(|&d| d != 0.0)
 }
 
 /// True when every value is finite; branch-free, so it vectorizes.

@@ -540,25 +540,28 @@ pub static REAL_ACCESS: [RealAccess; 34] = real_access(&TABLE);
 /// Number of reals fmi2SetReal can store: the inputs, then the real parameters.
 pub const SETTABLE_REALS: usize = Inputs::COUNT + PARAMETER_NAMES.len();
 
-/// What fmi2SetReal needs of a variable in one phase of the instance,
-/// derived at compile time from [`VARIABLES`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RealSetter {
+/// What fmi2SetReal needs of the variables in one phase of the instance,
+/// per value reference, derived at compile time from [`VARIABLES`]; columns
+/// rather than records, so that a run of values is checked in vector
+/// registers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RealSetters {
     /// Accepted range: the table's bounds, or ±`f64::MAX` where it has none,
     /// so that `min <= v && v <= max` also rejects NaN and ±∞. NaN for a
     /// variable that cannot be set in this phase: no value passes.
-    pub min: f64,
-    pub max: f64,
+    pub min: [f64; 34],
+    pub max: [f64; 34],
     /// Slot in the inputs followed by the real parameters
     /// ([`SETTABLE_REALS`] of them).
-    pub slot: u8,
+    pub slot: [u8; 34],
 }
 
-impl RealSetter {
-    /// Whether fmi2SetReal accepts `value`: two compares, false for NaN.
+impl RealSetters {
+    /// Whether fmi2SetReal accepts `value` for value reference `vr`: two
+    /// compares, false for NaN and for a variable not settable now.
     #[inline]
-    pub fn accepts(&self, value: f64) -> bool {
-        self.min <= value && value <= self.max
+    pub fn accepts(&self, vr: usize, value: f64) -> bool {
+        vr < self.min.len() && self.min[vr] <= value && value <= self.max[vr]
     }
 }
 
@@ -567,13 +570,12 @@ impl RealSetter {
 pub const BEFORE_INITIALIZED: usize = 0;
 pub const INITIALIZED: usize = 1;
 
-const fn real_setters(table: &[Variable; 34], parameters_settable: bool) -> [RealSetter; 34] {
-    let refused = RealSetter {
-        min: f64::NAN,
-        max: f64::NAN,
-        slot: 0,
+const fn real_setters(table: &[Variable; 34], parameters_settable: bool) -> RealSetters {
+    let mut out = RealSetters {
+        min: [f64::NAN; 34],
+        max: [f64::NAN; 34],
+        slot: [0; 34],
     };
-    let mut out = [refused; 34];
     let mut i = 0;
     while i < table.len() {
         if let Kind::Real(r) = &table[i].kind {
@@ -583,17 +585,15 @@ const fn real_setters(table: &[Variable; 34], parameters_settable: bool) -> [Rea
                 _ => None,
             };
             if let Some(slot) = slot {
-                out[i] = RealSetter {
-                    min: match r.min {
-                        Some(m) => m,
-                        None => f64::MIN,
-                    },
-                    max: match r.max {
-                        Some(m) => m,
-                        None => f64::MAX,
-                    },
-                    slot: slot as u8,
+                out.min[i] = match r.min {
+                    Some(m) => m,
+                    None => f64::MIN,
                 };
+                out.max[i] = match r.max {
+                    Some(m) => m,
+                    None => f64::MAX,
+                };
+                out.slot[i] = slot as u8;
             }
         }
         i += 1;
@@ -601,9 +601,41 @@ const fn real_setters(table: &[Variable; 34], parameters_settable: bool) -> [Rea
     out
 }
 
-/// [`RealSetter`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]) and value reference.
-pub static REAL_SETTERS: [[RealSetter; 34]; 2] =
+/// [`RealSetters`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]).
+pub static REAL_SETTERS: [RealSetters; 2] =
     [real_setters(&TABLE, true), real_setters(&TABLE, false)];
+
+/// The inputs' value references and accepted ranges in [`Inputs::NAMES`]
+/// order, for the usual fmi2SetReal call that sets all inputs at once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputBlock {
+    pub value_references: [u32; Inputs::COUNT],
+    /// As in [`RealSetters`]: ±`f64::MAX` where the table has no bound.
+    pub min: [f64; Inputs::COUNT],
+    pub max: [f64; Inputs::COUNT],
+}
+
+const fn input_block(table: &[Variable; 34]) -> InputBlock {
+    let setters = real_setters(table, false);
+    let mut out = InputBlock {
+        value_references: [u32::MAX; Inputs::COUNT],
+        min: [f64::NAN; Inputs::COUNT],
+        max: [f64::NAN; Inputs::COUNT],
+    };
+    let mut vr = 0;
+    while vr < table.len() {
+        if let Storage::Input(i) = table[vr].storage {
+            out.value_references[i] = vr as u32;
+            out.min[i] = setters.min[vr];
+            out.max[i] = setters.max[vr];
+        }
+        vr += 1;
+    }
+    out
+}
+
+/// [`InputBlock`] of this FMU.
+pub static INPUT_BLOCK: InputBlock = input_block(&TABLE);
 
 /// The variable with a value reference.
 pub fn by_value_reference(vr: u32) -> Option<&'static Variable> {
