@@ -69,7 +69,8 @@ fn library_path() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
-    target.join("release/libtransfemoral_knee.so")
+    // The profile build-fmu packages (LTO, one codegen unit).
+    target.join("fmu-release/libtransfemoral_knee.so")
 }
 
 type Instantiate = unsafe extern "C" fn(
@@ -96,10 +97,17 @@ type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2
 type Free = unsafe extern "C" fn(fmi2Component);
 
 fn c_abi(c: &mut Criterion) {
-    // `cargo bench` builds the rlib only: bring the shared library up to date.
+    // `cargo bench` builds the rlib only: bring the FMU's shared library up to date.
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
+        .args([
+            "build",
+            "--profile",
+            "fmu-release",
+            "--lib",
+            "-p",
+            "transfemoral-knee",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .status()
         .expect("cargo runs");

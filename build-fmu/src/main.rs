@@ -146,12 +146,22 @@ fn ensure_cross_toolchain(target: &str, linker: &str, package: &str) -> Result<(
     Ok(())
 }
 
-/// Builds the release shared library for a platform; returns its bytes.
+/// The cargo profile of the FMU's libraries (see the workspace Cargo.toml).
+const FMU_PROFILE: &str = "fmu-release";
+
+/// Builds the shared library for a platform; returns its bytes.
 fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
-    cmd.args(["build", "--release", "--lib", "-p", "transfemoral-knee"])
-        .current_dir(root);
+    cmd.args([
+        "build",
+        "--profile",
+        FMU_PROFILE,
+        "--lib",
+        "-p",
+        "transfemoral-knee",
+    ])
+    .current_dir(root);
     let mut dir = target_dir(root);
     if let Some((target, linker, _)) = platform.target {
         let variable = format!(
@@ -165,7 +175,7 @@ fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
     if !status.success() {
         bail!("cargo build of the {} library failed", platform.folder);
     }
-    let library = dir.join("release").join(platform.built);
+    let library = dir.join(FMU_PROFILE).join(platform.built);
     std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
 }
 
