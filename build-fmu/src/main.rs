@@ -153,14 +153,17 @@ const FMU_PROFILE: &str = "fmu-release";
 fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
+    // Only the cdylib (not the rlib beside it): then LTO can make every
+    // Rust function internal to the library and inline it into the exports.
     cmd.args([
-        "build",
+        "rustc",
         "--profile",
         FMU_PROFILE,
         "--lib",
         "-p",
         "transfemoral-knee",
     ])
+    .args(["--crate-type", "cdylib"])
     .current_dir(root);
     let mut dir = target_dir(root);
     if let Some((target, linker, _)) = platform.target {

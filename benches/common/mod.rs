@@ -1,0 +1,174 @@
+//! Shared by the benchmarks: the varied inputs, and the FMU's shared library
+//! (built with the profile that build-fmu packages) loaded with dlopen.
+#![allow(dead_code)] // each benchmark uses a subset
+
+use libloading::Library;
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::ptr::{null, null_mut};
+use transfemoral_knee::fmi::*;
+use transfemoral_knee::gait::{Kinematics, Markers};
+use transfemoral_knee::model::Inputs;
+use transfemoral_knee::variables::{self, by_name};
+
+/// Varied inputs (Winter's kinematics with varying forces), cycled through.
+pub fn samples(n: usize) -> Vec<Inputs> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let markers = Markers::read(&root.join("data/WinterTableA1.txt")).unwrap();
+    let kin = Kinematics::from_markers(&markers, true).unwrap();
+    let base = kin.inputs(0.3, 0.0, 0.0, None);
+    (0..n)
+        .map(|i| {
+            let x = base[i % base.len()];
+            Inputs {
+                beta2: 0.3 + 0.001 * (i % 97) as f64,
+                f1: 150.0 + (i % 31) as f64,
+                f2: 400.0 + (i % 53) as f64,
+                ..x
+            }
+        })
+        .collect()
+}
+
+type Instantiate = unsafe extern "C" fn(
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
+type Setup = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    fmi2Real,
+    fmi2Real,
+    fmi2Boolean,
+    fmi2Real,
+) -> fmi2Status;
+type Unary = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
+type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
+type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
+type Free = unsafe extern "C" fn(fmi2Component);
+
+/// The FMU's shared library and the functions a co-simulation step uses.
+pub struct FmuLibrary {
+    instantiate: Instantiate,
+    setup: Setup,
+    enter: Unary,
+    exit: Unary,
+    pub set_real: SetReal,
+    pub get_real: GetReal,
+    pub do_step: DoStep,
+    pub free: Free,
+    /// Value references of the inputs (model order) and of tau1, tau2.
+    pub inputs: Vec<u32>,
+    pub outputs: [u32; 2],
+    name: CString,
+    guid: CString,
+    callbacks: fmi2CallbackFunctions,
+    _library: Library,
+}
+
+impl FmuLibrary {
+    /// Builds the library with cargo (`cargo bench` builds only the rlib)
+    /// and loads it.
+    pub fn build_and_load() -> FmuLibrary {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let status = std::process::Command::new(cargo)
+            .args([
+                "rustc",
+                "--profile",
+                "fmu-release",
+                "--lib",
+                "-p",
+                "transfemoral-knee",
+            ])
+            .args(["--crate-type", "cdylib"]) // as build-fmu builds it
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .status()
+            .expect("cargo runs");
+        assert!(status.success(), "cargo build of the shared library failed");
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
+        // The profile build-fmu packages (LTO, one codegen unit).
+        let path = target.join("fmu-release/libtransfemoral_knee.so");
+        // SAFETY: the FMU's own shared library, just built.
+        let library =
+            unsafe { Library::new(&path) }.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        // SAFETY: the FMI 2.0 functions with their standard signatures; the
+        // pointers stay valid while `_library` is loaded (it is kept here).
+        unsafe {
+            FmuLibrary {
+                instantiate: *library.get(b"fmi2Instantiate").unwrap(),
+                setup: *library.get(b"fmi2SetupExperiment").unwrap(),
+                enter: *library.get(b"fmi2EnterInitializationMode").unwrap(),
+                exit: *library.get(b"fmi2ExitInitializationMode").unwrap(),
+                set_real: *library.get(b"fmi2SetReal").unwrap(),
+                get_real: *library.get(b"fmi2GetReal").unwrap(),
+                do_step: *library.get(b"fmi2DoStep").unwrap(),
+                free: *library.get(b"fmi2FreeInstance").unwrap(),
+                inputs: Inputs::NAMES
+                    .iter()
+                    .map(|n| by_name(n).unwrap().value_reference())
+                    .collect(),
+                outputs: [
+                    by_name("tau1").unwrap().value_reference(),
+                    by_name("tau2").unwrap().value_reference(),
+                ],
+                name: CString::new("bench").unwrap(),
+                guid: CString::new(variables::guid()).unwrap(),
+                callbacks: fmi2CallbackFunctions {
+                    logger: None,
+                    allocateMemory: None,
+                    freeMemory: None,
+                    stepFinished: None,
+                    componentEnvironment: null_mut(),
+                },
+                _library: library,
+            }
+        }
+    }
+
+    /// A Co-Simulation instance after initialization; free it with `free`.
+    pub fn initialized_instance(&self) -> fmi2Component {
+        // SAFETY: valid strings and callbacks; the caller frees the instance.
+        unsafe {
+            let c = (self.instantiate)(
+                self.name.as_ptr(),
+                1,
+                self.guid.as_ptr(),
+                null(),
+                &self.callbacks,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!((self.setup)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!((self.enter)(c), 0);
+            assert_eq!((self.exit)(c), 0);
+            c
+        }
+    }
+
+    /// One co-simulation step: all inputs, the step, tau1 and tau2.
+    #[inline(always)]
+    pub fn step(
+        &self,
+        c: fmi2Component,
+        t: f64,
+        dt: f64,
+        x: &[f64; Inputs::COUNT],
+        out: &mut [f64; 2],
+    ) {
+        // SAFETY: a live instance and arrays of the stated lengths.
+        unsafe {
+            (self.set_real)(c, self.inputs.as_ptr(), self.inputs.len(), x.as_ptr());
+            (self.do_step)(c, t, dt, 1);
+            (self.get_real)(c, self.outputs.as_ptr(), 2, out.as_mut_ptr());
+        }
+    }
+}
