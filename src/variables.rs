@@ -716,6 +716,50 @@ fn guid_of(variables: &[Variable], enumerations: &[EnumerationType], version: &s
 mod tests {
     use super::*;
 
+    /// The compile-time tables of fmi2SetReal say what the variable table says.
+    #[test]
+    fn set_real_tables_follow_the_variable_table() {
+        for (phase, parameters_settable) in [(BEFORE_INITIALIZED, true), (INITIALIZED, false)] {
+            let setters = &REAL_SETTERS[phase];
+            for (vr, v) in VARIABLES.iter().enumerate() {
+                let settable = match v.storage {
+                    Storage::Input(_) => true,
+                    Storage::Parameter(_) => parameters_settable,
+                    _ => false,
+                };
+                if !settable {
+                    assert!(
+                        setters.min[vr].is_nan() && setters.max[vr].is_nan(),
+                        "{}",
+                        v.name
+                    );
+                    continue;
+                }
+                let r = v.real().unwrap();
+                assert_eq!(setters.min[vr], r.min.unwrap_or(f64::MIN), "{}", v.name);
+                assert_eq!(setters.max[vr], r.max.unwrap_or(f64::MAX), "{}", v.name);
+                let slot = match v.storage {
+                    Storage::Input(i) => i,
+                    Storage::Parameter(i) => Inputs::COUNT + i,
+                    _ => unreachable!(),
+                };
+                assert_eq!(setters.slot[vr] as usize, slot, "{}", v.name);
+            }
+        }
+        for (i, name) in Inputs::NAMES.iter().enumerate() {
+            let vr = input_value_reference(i);
+            assert_eq!(INPUT_BLOCK.value_references[i], vr, "{name}");
+            assert_eq!(
+                INPUT_BLOCK.min[i],
+                REAL_SETTERS[INITIALIZED].min[vr as usize]
+            );
+            assert_eq!(
+                INPUT_BLOCK.max[i],
+                REAL_SETTERS[INITIALIZED].max[vr as usize]
+            );
+        }
+    }
+
     #[test]
     fn storage_indices_cover_every_model_quantity_once() {
         for i in 0..Inputs::COUNT {
