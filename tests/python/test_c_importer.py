@@ -18,10 +18,10 @@ from fmu_helpers import OUTPUTS
 FMI_HEADERS = os.path.join(os.path.dirname(fmpy.__file__), "c-code")
 
 
-def compile_c(source, output, include_dirs, extra=()):
+def compile_c(source, output, include_dirs, extra=(), libraries=()):
     cc = shutil.which("cc") or shutil.which("gcc")
     args = [cc, "-std=c11", "-Wall", "-Wextra", "-pedantic", "-Werror", "-DTRANSFEMORALKNEE_CHECK_ABI",
-            *[f"-I{d}" for d in include_dirs], *extra, str(source), "-ldl", "-o", str(output)]
+            *[f"-I{d}" for d in include_dirs], *extra, str(source), "-ldl", *libraries, "-o", str(output)]
     return subprocess.run(args, capture_output=True, text=True)
 
 
