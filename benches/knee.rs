@@ -1,7 +1,8 @@
 //! Benchmarks (criterion): (a) one model evaluation, (b) one co-simulation
 //! step through the C ABI of the built shared library (dlopen), (c)
 //! instantiate + initialize + free, (d) batch evaluation, (e) the three
-//! phases of `knee evaluate` on a 1-million-row CSV.
+//! phases of `knee evaluate` on a 1-million-row CSV; beside (b), the same
+//! call shape in Model Exchange (fmi2SetTime instead of fmi2DoStep).
 //!
 //! Run: `cargo bench --bench knee`, then `python3 benches/report.py` for the
 //! ratios of docs/performance.md.
@@ -53,6 +54,19 @@ fn c_abi(c: &mut Criterion) {
     c.bench_function("b_step_set11_dostep_get2", |b| {
         b.iter(|| {
             fmu.step(comp, t, dt, &xs[k & 1023], &mut out);
+            t += dt;
+            k += 1;
+            black_box(&out);
+        })
+    });
+    // SAFETY: freed once.
+    unsafe { (fmu.free)(comp) };
+    // For comparison (no target): Model Exchange, the call shape of an integrator.
+    let comp = fmu.continuous_time_instance();
+    let mut t = 0.0;
+    c.bench_function("b_me_settime_set11_get2", |b| {
+        b.iter(|| {
+            fmu.me_evaluation(comp, t, &xs[k & 1023], &mut out);
             t += dt;
             k += 1;
             black_box(&out);

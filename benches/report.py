@@ -27,6 +27,7 @@ def main():
     rows = {
         "(a) one evaluation": median("a_evaluate"),
         "(b) step: SetReal x11, DoStep, GetReal x2": median("b_step_set11_dostep_get2"),
+        "(b') Model Exchange: SetTime, SetReal x11, GetReal x2": median("b_me_settime_set11_get2"),
         "(c) instantiate + initialize + free": median("c_instantiate_initialize_free"),
         "(d) batch of 100 000 evaluations": median("d_batch", "evaluate_100k"),
         "(e) knee evaluate, 1M rows: parse": median("e_knee_evaluate_1M_rows", "parse"),

@@ -713,15 +713,10 @@ impl Instance {
             return Ok(out);
         }
         let x = self.effective_inputs();
-        let out = self.params.evaluate_unchecked(&x);
-        if let Err(e) = out.check_finite() {
-            return Err(Failure::discard(format!(
-                "{}: {e}: {}",
-                f.name(),
-                describe_inputs(&x)
-            )));
+        let out = self.params.evaluate_unchecked(&x).to_array();
+        if !all_finite(&out) {
+            return Err(Failure::discard(self.non_finite_message(f, &x)));
         }
-        let out = out.to_array();
         self.outputs = Some(out);
         Ok(out)
     }
@@ -1445,16 +1440,19 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn non_finite_step(&mut self, x: &Inputs) -> Failure {
+        let message = self.non_finite_message(Function::DoStep, x);
+        self.discard_step(message)
+    }
+
+    /// Which output of `x` is not finite, and the inputs, for a Discard.
+    #[cold]
+    #[inline(never)]
+    fn non_finite_message(&self, f: Function, x: &Inputs) -> String {
         let reason = match self.params.evaluate_unchecked(x).check_finite() {
             Err(e) => e.to_string(),
             Ok(()) => "an output is not finite".into(),
         };
-        let message = format!(
-            "{}: {reason}: {}",
-            Function::DoStep.name(),
-            describe_inputs(x)
-        );
-        self.discard_step(message)
+        format!("{}: {reason}: {}", f.name(), describe_inputs(x))
     }
 
     /// A discarded step: nothing changes but the state (StepFailed) and the

@@ -52,6 +52,7 @@ type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64
 type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
 type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
 type Free = unsafe extern "C" fn(fmi2Component);
+type SetTime = unsafe extern "C" fn(fmi2Component, f64) -> fmi2Status;
 
 /// The FMU's shared library and the functions a co-simulation step uses.
 pub struct FmuLibrary {
@@ -63,6 +64,8 @@ pub struct FmuLibrary {
     pub get_real: GetReal,
     pub do_step: DoStep,
     pub free: Free,
+    pub set_time: SetTime,
+    enter_continuous_time_mode: Unary,
     /// Value references of the inputs (model order) and of tau1, tau2.
     pub inputs: Vec<u32>,
     pub outputs: [u32; 2],
@@ -111,6 +114,8 @@ impl FmuLibrary {
                 get_real: *library.get(b"fmi2GetReal").unwrap(),
                 do_step: *library.get(b"fmi2DoStep").unwrap(),
                 free: *library.get(b"fmi2FreeInstance").unwrap(),
+                set_time: *library.get(b"fmi2SetTime").unwrap(),
+                enter_continuous_time_mode: *library.get(b"fmi2EnterContinuousTimeMode").unwrap(),
                 inputs: Inputs::NAMES
                     .iter()
                     .map(|n| by_name(n).unwrap().value_reference())
@@ -135,11 +140,41 @@ impl FmuLibrary {
 
     /// A Co-Simulation instance after initialization; free it with `free`.
     pub fn initialized_instance(&self) -> fmi2Component {
+        self.initialized(1)
+    }
+
+    /// A Model Exchange instance in continuous-time mode; free it with `free`.
+    pub fn continuous_time_instance(&self) -> fmi2Component {
+        let c = self.initialized(0);
+        // SAFETY: a live instance in event mode.
+        assert_eq!(unsafe { (self.enter_continuous_time_mode)(c) }, 0);
+        c
+    }
+
+    /// One Model Exchange evaluation as an integrator makes it: the time,
+    /// all inputs, tau1 and tau2.
+    #[inline(always)]
+    pub fn me_evaluation(
+        &self,
+        c: fmi2Component,
+        t: f64,
+        x: &[f64; Inputs::COUNT],
+        out: &mut [f64; 2],
+    ) {
+        // SAFETY: a live instance and arrays of the stated lengths.
+        unsafe {
+            (self.set_time)(c, t);
+            (self.set_real)(c, self.inputs.as_ptr(), self.inputs.len(), x.as_ptr());
+            (self.get_real)(c, self.outputs.as_ptr(), 2, out.as_mut_ptr());
+        }
+    }
+
+    fn initialized(&self, kind: fmi2Type) -> fmi2Component {
         // SAFETY: valid strings and callbacks; the caller frees the instance.
         unsafe {
             let c = (self.instantiate)(
                 self.name.as_ptr(),
-                1,
+                kind,
                 self.guid.as_ptr(),
                 null(),
                 &self.callbacks,
