@@ -121,11 +121,12 @@ fn call(
     if !instance.may_call(f) {
         return refuse(instance, f);
     }
-    if instance.tracing() {
-        let text = f.name();
-        instance.trace(text);
-    }
-    let outcome = catch_unwind(AssertUnwindSafe(|| body(instance)));
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        if instance.tracing() {
+            instance.trace(f.name());
+        }
+        body(instance)
+    }));
     match outcome {
         Ok(Ok(status)) => status as fmi2Status,
         Ok(Err(failure)) => {
@@ -152,23 +153,29 @@ fn call(
 #[cold]
 #[inline(never)]
 fn refuse(instance: &mut Instance, f: Function) -> fmi2Status {
-    if instance.core.state == crate::instance::ModelState::Fatal {
-        instance.log(
-            Status::Fatal,
-            &format!(
-                "{}: the instance had a fatal error before; only fmi2FreeInstance is possible",
-                f.name()
-            ),
-        );
-        return fmi2Fatal;
-    }
-    if instance.tracing() {
-        let text = f.name();
-        instance.trace(text);
-    }
-    let failure = instance.refusal(f);
-    instance.log(failure.status, &failure.message);
-    failure.status as fmi2Status
+    // Inside a panic boundary too: nothing here may unwind into the importer.
+    catch_unwind(AssertUnwindSafe(|| {
+        if instance.core.state == crate::instance::ModelState::Fatal {
+            instance.log(
+                Status::Fatal,
+                &format!(
+                    "{}: the instance had a fatal error before; only fmi2FreeInstance is possible",
+                    f.name()
+                ),
+            );
+            return fmi2Fatal;
+        }
+        if instance.tracing() {
+            instance.trace(f.name());
+        }
+        let failure = instance.refusal(f);
+        instance.log(failure.status, &failure.message);
+        failure.status as fmi2Status
+    }))
+    .unwrap_or_else(|_| {
+        instance.set_fatal();
+        fmi2Fatal
+    })
 }
 
 /// The instance behind a component pointer, or None for NULL or a foreign pointer.
