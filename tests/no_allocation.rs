@@ -1,22 +1,37 @@
 //! The co-simulation hot path (fmi2SetReal of the inputs, fmi2DoStep,
 //! fmi2GetReal of outputs) makes no heap allocation: a counting global
-//! allocator sees none during 10 000 steps.
+//! allocator sees none during 10 000 steps. It counts on the test's own
+//! thread only: the test harness's threads allocate now and then (a first
+//! version counted them too, and failed about one run in four).
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use transfemoral_knee::fmi::*;
 
 struct Counting;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Whether this thread's allocations are counted (const-initialised, so
+    /// reading it from the allocator does not allocate).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+fn counting() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
+
+fn count(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
 
 // SAFETY: forwards to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -27,7 +42,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -41,9 +56,9 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn set_step_get_do_not_allocate() {
     // control: the counter does see an allocation
-    COUNTING.store(true, Ordering::SeqCst);
+    count(true);
     let probe = std::hint::black_box(vec![1u8; 16]);
-    COUNTING.store(false, Ordering::SeqCst);
+    count(false);
     drop(probe);
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
 
@@ -58,7 +73,7 @@ fn set_step_get_do_not_allocate() {
             let mut out = [0.0; 2];
             let dt = 1e-3;
             ALLOCATIONS.store(0, Ordering::SeqCst);
-            COUNTING.store(true, Ordering::SeqCst);
+            count(true);
             for k in 0..10_000 {
                 let t = k as f64 * dt;
                 for (i, v) in values.iter_mut().enumerate() {
@@ -76,7 +91,7 @@ fn set_step_get_do_not_allocate() {
                 }
                 assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 2, out.as_mut_ptr()), 0);
             }
-            COUNTING.store(false, Ordering::SeqCst);
+            count(false);
             assert_eq!(
                 ALLOCATIONS.load(Ordering::SeqCst),
                 0,
