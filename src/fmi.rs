@@ -79,6 +79,46 @@ pub struct fmi2EventInfo {
     pub nextEventTime: fmi2Real,
 }
 
+/// Function types of the standard (fmi2FunctionTypes.h) for the calls the
+/// importers in this repository make (the build-fmu demo, the benchmarks);
+/// each is checked against this FMU's export at the end of this file.
+pub type fmi2InstantiateTYPE = unsafe extern "C" fn(
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
+pub type fmi2SetupExperimentTYPE = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    fmi2Real,
+    fmi2Real,
+    fmi2Boolean,
+    fmi2Real,
+) -> fmi2Status;
+/// fmi2EnterInitializationMode, fmi2ExitInitializationMode, fmi2Terminate,
+/// fmi2EnterContinuousTimeMode: a component and nothing else.
+pub type fmi2ComponentFunctionTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+pub type fmi2SetRealTYPE = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    size_t,
+    *const fmi2Real,
+) -> fmi2Status;
+pub type fmi2GetRealTYPE = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    size_t,
+    *mut fmi2Real,
+) -> fmi2Status;
+pub type fmi2DoStepTYPE =
+    unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+pub type fmi2SetTimeTYPE = unsafe extern "C" fn(fmi2Component, fmi2Real) -> fmi2Status;
+pub type fmi2FreeInstanceTYPE = unsafe extern "C" fn(fmi2Component);
+
 const fmi2OK: fmi2Status = Status::Ok as fmi2Status;
 const fmi2Error: fmi2Status = Status::Error as fmi2Status;
 const fmi2Fatal: fmi2Status = Status::Fatal as fmi2Status;
@@ -1109,3 +1149,16 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     let f = Function::GetStringStatus;
     call(c, f, |_| Err(unsupported_status(f, s)))
 }
+
+// The importer-side function types above are the exports' own types.
+const _: fmi2InstantiateTYPE = fmi2Instantiate;
+const _: fmi2SetupExperimentTYPE = fmi2SetupExperiment;
+const _: fmi2ComponentFunctionTYPE = fmi2EnterInitializationMode;
+const _: fmi2ComponentFunctionTYPE = fmi2ExitInitializationMode;
+const _: fmi2ComponentFunctionTYPE = fmi2Terminate;
+const _: fmi2ComponentFunctionTYPE = fmi2EnterContinuousTimeMode;
+const _: fmi2SetRealTYPE = fmi2SetReal;
+const _: fmi2GetRealTYPE = fmi2GetReal;
+const _: fmi2DoStepTYPE = fmi2DoStep;
+const _: fmi2SetTimeTYPE = fmi2SetTime;
+const _: fmi2FreeInstanceTYPE = fmi2FreeInstance;

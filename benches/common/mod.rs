@@ -30,42 +30,18 @@ pub fn samples(n: usize) -> Vec<Inputs> {
         .collect()
 }
 
-type Instantiate = unsafe extern "C" fn(
-    fmi2String,
-    fmi2Type,
-    fmi2String,
-    fmi2String,
-    *const fmi2CallbackFunctions,
-    fmi2Boolean,
-    fmi2Boolean,
-) -> fmi2Component;
-type Setup = unsafe extern "C" fn(
-    fmi2Component,
-    fmi2Boolean,
-    fmi2Real,
-    fmi2Real,
-    fmi2Boolean,
-    fmi2Real,
-) -> fmi2Status;
-type Unary = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
-type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
-type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
-type Free = unsafe extern "C" fn(fmi2Component);
-type SetTime = unsafe extern "C" fn(fmi2Component, f64) -> fmi2Status;
-
 /// The FMU's shared library and the functions a co-simulation step uses.
 pub struct FmuLibrary {
-    instantiate: Instantiate,
-    setup: Setup,
-    enter: Unary,
-    exit: Unary,
-    pub set_real: SetReal,
-    pub get_real: GetReal,
-    pub do_step: DoStep,
-    pub free: Free,
-    pub set_time: SetTime,
-    enter_continuous_time_mode: Unary,
+    instantiate: fmi2InstantiateTYPE,
+    setup: fmi2SetupExperimentTYPE,
+    enter: fmi2ComponentFunctionTYPE,
+    exit: fmi2ComponentFunctionTYPE,
+    pub set_real: fmi2SetRealTYPE,
+    pub get_real: fmi2GetRealTYPE,
+    pub do_step: fmi2DoStepTYPE,
+    pub free: fmi2FreeInstanceTYPE,
+    pub set_time: fmi2SetTimeTYPE,
+    enter_continuous_time_mode: fmi2ComponentFunctionTYPE,
     /// Value references of the inputs (model order) and of tau1, tau2.
     pub inputs: Vec<u32>,
     pub outputs: [u32; 2],

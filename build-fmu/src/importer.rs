@@ -8,42 +8,10 @@ use libloading::{Library, Symbol};
 use std::ffi::CString;
 use std::path::Path;
 use transfemoral_knee::fmi::{
-    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2Real, fmi2Status, fmi2String, fmi2Type,
+    fmi2CallbackFunctions, fmi2ComponentFunctionTYPE, fmi2DoStepTYPE, fmi2FreeInstanceTYPE,
+    fmi2GetRealTYPE, fmi2InstantiateTYPE, fmi2SetRealTYPE, fmi2SetupExperimentTYPE, fmi2Status,
     fmi2ValueReference,
 };
-
-type Instantiate = unsafe extern "C" fn(
-    fmi2String,
-    fmi2Type,
-    fmi2String,
-    fmi2String,
-    *const fmi2CallbackFunctions,
-    fmi2Boolean,
-    fmi2Boolean,
-) -> fmi2Component;
-type Setup = unsafe extern "C" fn(
-    fmi2Component,
-    fmi2Boolean,
-    fmi2Real,
-    fmi2Real,
-    fmi2Boolean,
-    fmi2Real,
-) -> fmi2Status;
-type Unary = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-type SetReal = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Real,
-) -> fmi2Status;
-type GetReal = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Real,
-) -> fmi2Status;
-type DoStep = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-type Free = unsafe extern "C" fn(fmi2Component);
 
 /// The loaded shared library.
 pub struct Fmu {
@@ -84,15 +52,16 @@ impl Fmu {
         inputs: &[Vec<(fmi2ValueReference, f64)>],
         read: &[fmi2ValueReference],
     ) -> Result<Vec<Vec<f64>>> {
-        let instantiate: Symbol<Instantiate> = self.symbol("fmi2Instantiate")?;
-        let setup: Symbol<Setup> = self.symbol("fmi2SetupExperiment")?;
-        let enter: Symbol<Unary> = self.symbol("fmi2EnterInitializationMode")?;
-        let exit: Symbol<Unary> = self.symbol("fmi2ExitInitializationMode")?;
-        let terminate: Symbol<Unary> = self.symbol("fmi2Terminate")?;
-        let set_real: Symbol<SetReal> = self.symbol("fmi2SetReal")?;
-        let get_real: Symbol<GetReal> = self.symbol("fmi2GetReal")?;
-        let do_step: Symbol<DoStep> = self.symbol("fmi2DoStep")?;
-        let free: Symbol<Free> = self.symbol("fmi2FreeInstance")?;
+        let instantiate: Symbol<fmi2InstantiateTYPE> = self.symbol("fmi2Instantiate")?;
+        let setup: Symbol<fmi2SetupExperimentTYPE> = self.symbol("fmi2SetupExperiment")?;
+        let enter: Symbol<fmi2ComponentFunctionTYPE> =
+            self.symbol("fmi2EnterInitializationMode")?;
+        let exit: Symbol<fmi2ComponentFunctionTYPE> = self.symbol("fmi2ExitInitializationMode")?;
+        let terminate: Symbol<fmi2ComponentFunctionTYPE> = self.symbol("fmi2Terminate")?;
+        let set_real: Symbol<fmi2SetRealTYPE> = self.symbol("fmi2SetReal")?;
+        let get_real: Symbol<fmi2GetRealTYPE> = self.symbol("fmi2GetReal")?;
+        let do_step: Symbol<fmi2DoStepTYPE> = self.symbol("fmi2DoStep")?;
+        let free: Symbol<fmi2FreeInstanceTYPE> = self.symbol("fmi2FreeInstance")?;
         let callbacks = fmi2CallbackFunctions {
             logger: None,
             allocateMemory: None,
