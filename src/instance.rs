@@ -400,11 +400,13 @@ pub struct Core {
     pub time: f64,
     pub stop_time: Option<f64>,
     pub inputs: [f64; Inputs::COUNT],
-    /// First and second time derivatives of each input (Co-Simulation).
-    pub input_derivatives: [[f64; 2]; Inputs::COUNT],
-    /// Whether any input derivative is nonzero (so inputs move over a step):
-    /// derived from `input_derivatives` wherever they change, not serialized.
-    pub inputs_move: bool,
+    /// First and second time derivatives of each input (Co-Simulation);
+    /// written only through [`Core::set_input_derivatives`].
+    input_derivatives: [[f64; 2]; Inputs::COUNT],
+    /// Whether any input derivative is nonzero (inputs move over a step):
+    /// kept by [`Core::set_input_derivatives`] so that the step need not
+    /// look, and not serialized.
+    inputs_move: bool,
     pub parameters: [f64; 10],
     pub enumerations: [i32; 2],
     pub history: History,
@@ -413,6 +415,12 @@ pub struct Core {
 }
 
 impl Core {
+    /// Stores the input derivatives and what follows from them.
+    fn set_input_derivatives(&mut self, derivatives: [[f64; 2]; Inputs::COUNT]) {
+        self.input_derivatives = derivatives;
+        self.inputs_move = derivatives.as_flattened().iter().any(|&d| d != 0.0);
+    }
+
     /// The model parameters stored in this core.
     fn params(&self) -> Params {
         let friction = variables::friction_model_from_item(self.enumerations[FRICTION_MODEL])
@@ -1215,18 +1223,19 @@ impl Instance {
         {
             return Err(bad("invalid enumeration values".into()));
         }
-        let core = Core {
+        let mut core = Core {
             state,
             time,
             stop_time: (has_stop == 1).then_some(stop),
             inputs,
-            input_derivatives,
-            inputs_move: any_nonzero(&input_derivatives),
+            input_derivatives: [[0.0; 2]; Inputs::COUNT],
+            inputs_move: false,
             parameters,
             enumerations,
             history,
             last_step,
         };
+        core.set_input_derivatives(input_derivatives);
         if !matches!(
             state,
             ModelState::Instantiated | ModelState::InitializationMode
@@ -1304,12 +1313,13 @@ impl Instance {
                 )));
             }
         }
+        let mut derivatives = self.core.input_derivatives;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             if let Storage::Input(i) = VARIABLES[vr as usize].storage {
-                self.core.input_derivatives[i][order as usize - 1] = value;
+                derivatives[i][order as usize - 1] = value;
             }
         }
-        self.core.inputs_move = any_nonzero(&self.core.input_derivatives);
+        self.core.set_input_derivatives(derivatives);
         if !vrs.is_empty() {
             self.outputs = None;
         }
@@ -1427,8 +1437,7 @@ impl Instance {
             return Err(self.non_finite_step(&x));
         }
         self.core.inputs = inputs;
-        self.core.input_derivatives = derivatives;
-        self.core.inputs_move = any_nonzero(&derivatives);
+        self.core.set_input_derivatives(derivatives);
         self.core.history = history;
         self.core.time = end;
         self.core.last_step = Status::Ok;
@@ -1472,10 +1481,6 @@ fn unknown(f: Function, vr: u32) -> Failure {
         f.name(),
         VARIABLES.len() - 1
     ))
-}
-
-fn any_nonzero(derivatives: &[[f64; 2]; Inputs::COUNT]) -> bool {
-    derivatives.iter().flatten().any(|&d| d != 0.0)
 }
 
 /// True when every value is finite; branch-free, so it vectorizes.
