@@ -669,6 +669,7 @@ impl Instance {
     /// The model inputs with ω and α taken from the configured source.
     fn effective_inputs(&self) -> Inputs {
         self.effective_inputs_of(
+            self.derivative_source(),
             &self.core.inputs,
             &self.core.input_derivatives,
             &self.core.history,
@@ -678,13 +679,14 @@ impl Instance {
 
     fn effective_inputs_of(
         &self,
+        source: DerivativeSource,
         inputs: &[f64; Inputs::COUNT],
         derivatives: &[[f64; 2]; Inputs::COUNT],
         history: &History,
         now: f64,
     ) -> Inputs {
         let mut x = *inputs;
-        match self.derivative_source() {
+        match source {
             DerivativeSource::Inputs => {}
             DerivativeSource::InputDerivatives => {
                 for (theta, omega, alpha) in [(THETA1, OMEGA1, ALPHA1), (THETA2, OMEGA2, ALPHA2)] {
@@ -715,10 +717,13 @@ impl Instance {
         Inputs::from_array(x)
     }
 
-    /// Computes (or returns the cached) outputs; a non-finite result is a Discard.
-    fn outputs(&mut self, f: Function) -> CallResult<[f64; Outputs::COUNT]> {
-        if let Some(out) = self.outputs {
-            return Ok(out);
+    /// Computes and caches the outputs of the current inputs (in
+    /// initialization mode with the parameters as set so far); a non-finite
+    /// result is a Discard.
+    #[inline(never)]
+    fn compute_outputs(&mut self, f: Function) -> CallResult<[f64; Outputs::COUNT]> {
+        if self.core.state == ModelState::InitializationMode {
+            self.refresh_params_for_initialization(f)?;
         }
         let x = self.effective_inputs();
         let out = self.params.evaluate_unchecked(&x).to_array();
@@ -749,16 +754,6 @@ impl Instance {
             };
         }
         Ok(Status::Ok)
-    }
-
-    /// The outputs when they are not cached; in initialization mode with the
-    /// parameters as set so far.
-    #[inline(never)]
-    fn compute_outputs(&mut self, f: Function) -> CallResult<[f64; Outputs::COUNT]> {
-        if self.core.state == ModelState::InitializationMode {
-            self.refresh_params_for_initialization(f)?;
-        }
-        self.outputs(f)
     }
 
     /// In initialization mode, outputs use the parameters as set so far.
@@ -1346,7 +1341,8 @@ impl Instance {
         if !accepted {
             return Err(self.rejected_step(t, h));
         }
-        if !self.core.inputs_move && self.derivative_source() == DerivativeSource::Inputs {
+        let source = self.derivative_source();
+        if !self.core.inputs_move && source == DerivativeSource::Inputs {
             // The common case: inputs constant over the step, ω and α given.
             // Nothing but the time and the outputs changes, so nothing is copied.
             let out = self
@@ -1362,7 +1358,7 @@ impl Instance {
             self.outputs = Some(out);
             return Ok(Status::Ok);
         }
-        self.do_step_extrapolating(t, h, end)
+        self.do_step_extrapolating(t, h, end, source)
     }
 
     /// How far a communication point may be from the FMU's time (rounding of
@@ -1407,7 +1403,13 @@ impl Instance {
     /// derivatives) or derivatives taken from θ: the step works on copies and
     /// commits only when the outputs at its end are finite, so a discarded
     /// step changes nothing.
-    fn do_step_extrapolating(&mut self, t: f64, h: f64, end: f64) -> CallResult {
+    fn do_step_extrapolating(
+        &mut self,
+        t: f64,
+        h: f64,
+        end: f64,
+        source: DerivativeSource,
+    ) -> CallResult {
         let f = Function::DoStep;
         let mut inputs = self.core.inputs;
         let mut derivatives = self.core.input_derivatives;
@@ -1428,10 +1430,10 @@ impl Instance {
             }
         }
         let mut history = self.core.history;
-        if self.derivative_source() == DerivativeSource::Differentiate {
+        if source == DerivativeSource::Differentiate {
             history.push(t, [self.core.inputs[THETA1], self.core.inputs[THETA2]]);
         }
-        let x = self.effective_inputs_of(&inputs, &derivatives, &history, end);
+        let x = self.effective_inputs_of(source, &inputs, &derivatives, &history, end);
         let out = self.params.evaluate_unchecked(&x).to_array();
         if !all_finite(&out) {
             return Err(self.non_finite_step(&x));
