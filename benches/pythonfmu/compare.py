@@ -39,10 +39,15 @@ def vrs(description, names):
     return [by_name[n] for n in names]
 
 
-def run_host(host, fmu, steps, resources, parameters="", outputs_csv=None):
-    """Runs the C host on an FMU; returns nanoseconds per step."""
+def extract(fmu):
+    """The FMU unpacked (once) and its model description."""
     extracted = pathlib.Path(fmpy.extract(str(fmu), unzipdir=str(WORK / (fmu.stem + "-extracted"))))
-    description = read_model_description(str(extracted))
+    return extracted, read_model_description(str(extracted))
+
+
+def run_host(host, unpacked, steps, resources, parameters="", outputs_csv=None):
+    """Runs the C host on an unpacked FMU; returns nanoseconds per step."""
+    extracted, description = unpacked
     library = extracted / "binaries" / "linux64" / (description.coSimulation.modelIdentifier + ".so")
     uri = (extracted / "resources").as_uri() if resources else "-"
     args = [str(host), str(library), description.guid, uri, str(steps),
@@ -65,20 +70,19 @@ def run_host(host, fmu, steps, resources, parameters="", outputs_csv=None):
 def main():
     if not OURS.exists():
         sys.exit(f"{OURS} is missing: run `cargo run --release -p build-fmu` first")
-    description = read_model_description(str(OURS))
-    python_fmu = build_python_fmu()
+    ours_fmu, python_fmu = extract(OURS), extract(build_python_fmu())
+    description, python_description = ours_fmu[1], python_fmu[1]
     host = WORK / "step_timing"
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
     subprocess.run(["cc", "-std=c11", "-O2", "-Wall", "-Werror", f"-I{headers}", str(ROOT / "benches/c/step_timing.c"),
                     "-ldl", "-lm", "-o", str(host)], check=True)
 
     # The same model? Both FMUs with our parameter values on the same inputs.
-    python_description = read_model_description(str(python_fmu))
     start = {v.name: v.start for v in description.modelVariables if v.name in PARAMETERS}
     parameters = ",".join(f"{vr}={start[name]}" for name, vr in
                           zip(PARAMETERS, vrs(python_description, PARAMETERS)))
     ours_csv, python_csv = WORK / "outputs-ours.csv", WORK / "outputs-python.csv"
-    run_host(host, OURS, 1024, resources=False, outputs_csv=ours_csv)
+    run_host(host, ours_fmu, 1024, resources=False, outputs_csv=ours_csv)
     run_host(host, python_fmu, 1024, resources=True, parameters=parameters, outputs_csv=python_csv)
     a, b = np.loadtxt(ours_csv, delimiter=","), np.loadtxt(python_csv, delimiter=",")
     worst = float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(a))))
@@ -86,7 +90,7 @@ def main():
     if a.shape != b.shape or worst > 1e-9:
         sys.exit("the two FMUs disagree: the comparison would not be of the same model")
 
-    ours = run_host(host, OURS, 2_000_000, resources=False)
+    ours = run_host(host, ours_fmu, 2_000_000, resources=False)
     python = run_host(host, python_fmu, 20_000, resources=True)
     report = {"TransfemoralKnee.fmu ns/step": round(ours, 1),
               "PythonFMU ns/step": round(python, 1),
