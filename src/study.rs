@@ -74,6 +74,14 @@ impl Study {
         Self::from_markers(markers, params)
     }
 
+    /// A marker file when one is given, Winter's bundled table otherwise.
+    pub fn load_or_winter(path: Option<&Path>, params: Params) -> Result<Self, StudyError> {
+        match path {
+            Some(path) => Self::load(path, params),
+            None => Self::winter(params),
+        }
+    }
+
     fn from_markers(markers: Markers, params: Params) -> Result<Self, StudyError> {
         let kinematics = Kinematics::from_markers(&markers, true)?;
         // Without heel and toe markers there are no events (and no stride).

@@ -190,11 +190,10 @@ struct StudyArgs {
 
 impl StudyArgs {
     fn study(&self) -> Result<Study> {
-        let params = self.params.params()?;
-        Ok(match &self.markers {
-            Some(path) => Study::load(path, params)?,
-            None => Study::winter(params)?,
-        })
+        Ok(Study::load_or_winter(
+            self.markers.as_deref(),
+            self.params.params()?,
+        )?)
     }
     fn window(&self) -> Window {
         match self.window {
@@ -654,10 +653,7 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Figures { output, markers } => {
-            let s = match markers {
-                Some(p) => Study::load(&p, Params::default())?,
-                None => Study::winter(Params::default())?,
-            };
+            let s = Study::load_or_winter(markers.as_deref(), Params::default())?;
             for path in transfemoral_knee::figures::write_all(&s, &output)? {
                 println!("wrote {}", path.display());
             }
