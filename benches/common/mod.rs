@@ -7,16 +7,14 @@ use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::gait::{Kinematics, Markers};
-use transfemoral_knee::model::Inputs;
+use transfemoral_knee::model::{Inputs, Params};
+use transfemoral_knee::study::Study;
 use transfemoral_knee::variables::{self, by_name};
 
 /// Varied inputs (Winter's kinematics with varying forces), cycled through.
 pub fn samples(n: usize) -> Vec<Inputs> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let markers = Markers::read(&root.join("data/WinterTableA1.txt")).unwrap();
-    let kin = Kinematics::from_markers(&markers, true).unwrap();
-    let base = kin.inputs(0.3, 0.0, 0.0, None);
+    let study = Study::winter(Params::default()).unwrap();
+    let base = study.kinematics.inputs(0.3, 0.0, 0.0, None);
     (0..n)
         .map(|i| {
             let x = base[i % base.len()];
