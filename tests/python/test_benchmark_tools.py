@@ -8,10 +8,9 @@ import numpy as np
 from fmpy.model_description import read_model_description
 
 from conftest import ROOT, read_csv, run
+from fmu_helpers import INPUTS
 from test_c_importer import FMI_HEADERS, compile_c
 
-INPUTS = ["theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2",
-          "hip_ax", "hip_ay", "beta2", "F1", "F2"]
 ROWS = 1024
 
 
