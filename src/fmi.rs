@@ -744,9 +744,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     let f = Function::SerializedFMUstateSize;
     call(c, f, |inst| {
-        let state = state_box(f, FMUstate)?;
-        let out = output_ref(f, "size", size)?;
-        *out = inst.serialize(&state.saved).len();
+        state_box(f, FMUstate)?;
+        *output_ref(f, "size", size)? = inst.serialized_size();
         Ok(Status::Ok)
     })
 }

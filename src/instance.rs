@@ -1076,11 +1076,16 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// The length of every serialized state (the format has no variable part).
+    pub fn serialized_size(&self) -> usize {
+        expected_state_len(variables::guid().len())
+    }
+
     /// The serialized form: magic, format version, GUID, interface, then the
     /// core fields in little-endian order, and an FNV-1a checksum.
     pub fn serialize(&self, saved: &SavedState) -> Vec<u8> {
         let c = &saved.core;
-        let mut out = Vec::with_capacity(512);
+        let mut out = Vec::with_capacity(self.serialized_size());
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
         let guid = variables::guid();
@@ -1113,6 +1118,7 @@ impl Instance {
         out.push(c.last_step as u8);
         let sum = fnv1a(&out);
         out.extend_from_slice(&sum.to_le_bytes());
+        debug_assert_eq!(out.len(), self.serialized_size());
         out
     }
 
@@ -1125,7 +1131,7 @@ impl Instance {
             ))
         };
         let guid = variables::guid();
-        let expected_len = expected_state_len(guid.len());
+        let expected_len = self.serialized_size();
         if bytes.len() < STATE_MAGIC.len() + 4 || &bytes[..8] != STATE_MAGIC {
             return Err(bad(
                 "not a TransfemoralKnee FMU state (wrong magic bytes)".into()
