@@ -10,9 +10,8 @@ use clap::Parser;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use transfemoral_knee::analysis::nrmse;
-use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
-use transfemoral_knee::model::Inputs;
-use transfemoral_knee::study::TABLE2;
+use transfemoral_knee::model::{Inputs, Params};
+use transfemoral_knee::study::{Study, TABLE2, Window};
 use transfemoral_knee::variables::{self, MODEL_IDENTIFIER};
 
 #[derive(Parser)]
@@ -262,13 +261,13 @@ fn main() -> Result<()> {
     );
     println!("GUID      {}", variables::guid());
     if !args.no_demo && built.contains(&"linux64") {
-        demo(&root, &fmu)?;
+        demo(&fmu)?;
     }
     Ok(())
 }
 
 /// Loads the packaged binary and runs the paper's cases on Winter's data.
-fn demo(root: &Path, fmu: &Path) -> Result<()> {
+fn demo(fmu: &Path) -> Result<()> {
     let dir = fmu.with_extension("extracted");
     if dir.exists() {
         std::fs::remove_dir_all(&dir)?;
@@ -278,12 +277,9 @@ fn demo(root: &Path, fmu: &Path) -> Result<()> {
         &dir.join(format!("binaries/linux64/{MODEL_IDENTIFIER}.so")),
         variables::guid(),
     )?;
-    let markers = Markers::read(&root.join("data/WinterTableA1.txt"))?;
-    let kinematics = Kinematics::from_markers(&markers, true)?;
-    let events = GaitEvents::detect(&markers)?;
-    let stride = events
-        .first_stride()
-        .context("no full stride in Winter's data")?;
+    let study = Study::winter(Params::default())?;
+    let (markers, kinematics) = (&study.markers, &study.kinematics);
+    let stride = study.range(Window::Stride)?;
     let input_vrs: Vec<u32> = (0..Inputs::COUNT)
         .map(variables::input_value_reference)
         .collect();
