@@ -6,6 +6,9 @@
 //! - [`analysis`]: NRMSE, the friction threshold, optimal (β2, F1, F2).
 //! - [`gait`]: marker data → kinematics, gait events.
 //! - [`opensim`]: OpenSim's marker, storage and ExternalLoads files.
+//! - [`osim`]: a scaled OpenSim model's bodies as segment parameters.
+//! - [`trial`]: a gait lab's trial (joint centres, ground reaction force)
+//!   as the model's inputs: axes, units, gaps, events, strides.
 //! - [`study`]: the paper's study on a record (windows, force modes).
 //! - [`table`]: kinematics and output tables (CSV).
 //! - [`variables`]: the FMU's variable table, the single source of truth.
@@ -21,6 +24,7 @@ pub mod gait;
 pub mod knee_fmu;
 pub mod model;
 pub mod opensim;
+pub mod osim;
 pub mod study;
 pub mod table;
 pub mod variables;
