@@ -27,6 +27,7 @@ pub mod opensim;
 pub mod osim;
 pub mod study;
 pub mod table;
+pub mod trial;
 pub mod variables;
 
 pub use model::{FrictionModel, GrfPoint, Inputs, ModelError, Outputs, Params, Tau2Components};

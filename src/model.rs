@@ -107,6 +107,28 @@ const DEFAULT_M1: f64 = 0.100 * 80.0;
 pub const DEFAULT_BETA2: f64 = 0.3;
 
 impl Params {
+    /// A subject's segments from body mass and measured segment lengths,
+    /// with Winter's anthropometric fractions (Biomechanics and Motor Control
+    /// of Human Movement, Table 4.1): thigh 0.100 of the mass, centre of mass
+    /// at 0.433 L1 from the hip, radius of gyration 0.323 L1; "leg and foot"
+    /// (the shank with the foot, the locked ankle) 0.061 of the mass, centre
+    /// of mass at 0.606 L2 from the knee, radius of gyration 0.416 L2. The
+    /// other fields are the defaults.
+    pub fn from_body_mass(mass: f64, l1: f64, l2: f64) -> Params {
+        let (m1, m2) = (0.100 * mass, 0.061 * mass);
+        Params {
+            m1,
+            r1: 0.433 * l1,
+            i1: m1 * (0.323 * l1) * (0.323 * l1),
+            l1,
+            m2,
+            r2: 0.606 * l2,
+            i2: m2 * (0.416 * l2) * (0.416 * l2),
+            l2,
+            ..Params::DEFAULT
+        }
+    }
+
     /// MODEL.md §5: the paper's Table 1, and Winter's anthropometry for the
     /// thigh (mass fraction 0.100 of 80 kg, COM at 0.433 L1, radius of
     /// gyration 0.323 L1).

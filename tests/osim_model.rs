@@ -3,6 +3,9 @@
 //! and inertias, and the joint offsets of the default pose, as they stand in
 //! data/opensim-subject01/subject01_simbody.osim.
 
+// The numbers are copied as the .osim writes them.
+#![allow(clippy::excessive_precision)]
+
 use std::path::Path;
 use transfemoral_knee::osim::OsimModel;
 

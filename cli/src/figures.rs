@@ -269,3 +269,43 @@ pub fn write_all(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> 
     written.push(path);
     Ok(written)
 }
+
+/// One line of a stride chart: a label and a value per percent of the stride.
+pub struct StrideLine {
+    pub label: String,
+    pub values: Vec<f64>,
+}
+
+/// A chart over 0–100 % of the stride with a toe-off marker.
+pub fn stride_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    lines: &[StrideLine],
+    toe_off_percent: f64,
+) -> Result<(), StudyError> {
+    let series: Vec<Series> = lines
+        .iter()
+        .map(|l| Series {
+            label: l.label.clone(),
+            points: l
+                .values
+                .iter()
+                .enumerate()
+                .map(|(p, v)| (p as f64, *v))
+                .collect(),
+        })
+        .collect();
+    let markers = [Marker {
+        x: toe_off_percent,
+        label: "toe-off",
+    }];
+    chart(
+        path,
+        title,
+        "stride, % (heel strike to heel strike)",
+        y_label,
+        &series,
+        &markers,
+    )
+}

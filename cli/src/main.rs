@@ -1,5 +1,6 @@
 //! `knee`: the transfemoral knee model from the command line.
 
+mod analyze;
 mod figures;
 
 use anyhow::{Context, Result, bail};
@@ -49,6 +50,9 @@ enum Command {
     Figures(FiguresArgs),
     /// An OpenSim file (.trc markers, .mot/.sto storage) as CSV in SI units, as `knee` reads it.
     Convert(ConvertArgs),
+    /// A gait trial (joint centres, ground reaction force) → torques per frame and per % of
+    /// the stride, figures, and the comparison with OpenSim's inverse dynamics.
+    Analyze(analyze::AnalyzeArgs),
 }
 
 /// Markers (Winter's Table A.1 or CSV) → kinematics CSV named like the FMU's inputs.
@@ -300,8 +304,10 @@ struct ParamArgs {
     friction_model: Friction,
     /// Where F1, F2 act: the paper's foot point (L2 along the shank), or the
     /// point given per row by the cop_dx, cop_dy columns (from the knee).
-    #[arg(long, value_enum, default_value = "foot-point")]
-    grf_point: GrfPointArg,
+    /// Default: foot-point for `evaluate`, inputs (the measured centre of
+    /// pressure) for `analyze`.
+    #[arg(long, value_enum)]
+    grf_point: Option<GrfPointArg>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -315,7 +321,11 @@ enum GrfPointArg {
 
 impl ParamArgs {
     fn params(&self) -> Result<Params> {
-        let d = Params::default();
+        self.params_over(Params::default(), GrfPoint::FootPoint)
+    }
+
+    /// The parameters given as flags, the others from `d`.
+    fn params_over(&self, d: Params, grf_point: GrfPoint) -> Result<Params> {
         let p = Params {
             m1: self.m1.unwrap_or(d.m1),
             r1: self.r1.unwrap_or(d.r1),
@@ -332,8 +342,9 @@ impl ParamArgs {
                 Friction::Relative => FrictionModel::RelativeKnee,
             },
             grf_point: match self.grf_point {
-                GrfPointArg::FootPoint => GrfPoint::FootPoint,
-                GrfPointArg::Inputs => GrfPoint::Given,
+                None => grf_point,
+                Some(GrfPointArg::FootPoint) => GrfPoint::FootPoint,
+                Some(GrfPointArg::Inputs) => GrfPoint::Given,
             },
         };
         p.validate()?;
@@ -714,6 +725,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Threshold(args) => args.run(),
         Command::Figures(args) => args.run(),
         Command::Convert(args) => args.run(),
+        Command::Analyze(args) => args.run(),
     }
 }
 

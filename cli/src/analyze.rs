@@ -1,0 +1,669 @@
+//! `knee analyze`: a gait lab's trial in one command: joint centres and the
+//! measured ground reaction force in, per-frame torques, the stride
+//! normalised to 0–100 %, figures and, when given, the comparison with
+//! OpenSim's inverse dynamics out.
+
+use super::{ParamArgs, figures};
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use transfemoral_knee::model::{GrfPoint, Outputs, Params};
+use transfemoral_knee::opensim::{ExternalLoads, LengthUnit, Storage, TrcFile};
+use transfemoral_knee::osim::OsimModel;
+use transfemoral_knee::table::write_outputs;
+use transfemoral_knee::trial::{
+    self, Axis, ForceRecord, JointCentres, Leg, Stride, Trial, TrialOptions,
+};
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LegArg {
+    Right,
+    Left,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnitArg {
+    Mm,
+    Cm,
+    M,
+}
+
+/// A trial → knee and hip torques per frame and per percent of the stride,
+/// beside OpenSim's inverse dynamics when given.
+#[derive(Args)]
+pub struct AnalyzeArgs {
+    /// Joint centres: an OpenSim .trc marker file with the hip, knee and
+    /// ankle joint centres of the leg (examples/opensim_joint_centres.py
+    /// writes one from OpenSim's IK).
+    #[arg(long)]
+    markers: PathBuf,
+    /// The leg to analyse.
+    #[arg(long, value_enum, default_value = "right")]
+    leg: LegArg,
+    /// Hip joint-centre marker (default: Winter's name, "RIGHT HIP" or "LEFT HIP").
+    #[arg(long)]
+    hip: Option<String>,
+    /// Knee joint-centre marker (default "RIGHT KNEE" / "LEFT KNEE").
+    #[arg(long)]
+    knee: Option<String>,
+    /// Ankle joint-centre marker (default "RIGHT ANKLE" / "LEFT ANKLE").
+    #[arg(long)]
+    ankle: Option<String>,
+    /// The markers' length unit, overriding the file's header.
+    #[arg(long, value_enum)]
+    marker_unit: Option<UnitArg>,
+    /// Ground reaction forces: an OpenSim .mot/.sto file (default: the
+    /// ExternalLoads file's datafile).
+    #[arg(long)]
+    grf: Option<PathBuf>,
+    /// OpenSim ExternalLoads .xml: the force set applied to the leg's foot
+    /// (a body ending in _r or _l) is used.
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
+    /// The foot's force columns by prefix instead (e.g. ground_force_v or
+    /// 1_ground_force_v; the point and torque columns follow OpenSim's names).
+    #[arg(long)]
+    grf_force: Option<String>,
+    /// Segment values from a scaled OpenSim model (.osim).
+    #[arg(long, conflicts_with = "mass")]
+    osim: Option<PathBuf>,
+    /// Segment values from body mass (kg) and the measured segment lengths
+    /// (Winter's fractions).
+    #[arg(long)]
+    mass: Option<f64>,
+    /// Torques per kg of body mass in the stride table and figures.
+    #[arg(long)]
+    per_kg: bool,
+    /// Knee friction β2, N·m·s/rad (default 0: the limb's own joint, as
+    /// inverse dynamics sees it; a prosthesis adds its friction here).
+    #[arg(long, default_value_t = 0.0)]
+    beta2: f64,
+    /// OpenSim inverse-dynamics result (.sto) to compare with
+    /// (knee_angle_<r|l>_moment, hip_flexion_<r|l>_moment).
+    #[arg(long)]
+    compare: Option<PathBuf>,
+    /// Which complete stride of the trial to normalise (1 = the first).
+    #[arg(long, default_value_t = 1)]
+    stride: usize,
+    /// The lab's vertical axis (x, y, z, -y, ...; default: detected).
+    #[arg(long, allow_hyphen_values = true)]
+    vertical: Option<Axis>,
+    /// The walking direction (default: detected; a walk toward - is mirrored).
+    #[arg(long, allow_hyphen_values = true)]
+    forward: Option<Axis>,
+    /// Interpolate gaps of up to this many frames in the joint centres.
+    #[arg(long, default_value_t = 0)]
+    fill_gaps: usize,
+    /// Use the joint centres unfiltered (default: 6 Hz zero-lag low-pass).
+    #[arg(long)]
+    no_filter: bool,
+    /// Low-pass the force record at this cut-off, Hz (default: unfiltered,
+    /// as OpenSim's inverse dynamics).
+    #[arg(long)]
+    grf_lowpass: Option<f64>,
+    /// Vertical-force threshold of heel strike and toe-off, N.
+    #[arg(long, default_value_t = 20.0)]
+    force_threshold: f64,
+    /// First time to analyse, s.
+    #[arg(long)]
+    start: Option<f64>,
+    /// Last time to analyse, s.
+    #[arg(long)]
+    end: Option<f64>,
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Output folder.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// The reference's knee and hip moments at the frames (None where it has
+/// no value).
+type Reference = (Vec<Option<f64>>, Vec<Option<f64>>);
+
+/// RMSE of the model against the reference, N·m, per phase of the stride.
+#[derive(Serialize, Clone, Copy, Default)]
+struct Rmse {
+    stride: Option<f64>,
+    stance: Option<f64>,
+    swing: Option<f64>,
+    frames: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    markers: String,
+    leg: String,
+    forward_axis: String,
+    vertical_axis: String,
+    notes: Vec<String>,
+    parameters: serde_json::Value,
+    measured_thigh_length: f64,
+    measured_shank_length: f64,
+    body_mass: Option<f64>,
+    frames: usize,
+    first_time: f64,
+    last_time: f64,
+    events: Vec<(String, f64)>,
+    strides: Vec<StrideSummary>,
+    knee_rmse: Option<Rmse>,
+    hip_rmse: Option<Rmse>,
+}
+
+#[derive(Serialize)]
+struct StrideSummary {
+    heel_strike: f64,
+    toe_off: f64,
+    next_heel_strike: f64,
+    stance_percent: f64,
+}
+
+impl AnalyzeArgs {
+    pub fn run(self) -> Result<()> {
+        let leg = match self.leg {
+            LegArg::Right => Leg::Right,
+            LegArg::Left => Leg::Left,
+        };
+        let default_name = |joint: &str| format!("{} {joint}", leg.word());
+        let names = [
+            self.hip.clone().unwrap_or_else(|| default_name("HIP")),
+            self.knee.clone().unwrap_or_else(|| default_name("KNEE")),
+            self.ankle.clone().unwrap_or_else(|| default_name("ANKLE")),
+        ];
+        if self.markers.extension().is_none_or(|e| e != "trc") {
+            bail!(
+                "{}: knee analyze reads the joint centres from an OpenSim .trc marker file",
+                self.markers.display()
+            );
+        }
+        let mut trc = TrcFile::read(&self.markers)?;
+        if let Some(unit) = self.marker_unit {
+            let unit = match unit {
+                UnitArg::Mm => LengthUnit::Millimetre,
+                UnitArg::Cm => LengthUnit::Centimetre,
+                UnitArg::M => LengthUnit::Metre,
+            };
+            let scale = unit.metres() / trc.unit.metres();
+            for row in &mut trc.coordinates {
+                for p in row.iter_mut() {
+                    *p = p.map(|v| v * scale);
+                }
+            }
+            trc.unit = unit;
+        }
+        let centres = JointCentres::from_trc(
+            &self.markers,
+            &trc,
+            [names[0].as_str(), names[1].as_str(), names[2].as_str()],
+        )?;
+        let force = self.force_record(leg)?;
+        let options = TrialOptions {
+            up: self.vertical,
+            forward: self.forward,
+            fill_gaps: self.fill_gaps,
+            filter: !self.no_filter,
+            grf_lowpass: self.grf_lowpass,
+            force_threshold: self.force_threshold,
+            start: self.start,
+            end: self.end,
+        };
+        let trial = trial::build(centres, force, &options)?;
+        let mut notes = trial.notes.clone();
+
+        // Parameters: the subject's when given, the measured lengths always.
+        let (base, body_mass) = if let Some(osim) = &self.osim {
+            let model = OsimModel::read(osim)?;
+            let s = model.leg(leg.suffix())?;
+            for (name, model_value, measured) in [
+                ("thigh", s.l1, trial.thigh_length),
+                ("shank", s.l2, trial.shank_length),
+            ] {
+                if (model_value - measured).abs() > 0.01 {
+                    notes.push(format!(
+                        "the {name} is {measured:.4} m long in the markers and {model_value:.4} m in {}: the markers' length is used",
+                        osim.display()
+                    ));
+                }
+            }
+            let p = Params {
+                m1: s.m1,
+                r1: s.r1,
+                i1: s.i1,
+                l1: trial.thigh_length,
+                m2: s.m2,
+                r2: s.r2,
+                i2: s.i2,
+                l2: trial.shank_length,
+                ..Params::default()
+            };
+            (p, Some(s.body_mass))
+        } else if let Some(mass) = self.mass {
+            if !(mass.is_finite() && (10.0..=300.0).contains(&mass)) {
+                bail!("--mass {mass}: a body mass in kg between 10 and 300 is expected");
+            }
+            (
+                Params::from_body_mass(mass, trial.thigh_length, trial.shank_length),
+                Some(mass),
+            )
+        } else {
+            notes.push(
+                "segment masses and inertias: the paper's (Table 1, a prosthesis); pass --osim or --mass for the subject's".into(),
+            );
+            (
+                Params {
+                    l1: trial.thigh_length,
+                    l2: trial.shank_length,
+                    ..Params::default()
+                },
+                None,
+            )
+        };
+        let grf_default = if trial.force.is_some() {
+            GrfPoint::Given
+        } else {
+            GrfPoint::FootPoint
+        };
+        let params = self.params.params_over(base, grf_default)?;
+        let inputs = trial.inputs(self.beta2);
+        let mut outputs = Vec::with_capacity(inputs.len());
+        for (x, t) in inputs.iter().zip(&trial.kinematics.time) {
+            outputs.push(
+                params
+                    .evaluate(x)
+                    .with_context(|| format!("{}: frame at {t} s", self.markers.display()))?,
+            );
+        }
+
+        std::fs::create_dir_all(&self.output)
+            .with_context(|| format!("cannot create {}", self.output.display()))?;
+        let written = self.write_frames(&trial, &inputs, &outputs)?;
+        let mut written = vec![written.0, written.1];
+
+        let reference = self.reference(leg, &trial)?;
+        let time = &trial.kinematics.time;
+        let knee: Vec<f64> = outputs.iter().map(|o| o.tau2).collect();
+        let hip: Vec<f64> = outputs.iter().map(|o| o.tau_hip).collect();
+        let stride = match trial.strides.len() {
+            0 => None,
+            n if self.stride >= 1 && self.stride <= n => Some(trial.strides[self.stride - 1]),
+            n => bail!(
+                "--stride {}: the trial has {n} complete stride{} of the {leg} foot",
+                self.stride,
+                if n == 1 { "" } else { "s" }
+            ),
+        };
+        let rmse = |model: &[f64], reference: &Option<Vec<Option<f64>>>| {
+            reference
+                .as_ref()
+                .map(|r| phase_rmse(time, model, r, stride.as_ref()))
+        };
+        let (knee_rmse, hip_rmse) = (
+            rmse(&knee, &reference.as_ref().map(|r| r.0.clone())),
+            rmse(&hip, &reference.as_ref().map(|r| r.1.clone())),
+        );
+
+        if let Some(s) = &stride {
+            written.extend(self.write_stride(s, &trial, &outputs, &reference, body_mass)?);
+        } else if trial.force.is_some() {
+            notes.push(format!(
+                "no complete stride of the {leg} foot (heel strike, toe-off, heel strike) inside the frames: no stride table"
+            ));
+        }
+
+        let summary = Summary {
+            markers: self.markers.display().to_string(),
+            leg: leg.to_string(),
+            forward_axis: trial.forward.to_string(),
+            vertical_axis: trial.up.to_string(),
+            notes: notes.clone(),
+            parameters: serde_json::json!({
+                "m1": params.m1, "r1": params.r1, "I1": params.i1, "L1": params.l1,
+                "m2": params.m2, "r2": params.r2, "I2": params.i2, "L2": params.l2,
+                "g": params.g, "beta1": params.beta1, "beta2": self.beta2,
+                "grf_point": match params.grf_point { GrfPoint::FootPoint => "foot-point", GrfPoint::Given => "inputs" },
+            }),
+            measured_thigh_length: trial.thigh_length,
+            measured_shank_length: trial.shank_length,
+            body_mass,
+            frames: time.len(),
+            first_time: time[0],
+            last_time: time[time.len() - 1],
+            events: trial
+                .events
+                .iter()
+                .map(|e| (e.kind.to_string(), e.time))
+                .collect(),
+            strides: trial
+                .strides
+                .iter()
+                .map(|s| StrideSummary {
+                    heel_strike: s.heel_strike,
+                    toe_off: s.toe_off,
+                    next_heel_strike: s.next_heel_strike,
+                    stance_percent: 100.0 * s.stance_fraction(),
+                })
+                .collect(),
+            knee_rmse,
+            hip_rmse,
+        };
+        let path = self.output.join("summary.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        written.push(path);
+
+        // What the user reads.
+        println!(
+            "{} leg, {} frames from {:.3} to {:.3} s; forward {}, up {}",
+            leg,
+            time.len(),
+            time[0],
+            time[time.len() - 1],
+            trial.forward,
+            trial.up
+        );
+        for n in &notes {
+            println!("note: {n}");
+        }
+        if let Some(s) = &stride {
+            println!(
+                "stride {}: heel strike {:.4} s, toe-off {:.4} s, heel strike {:.4} s (stance {:.1} %)",
+                self.stride,
+                s.heel_strike,
+                s.toe_off,
+                s.next_heel_strike,
+                100.0 * s.stance_fraction()
+            );
+        }
+        for (what, r) in [("knee", knee_rmse), ("hip", hip_rmse)] {
+            if let Some(r) = r {
+                let f = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2}"));
+                println!(
+                    "{what} torque vs {}: RMSE {} N.m over the stride, {} in stance, {} in swing",
+                    self.compare.as_ref().expect("a reference").display(),
+                    f(r.stride.or(r.frames)),
+                    f(r.stance),
+                    f(r.swing)
+                );
+            }
+        }
+        for p in written {
+            println!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+
+    /// The leg's force set from the GRF file, chosen by the ExternalLoads
+    /// file or by column prefix.
+    fn force_record(&self, leg: Leg) -> Result<Option<ForceRecord>> {
+        let loads = self
+            .external_loads
+            .as_ref()
+            .map(|p| ExternalLoads::read(p).map(|l| (p, l)))
+            .transpose()?;
+        let grf = match (&self.grf, &loads) {
+            (Some(g), _) => g.clone(),
+            (None, Some((path, l))) if l.datafile.is_some() => path
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(l.datafile.as_ref().expect("checked")),
+            (None, _) if self.grf_force.is_some() => {
+                bail!("--grf-force needs --grf FILE.mot, the file the columns are in")
+            }
+            (None, _) => return Ok(None),
+        };
+        let storage = Storage::read(&grf)?;
+        let (force, point, torque) = if let Some(prefix) = &self.grf_force {
+            let point = prefix
+                .strip_suffix('v')
+                .map(|p| format!("{p}p"))
+                .with_context(|| {
+                    format!(
+                        "--grf-force {prefix}: OpenSim's force prefixes end in v (ground_force_v)"
+                    )
+                })?;
+            let torque = prefix.replace("force_v", "torque_");
+            let has_torque = storage.labels.iter().any(|l| *l == format!("{torque}x"));
+            (
+                prefix.clone(),
+                point,
+                if has_torque { torque } else { String::new() },
+            )
+        } else if let Some((path, loads)) = &loads {
+            let suffix = format!("_{}", leg.suffix());
+            let on_leg: Vec<_> = loads
+                .forces
+                .iter()
+                .filter(|f| f.applied_to_body.ends_with(&suffix))
+                .collect();
+            match on_leg.as_slice() {
+                [f] => (
+                    f.force_identifier.clone(),
+                    f.point_identifier.clone(),
+                    f.torque_identifier.clone(),
+                ),
+                _ => bail!(
+                    "{}: {} force sets act on a body of the {leg} leg (ending in {suffix}); the forces act on {}: pass --grf-force PREFIX",
+                    path.display(),
+                    on_leg.len(),
+                    loads
+                        .forces
+                        .iter()
+                        .map(|f| format!("{} ({})", f.applied_to_body, f.force_identifier))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }
+        } else {
+            let sets: Vec<&str> = storage
+                .labels
+                .iter()
+                .filter_map(|l| l.strip_suffix('x').filter(|p| p.ends_with("force_v")))
+                .collect();
+            bail!(
+                "{}: which force set is the {leg} foot's? Pass --external-loads FILE.xml or --grf-force PREFIX (the file has {})",
+                grf.display(),
+                sets.join(", ")
+            );
+        };
+        Ok(Some(ForceRecord::from_storage(
+            &grf, &storage, &force, &point, &torque,
+        )?))
+    }
+
+    /// The reference knee and hip moments at the frames (None outside the
+    /// reference's time range).
+    fn reference(&self, leg: Leg, trial: &Trial) -> Result<Option<Reference>> {
+        let Some(path) = &self.compare else {
+            return Ok(None);
+        };
+        let storage = Storage::read(path)?;
+        let time = storage.column(path, "time")?;
+        let s = leg.suffix();
+        let knee = storage.column(path, &format!("knee_angle_{s}_moment"))?;
+        let hip = storage.column(path, &format!("hip_flexion_{s}_moment"))?;
+        let at = |values: &[f64]| -> Vec<Option<f64>> {
+            trial
+                .kinematics
+                .time
+                .iter()
+                .map(|&t| {
+                    (time[0]..=time[time.len() - 1])
+                        .contains(&t)
+                        .then(|| trial::interpolate(&time, values, t))
+                })
+                .collect()
+        };
+        Ok(Some((at(&knee), at(&hip))))
+    }
+
+    /// inputs.csv (what `knee evaluate --grf-point inputs` reads) and
+    /// torques.csv (what it writes).
+    fn write_frames(
+        &self,
+        trial: &Trial,
+        inputs: &[transfemoral_knee::Inputs],
+        outputs: &[Outputs],
+    ) -> Result<(PathBuf, PathBuf)> {
+        let path = self.output.join("inputs.csv");
+        let file = std::fs::File::create(&path)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+        let names = transfemoral_knee::Inputs::NAMES;
+        w.write_record(std::iter::once("time").chain(names))?;
+        for (t, x) in trial.kinematics.time.iter().zip(inputs) {
+            w.write_record(
+                std::iter::once(*t)
+                    .chain(x.to_array())
+                    .map(|v| format!("{v:?}")),
+            )?;
+        }
+        w.flush()?;
+        let torques = self.output.join("torques.csv");
+        let file = std::fs::File::create(&torques)
+            .with_context(|| format!("cannot create {}", torques.display()))?;
+        write_outputs(
+            std::io::BufWriter::new(file),
+            &trial.kinematics.time,
+            outputs,
+        )?;
+        Ok((path, torques))
+    }
+
+    /// stride.csv and the stride figures.
+    fn write_stride(
+        &self,
+        stride: &Stride,
+        trial: &Trial,
+        outputs: &[Outputs],
+        reference: &Option<Reference>,
+        body_mass: Option<f64>,
+    ) -> Result<Vec<PathBuf>> {
+        let time = &trial.kinematics.time;
+        let scale = if self.per_kg {
+            1.0 / body_mass
+                .context("--per-kg needs the body mass: pass --mass KG or --osim FILE")?
+        } else {
+            1.0
+        };
+        let unit = if self.per_kg { "N.m/kg" } else { "N.m" };
+        let series = |f: &dyn Fn(&Outputs) -> f64| -> Vec<f64> {
+            let v: Vec<f64> = outputs.iter().map(f).collect();
+            trial::normalise(stride, time, &v)
+        };
+        let knee: Vec<f64> = series(&|o| o.tau2 * scale);
+        let hip: Vec<f64> = series(&|o| o.tau_hip * scale);
+        let angle: Vec<f64> = series(&|o| o.knee_angle.to_degrees());
+        let force = trial.force.as_ref().expect("a stride comes from the force");
+        let f1 = trial::normalise(stride, time, &force.f1);
+        let f2 = trial::normalise(stride, time, &force.f2);
+        // The reference's stride, where it covers the frames.
+        let reference_stride = |r: &[Option<f64>]| -> Option<Vec<f64>> {
+            let (t, v): (Vec<f64>, Vec<f64>) = time
+                .iter()
+                .zip(r)
+                .filter_map(|(t, v)| v.map(|v| (*t, v * scale)))
+                .unzip();
+            (t.len() >= 2
+                && t[0] <= stride.heel_strike
+                && t[t.len() - 1] >= stride.next_heel_strike)
+                .then(|| trial::normalise(stride, &t, &v))
+        };
+        let (ref_knee, ref_hip) = match reference {
+            Some((k, h)) => (reference_stride(k), reference_stride(h)),
+            None => (None, None),
+        };
+        let path = self.output.join("stride.csv");
+        let file = std::fs::File::create(&path)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        let per = if self.per_kg { "_per_kg" } else { "" };
+        write!(
+            w,
+            "percent,knee_torque{per},hip_torque{per},knee_flexion_deg,F1,F2"
+        )?;
+        if ref_knee.is_some() {
+            write!(w, ",opensim_knee_moment{per},opensim_hip_moment{per}")?;
+        }
+        writeln!(w)?;
+        for p in 0..=100 {
+            write!(
+                w,
+                "{p},{:?},{:?},{:?},{:?},{:?}",
+                knee[p], hip[p], angle[p], f1[p], f2[p]
+            )?;
+            if let (Some(k), Some(h)) = (&ref_knee, &ref_hip) {
+                write!(w, ",{:?},{:?}", k[p], h[p])?;
+            }
+            writeln!(w)?;
+        }
+        w.flush()?;
+        let mut written = vec![path];
+        let toe_off = 100.0 * stride.stance_fraction();
+        for (name, model, reference, title) in [
+            ("knee", knee, ref_knee, "Knee torque (tau2, on the shank)"),
+            (
+                "hip",
+                hip,
+                ref_hip,
+                "Hip torque (tau_hip = tau1 + tau2, on the thigh)",
+            ),
+        ] {
+            let mut lines = vec![figures::StrideLine {
+                label: format!("knee model ({} leg)", trial_leg_word(self.leg)),
+                values: model,
+            }];
+            if let Some(r) = reference {
+                lines.push(figures::StrideLine {
+                    label: "OpenSim inverse dynamics".into(),
+                    values: r,
+                });
+            }
+            let path = self.output.join(format!("{name}_stride.svg"));
+            figures::stride_chart(&path, title, unit, &lines, toe_off)?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+fn trial_leg_word(leg: LegArg) -> &'static str {
+    match leg {
+        LegArg::Right => "right",
+        LegArg::Left => "left",
+    }
+}
+
+/// RMSE over the frames of each phase where the reference has a value.
+fn phase_rmse(
+    time: &[f64],
+    model: &[f64],
+    reference: &[Option<f64>],
+    stride: Option<&Stride>,
+) -> Rmse {
+    let over = |from: f64, to: f64| -> Option<f64> {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for ((t, m), r) in time.iter().zip(model).zip(reference) {
+            if let Some(r) = r
+                && (from..=to).contains(t)
+            {
+                sum += (m - r) * (m - r);
+                n += 1;
+            }
+        }
+        (n > 0).then(|| (sum / n as f64).sqrt())
+    };
+    match stride {
+        Some(s) => Rmse {
+            stride: over(s.heel_strike, s.next_heel_strike),
+            stance: over(s.heel_strike, s.toe_off),
+            swing: over(s.toe_off, s.next_heel_strike),
+            frames: over(f64::NEG_INFINITY, f64::INFINITY),
+        },
+        None => Rmse {
+            frames: over(f64::NEG_INFINITY, f64::INFINITY),
+            ..Rmse::default()
+        },
+    }
+}
