@@ -91,7 +91,13 @@ def write_joint_centres(model_file, ik_file, trc_file, rate):
         table.appendRow(t, centres)
     table.addTableMetaDataString("DataRate", rate)
     table.addTableMetaDataString("Units", "m")
-    opensim.TRCFileAdapter.write(table, str(trc_file))
+    # The adapter writes the path it is given into the header: give it the name.
+    here = os.getcwd()
+    os.chdir(trc_file.parent)
+    try:
+        opensim.TRCFileAdapter.write(table, trc_file.name)
+    finally:
+        os.chdir(here)
 
 
 def run_inverse_dynamics(setup, ik_file, output):
@@ -116,6 +122,9 @@ def run_inverse_dynamics(setup, ik_file, output):
 
 
 def main():
+    # OpenSim logs to opensim.log in the working directory, the setup's
+    # folder here: keep the log on the console only.
+    opensim.Logger.removeFileSink()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("setup", type=Path, help="the trial's IK setup (.xml)")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")

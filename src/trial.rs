@@ -448,7 +448,7 @@ impl JointCentres {
                     file,
                     name,
                     format!(
-                        "no such marker; the file has {} (name the joint centres with --hip, --knee, --ankle)",
+                        "no such marker; the file has {} (name the joint centres with --hip, --knee, --ankle; a trial without joint-centre markers gets them from the model's pose: examples/opensim_joint_centres.py runs OpenSim's IK and writes them)",
                         trc.markers.join(", ")
                     ),
                 )

@@ -1,0 +1,263 @@
+//! A gait lab's trial into the model (src/trial.rs), on subject01's joint
+//! centres (OpenSim IK, data/opensim-subject01/derived/) and its measured
+//! force: the same trial recorded in another lab frame gives the same
+//! torques, and each kind of bad file gets an error naming the file, the
+//! column and what to pass.
+
+use std::path::{Path, PathBuf};
+use transfemoral_knee::Params;
+use transfemoral_knee::model::GrfPoint;
+use transfemoral_knee::opensim::{Storage, TrcFile};
+use transfemoral_knee::trial::{self, ForceRecord, JointCentres, Trial, TrialOptions};
+
+const DIR: &str = "data/opensim-subject01";
+const NAMES: [&str; 3] = ["RIGHT HIP", "RIGHT KNEE", "RIGHT ANKLE"];
+
+fn centres() -> JointCentres {
+    let path = PathBuf::from(DIR).join("derived/joint_centres.trc");
+    let trc = TrcFile::read(&path).unwrap();
+    JointCentres::from_trc(&path, &trc, NAMES).unwrap()
+}
+
+fn force() -> ForceRecord {
+    let path = PathBuf::from(DIR).join("subject01_walk1_grf.mot");
+    let storage = Storage::read(&path).unwrap();
+    ForceRecord::from_storage(
+        &path,
+        &storage,
+        "ground_force_v",
+        "ground_force_p",
+        "ground_torque_",
+    )
+    .unwrap()
+}
+
+/// Every lab vector (markers, force, point, torque) turned by `f`.
+fn relabel(c: &mut JointCentres, r: &mut ForceRecord, f: impl Fn([f64; 3]) -> [f64; 3]) {
+    for s in [
+        &mut c.hip,
+        &mut c.knee,
+        &mut c.ankle,
+        &mut r.force,
+        &mut r.point,
+        &mut r.torque,
+    ] {
+        for v in s.iter_mut() {
+            *v = f(*v);
+        }
+    }
+}
+
+fn knee_torques(t: &Trial) -> Vec<f64> {
+    let p = Params {
+        grf_point: GrfPoint::Given,
+        l1: t.thigh_length,
+        l2: t.shank_length,
+        ..Params::default()
+    };
+    t.inputs(0.0)
+        .iter()
+        .map(|x| p.evaluate(x).unwrap().tau2)
+        .collect()
+}
+
+fn assert_same(a: &[f64], b: &[f64], what: &str) {
+    assert_eq!(a.len(), b.len());
+    let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!((x - y).abs() <= 1e-9 * scale, "{what}[{i}]: {x} != {y}");
+    }
+}
+
+#[test]
+fn a_walk_toward_minus_x_is_mirrored_and_said() {
+    let reference = trial::build(centres(), Some(force()), &TrialOptions::default()).unwrap();
+    assert_eq!(reference.forward.to_string(), "+x");
+    assert_eq!(reference.up.to_string(), "+y");
+    // The same walk recorded in a lab turned by 180° about the vertical.
+    let (mut c, mut r) = (centres(), force());
+    relabel(&mut c, &mut r, |[x, y, z]| [-x, y, -z]);
+    let turned = trial::build(c, Some(r), &TrialOptions::default()).unwrap();
+    assert_eq!(turned.forward.to_string(), "-x");
+    assert!(
+        turned
+            .notes
+            .iter()
+            .any(|n| n.contains("walking direction: -x") && n.contains("mirrored")),
+        "{:?}",
+        turned.notes
+    );
+    assert_same(&knee_torques(&turned), &knee_torques(&reference), "tau2");
+    assert_same(
+        &turned.kinematics.theta2,
+        &reference.kinematics.theta2,
+        "theta2",
+    );
+    assert_eq!(turned.strides, reference.strides);
+}
+
+#[test]
+fn a_z_up_lab_is_detected() {
+    let reference = trial::build(centres(), Some(force()), &TrialOptions::default()).unwrap();
+    // x forward, z up, y to the left (a proper rotation about x).
+    let (mut c, mut r) = (centres(), force());
+    relabel(&mut c, &mut r, |[x, y, z]| [x, -z, y]);
+    let turned = trial::build(c, Some(r), &TrialOptions::default()).unwrap();
+    assert_eq!(turned.up.to_string(), "+z");
+    assert_eq!(turned.forward.to_string(), "+x");
+    assert!(
+        turned.notes.iter().any(|n| n.contains("vertical axis: +z")),
+        "{:?}",
+        turned.notes
+    );
+    assert_same(&knee_torques(&turned), &knee_torques(&reference), "tau2");
+}
+
+#[test]
+fn markers_in_the_wrong_unit_are_refused_with_the_unit_to_pass() {
+    let mut c = centres();
+    for s in [&mut c.hip, &mut c.knee, &mut c.ankle] {
+        for v in s.iter_mut() {
+            *v = v.map(|a| a * 1000.0);
+        }
+    }
+    let err = trial::build(c, None, &TrialOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("joint_centres.trc")
+            && err.contains("RIGHT HIP → RIGHT KNEE")
+            && err.contains("far from 0.2–0.7 m")
+            && err.contains("--marker-unit mm"),
+        "{err}"
+    );
+}
+
+#[test]
+fn gaps_are_an_error_with_their_time_range_or_filled_on_request() {
+    let mut c = centres();
+    for v in &mut c.knee[50..55] {
+        v[0] = f64::NAN;
+    }
+    let err = trial::build(c.clone(), None, &TrialOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("joint_centres.trc: RIGHT KNEE:")
+            && err.contains("0.8333 to 0.9000 s (5 frames)")
+            && err.contains("--fill-gaps 5"),
+        "{err}"
+    );
+    let options = TrialOptions {
+        fill_gaps: 5,
+        ..TrialOptions::default()
+    };
+    let filled = trial::build(c.clone(), None, &options).unwrap();
+    assert!(
+        filled.notes.iter().any(|n| n.contains("filled 5 missing")),
+        "{:?}",
+        filled.notes
+    );
+    // A gap at the end cannot be interpolated: the message says to cut it.
+    let n = c.ankle.len();
+    c.ankle[n - 1][1] = f64::NAN;
+    let err = trial::build(c, None, &options).unwrap_err().to_string();
+    assert!(
+        err.contains("RIGHT ANKLE") && err.contains("--start/--end"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_force_record_beside_the_trial_is_refused_with_both_ranges() {
+    let mut r = force();
+    for t in &mut r.time {
+        *t += 10.0;
+    }
+    let err = trial::build(centres(), Some(r), &TrialOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("subject01_walk1_grf.mot: time:")
+            && err.contains("covers 10 to 12.5 s")
+            && err.contains("joint_centres.trc cover 0 to 2.5 s")
+            && err.contains("do not overlap"),
+        "{err}"
+    );
+    // Half the record: the frames outside it are left out, and said so.
+    let mut r = force();
+    let keep = r.time.iter().position(|&t| t > 1.0).unwrap();
+    for s in [&mut r.force, &mut r.point, &mut r.torque] {
+        s.truncate(keep);
+    }
+    r.time.truncate(keep);
+    let t = trial::build(centres(), Some(r), &TrialOptions::default()).unwrap();
+    assert!(t.kinematics.time.last().unwrap() <= &1.0);
+    assert!(
+        t.notes
+            .iter()
+            .any(|n| n.contains("analysing the frames from 0 to")),
+        "{:?}",
+        t.notes
+    );
+}
+
+#[test]
+fn missing_columns_and_markers_name_what_the_file_has() {
+    let path = Path::new(DIR).join("subject01_walk1_grf.mot");
+    let storage = Storage::read(&path).unwrap();
+    let err =
+        ForceRecord::from_storage(&path, &storage, "2_ground_force_v", "2_ground_force_p", "")
+            .unwrap_err()
+            .to_string();
+    assert!(
+        err.contains("2_ground_force_vx") && err.contains("ground_force_v, 1_ground_force_v"),
+        "{err}"
+    );
+    let path = Path::new(DIR).join("subject01_walk1.trc");
+    let trc = TrcFile::read(&path).unwrap();
+    let err = JointCentres::from_trc(&path, &trc, NAMES)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("subject01_walk1.trc: RIGHT HIP: no such marker")
+            && err.contains("R.Thigh.Upper")
+            && err.contains("opensim_joint_centres.py"),
+        "{err}"
+    );
+    // The vertical axis named wrong: the leg does not stand on it.
+    let options = TrialOptions {
+        up: Some("x".parse().unwrap()),
+        ..TrialOptions::default()
+    };
+    let err = trial::build(centres(), None, &options)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("with +x as the vertical axis") && err.contains("--vertical"),
+        "{err}"
+    );
+}
+
+#[test]
+fn events_from_the_force_bracket_a_stride_of_the_right_foot() {
+    let t = trial::build(centres(), Some(force()), &TrialOptions::default()).unwrap();
+    // The .mot's ground_force_vy crosses 20 N between the rows at 0.6167
+    // and 0.6183 s (up), 1.4083 and 1.41 s (down), 1.8517 and 1.8533 s (up)
+    // (found with awk over the file).
+    let s = t.strides.first().expect("one complete stride");
+    assert!((0.6167..=0.6183).contains(&s.heel_strike), "{s:?}");
+    assert!((1.4083..=1.41).contains(&s.toe_off), "{s:?}");
+    assert!((1.8517..=1.8533).contains(&s.next_heel_strike), "{s:?}");
+    assert_eq!(
+        t.strides.len(),
+        1,
+        "the second right stride ends after 2.5 s"
+    );
+    let stride = trial::normalise(s, &t.kinematics.time, &t.kinematics.time);
+    assert_eq!(stride.len(), 101);
+    assert!(
+        (stride[0] - s.heel_strike).abs() < 1e-12
+            && (stride[100] - s.next_heel_strike).abs() < 1e-12
+    );
+}
