@@ -20,6 +20,7 @@
 
 use crate::gait::{self, EventKind, GaitError, Markers, Trajectory, ZeroLagLowpass};
 use crate::model::Inputs;
+use crate::opensim::LengthUnit;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -151,8 +152,9 @@ pub struct JointCentres {
     pub hip: Vec<[f64; 3]>,
     pub knee: Vec<[f64; 3]>,
     pub ankle: Vec<[f64; 3]>,
-    /// What the file says its unit is (for the messages).
+    /// What the file says its unit is (for the messages) and its size, m.
     pub unit: String,
+    pub unit_metres: f64,
 }
 
 /// One foot's ground reaction force in the lab frame: force on the foot (N),
@@ -491,7 +493,13 @@ impl JointCentres {
             hip: next(),
             knee: next(),
             ankle: next(),
-            unit: format!("{:?}", trc.unit).to_lowercase(),
+            unit: match trc.unit {
+                LengthUnit::Millimetre => "mm",
+                LengthUnit::Centimetre => "cm",
+                LengthUnit::Metre => "m",
+            }
+            .into(),
+            unit_metres: trc.unit.metres(),
         })
     }
 
@@ -611,13 +619,15 @@ pub fn build(
         ),
     ] {
         if !(0.2..=0.7).contains(&value) {
-            let hint = [(1e-3, "mm"), (1e-2, "cm"), (1.0, "m"), (1e3, "km")]
+            // The file's numbers read in another unit.
+            let raw = value / centres.unit_metres;
+            let hint = [(1e-3, "mm"), (1e-2, "cm"), (1.0, "m")]
                 .iter()
-                .find(|(s, _)| (0.2..=0.7).contains(&(value * s)))
+                .find(|(s, _)| (0.2..=0.7).contains(&(raw * s)))
                 .map(|(s, u)| {
                     format!(
-                        " ({:.3} m if the values were in {u}: pass --marker-unit {u})",
-                        value * s
+                        " ({:.3} m if the numbers were in {u}: pass --marker-unit {u})",
+                        raw * s
                     )
                 })
                 .unwrap_or_default();

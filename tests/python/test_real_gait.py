@@ -1,0 +1,209 @@
+"""A gait lab's trial through `knee analyze`, against OpenSim 4.6's inverse
+dynamics (the pinned `opensim` package) on subject01_walk1: OpenSim's IK and
+ID run here with the trial's own setups over the whole trial (through
+examples/opensim_joint_centres.py, which places OpenSim's model in each IK
+frame for the joint centres); the knee model gets those joint centres, the
+right foot's measured force at its centre of pressure and the scaled model's
+segments. The gait events, the stride windows and the RMSE are computed here
+with numpy from the files, not taken from `knee analyze`.
+
+OpenSim's knee_angle_r_moment is the torque on the tibia about the knee's
++z axis (lateral for the right leg; the lab's z points right), positive in
+extension, which is the model's τ2 (counter-clockwise seen from the right,
+x forward, y up); hip_flexion_r_moment is the torque on the femur about +z,
+the model's τ_hip = τ1 + τ2. Both are compared without conversion."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import opensim
+import pytest
+
+from conftest import ROOT, read_csv, run
+
+TRIAL = ROOT / "data" / "opensim-subject01"
+EXAMPLE = ROOT / "examples" / "opensim_joint_centres.py"
+THRESHOLD = 20.0  # N, the vertical force of heel strike and toe-off
+
+
+@pytest.fixture(scope="module")
+def opensim_results(tmp_path_factory):
+    """OpenSim's IK, joint centres and ID over the whole trial, made here."""
+    out = tmp_path_factory.mktemp("opensim")
+    subprocess.run([sys.executable, EXAMPLE, TRIAL / "subject01_Setup_IK.xml", "-o", out,
+                    "--inverse-dynamics"], check=True, capture_output=True)
+    return out
+
+
+def storage(path):
+    table = opensim.TimeSeriesTable(str(path))
+    columns = {label: np.array([table.getDependentColumn(label)[i] for i in range(table.getNumRows())])
+               for label in table.getColumnLabels()}
+    columns["time"] = np.array(table.getIndependentColumn())
+    return columns
+
+
+def analyze(knee, markers, out, *extra):
+    args = [knee, "analyze", "--markers", markers,
+            "--grf", TRIAL / "subject01_walk1_grf.mot",
+            "--external-loads", TRIAL / "subject01_walk1_grf.xml",
+            *([] if "--mass" in extra else ["--osim", TRIAL / "subject01_simbody.osim"]),
+            "-o", out, *extra]
+    return run(*args).stdout
+
+
+def events(leg):
+    """Heel strikes and toe-offs of a foot: where its vertical force crosses 20 N."""
+    grf = storage(TRIAL / "subject01_walk1_grf.mot")
+    fy = grf["ground_force_vy" if leg == "right" else "1_ground_force_vy"]
+    t = grf["time"]
+    strikes, offs = [], []
+    for i in range(1, len(t)):
+        a, b = fy[i - 1], fy[i]
+        if (a < THRESHOLD) != (b < THRESHOLD):
+            crossing = t[i - 1] + (THRESHOLD - a) / (b - a) * (t[i] - t[i - 1])
+            (strikes if b >= THRESHOLD else offs).append(crossing)
+    return strikes, offs
+
+
+def stride_windows(leg, frames):
+    strikes, offs = events(leg)
+    inside = [s for s in strikes if frames[0] <= s <= frames[-1]]
+    hs, hs2 = inside[0], inside[1]
+    to = next(o for o in offs if hs < o < hs2)
+    return hs, to, hs2
+
+
+def rmse(time, model, ref_time, ref, start, end):
+    keep = (time >= start) & (time <= end) & (time >= ref_time[0]) & (time <= ref_time[-1])
+    reference = np.interp(time[keep], ref_time, ref)
+    return float(np.sqrt(np.mean((model[keep] - reference) ** 2)))
+
+
+def errors(knee, opensim_results, tmp_path, leg, *extra):
+    out = tmp_path / f"{leg}{'-'.join(extra)}"
+    analyze(knee, opensim_results / "joint_centres.trc", out, "--leg", leg,
+            "--compare", opensim_results / "inverse_dynamics.sto", *extra)
+    torques = read_csv(out / "torques.csv")
+    ident = storage(opensim_results / "inverse_dynamics.sto")
+    side = leg[0]
+    hs, to, hs2 = stride_windows(leg, torques["time"])
+    table = {}
+    for joint, model, reference in [("knee", torques["tau2"], ident[f"knee_angle_{side}_moment"]),
+                                    ("hip", torques["tau_hip"], ident[f"hip_flexion_{side}_moment"])]:
+        table[joint] = {phase: rmse(torques["time"], model, ident["time"], reference, a, b)
+                        for phase, (a, b) in {"stride": (hs, hs2), "stance": (hs, to),
+                                              "swing": (to, hs2)}.items()}
+    return table, json.loads((out / "summary.json").read_text()), out, (hs, to, hs2)
+
+
+def test_the_examples_outputs_in_the_repository_are_current(opensim_results):
+    # data/opensim-subject01/derived/ is what the example writes here.
+    for name in ["ik.mot", "inverse_dynamics.sto"]:
+        fresh, kept = storage(opensim_results / name), storage(TRIAL / "derived" / name)
+        assert fresh.keys() == kept.keys()
+        for label in fresh:
+            np.testing.assert_allclose(fresh[label], kept[label], rtol=1e-7, atol=1e-7, err_msg=label)
+    fresh = opensim.TimeSeriesTableVec3(str(opensim_results / "joint_centres.trc"))
+    kept = opensim.TimeSeriesTableVec3(str(TRIAL / "derived" / "joint_centres.trc"))
+    assert list(fresh.getColumnLabels()) == list(kept.getColumnLabels())
+    for label in fresh.getColumnLabels():
+        a, b = fresh.getDependentColumn(label), kept.getDependentColumn(label)
+        for i in range(fresh.getNumRows()):
+            np.testing.assert_allclose([a[i][k] for k in range(3)], [b[i][k] for k in range(3)],
+                                       atol=1e-9, err_msg=label)
+
+
+@pytest.mark.parametrize("leg", ["right", "left"])
+def test_knee_and_hip_torques_match_opensim_inverse_dynamics(knee, opensim_results, tmp_path, leg):
+    table, summary, _, (hs, to, hs2) = errors(knee, opensim_results, tmp_path, leg)
+    print(leg, {j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
+    # The issue's bounds, in N·m (right stride: knee 2.43 stance, 1.62 swing;
+    # hip 2.19 stance, with OpenSim 4.6 on this machine).
+    assert table["knee"]["stance"] <= 3.0
+    assert table["knee"]["swing"] <= 2.0
+    assert table["hip"]["stance"] <= 3.0
+    # knee analyze finds the same events and reports the same errors.
+    stride = summary["strides"][0]
+    assert stride["heel_strike"] == pytest.approx(hs, abs=1e-9)
+    assert stride["toe_off"] == pytest.approx(to, abs=1e-9)
+    assert stride["next_heel_strike"] == pytest.approx(hs2, abs=1e-9)
+    for joint in ["knee", "hip"]:
+        for phase in ["stride", "stance", "swing"]:
+            assert summary[f"{joint}_rmse"][phase] == pytest.approx(table[joint][phase], rel=1e-9)
+
+
+def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, opensim_results, tmp_path):
+    # The GRF at L2 along the shank (the ankle) loses its moment about the
+    # ankle: about 77 N·m in stance, while swing, without force, agrees.
+    table, _, _, _ = errors(knee, opensim_results, tmp_path, "right", "--grf-point", "foot-point")
+    print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
+    assert 70.0 <= table["knee"]["stance"] <= 85.0
+    assert table["knee"]["swing"] <= 2.0
+
+
+def test_the_stride_table_is_the_frames_at_101_points(knee, opensim_results, tmp_path):
+    _, summary, out, (hs, to, hs2) = errors(knee, opensim_results, tmp_path, "right")
+    torques = read_csv(out / "torques.csv")
+    with open(out / "stride.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["percent"]) for r in rows] == list(range(101))
+    times = hs + np.arange(101) / 100 * (hs2 - hs)
+    np.testing.assert_allclose([float(r["knee_torque"]) for r in rows],
+                               np.interp(times, torques["time"], torques["tau2"]), rtol=1e-12, atol=1e-12)
+    ident = storage(opensim_results / "inverse_dynamics.sto")
+    # OpenSim's moment at the frames, then at the stride's points, both linear.
+    at_frames = np.interp(torques["time"], ident["time"], ident["knee_angle_r_moment"])
+    np.testing.assert_allclose([float(r["opensim_knee_moment"]) for r in rows],
+                               np.interp(times, torques["time"], at_frames), rtol=1e-12, atol=1e-12)
+    assert summary["strides"][0]["stance_percent"] == pytest.approx(100 * (to - hs) / (hs2 - hs))
+    assert (out / "knee_stride.svg").read_text().startswith("<svg")
+
+
+def test_inputs_csv_through_knee_evaluate_gives_the_same_torques(knee, opensim_results, tmp_path):
+    _, _, out, _ = errors(knee, opensim_results, tmp_path, "right")
+    summary = json.loads((out / "summary.json").read_text())
+    p = summary["parameters"]
+    flags = ["--m1", p["m1"], "--r1", p["r1"], "--I1", p["I1"], "--L1", p["L1"],
+             "--m2", p["m2"], "--r2", p["r2"], "--I2", p["I2"], "--L2", p["L2"]]
+    run(knee, "evaluate", out / "inputs.csv", "--grf-point", "inputs", *flags, "-o", tmp_path / "e.csv")
+    assert (tmp_path / "e.csv").read_text() == (out / "torques.csv").read_text()
+
+
+def test_body_mass_per_kg_and_winter_fractions(knee, opensim_results, tmp_path):
+    table, summary, out, _ = errors(knee, opensim_results, tmp_path, "right", "--mass", "72.6", "--per-kg")
+    print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
+    assert summary["parameters"]["m2"] == pytest.approx(0.061 * 72.6)
+    assert summary["parameters"]["r2"] == pytest.approx(0.606 * summary["measured_shank_length"])
+    with open(out / "stride.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    torques = read_csv(out / "torques.csv")
+    hs = summary["strides"][0]["heel_strike"]
+    assert float(rows[0]["knee_torque_per_kg"]) == pytest.approx(
+        np.interp(hs, torques["time"], torques["tau2"]) / 72.6, rel=1e-12)
+
+
+def test_bad_trials_are_refused_with_file_column_and_what_to_pass(knee, tmp_path):
+    raw = TRIAL / "subject01_walk1.trc"
+    result = subprocess.run([knee, "analyze", "--markers", raw, "-o", tmp_path], capture_output=True, text=True)
+    assert result.returncode != 0
+    assert "subject01_walk1.trc: RIGHT HIP: no such marker" in result.stderr
+    result = subprocess.run([knee, "analyze", "--markers", TRIAL / "derived" / "joint_centres.trc",
+                             "--grf", TRIAL / "subject01_walk1_grf.mot", "-o", tmp_path],
+                            capture_output=True, text=True)
+    assert result.returncode != 0
+    assert "which force set is the right foot's" in result.stderr
+    assert "--external-loads" in result.stderr and "1_ground_force_v" in result.stderr
+    # The joint centres in m labelled mm.
+    text = (TRIAL / "derived" / "joint_centres.trc").read_text().split("\n")
+    text[2] = text[2].replace("\tm\t", "\tmm\t")
+    bad = tmp_path / "mm.trc"
+    bad.write_text("\n".join(text))
+    result = subprocess.run([knee, "analyze", "--markers", bad, "-o", tmp_path], capture_output=True, text=True)
+    assert "mm.trc: RIGHT HIP → RIGHT KNEE" in result.stderr and "--marker-unit m" in result.stderr
+    ok = subprocess.run([knee, "analyze", "--markers", bad, "--marker-unit", "m", "-o", tmp_path / "ok"],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
