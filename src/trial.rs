@@ -249,8 +249,10 @@ impl ForceRecord {
     pub fn lowpass(&mut self, cutoff_hz: f64) -> Result<(), TrialError> {
         let n = self.time.len();
         let dt = (self.time[n - 1] - self.time[0]) / (n - 1) as f64;
+        // Storage files round their times (subject01's to 0.1 ms at 600 Hz):
+        // a missing or repeated sample is off by a whole interval.
         if let Some(i) =
-            (1..n).find(|&i| ((self.time[i] - self.time[0]) / dt - i as f64).abs() > 0.01)
+            (1..n).find(|&i| ((self.time[i] - self.time[0]) / dt - i as f64).abs() > 0.25)
         {
             return Err(data_error(
                 &self.file,

@@ -261,3 +261,43 @@ fn events_from_the_force_bracket_a_stride_of_the_right_foot() {
             && (stride[100] - s.next_heel_strike).abs() < 1e-12
     );
 }
+
+#[test]
+fn the_force_can_be_low_passed_before_resampling() {
+    let raw = trial::build(centres(), Some(force()), &TrialOptions::default()).unwrap();
+    let options = TrialOptions {
+        grf_lowpass: Some(15.0),
+        ..TrialOptions::default()
+    };
+    let filtered = trial::build(centres(), Some(force()), &options).unwrap();
+    let peak = |t: &Trial| {
+        t.force
+            .as_ref()
+            .unwrap()
+            .f2
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max)
+    };
+    // A 15 Hz low-pass keeps a walking force's peak within a few per cent.
+    assert!(
+        (peak(&filtered) / peak(&raw) - 1.0).abs() < 0.03,
+        "{} {}",
+        peak(&filtered),
+        peak(&raw)
+    );
+    assert_ne!(filtered.force, raw.force);
+    // A record with a sample missing cannot be filtered as uniform.
+    let mut r = force();
+    for s in [&mut r.force, &mut r.point, &mut r.torque] {
+        s.remove(100);
+    }
+    r.time.remove(100);
+    let err = trial::build(centres(), Some(r), &options)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("off the uniform grid") && err.contains("--grf-lowpass"),
+        "{err}"
+    );
+}

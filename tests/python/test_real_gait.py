@@ -134,6 +134,16 @@ def test_knee_and_hip_torques_match_opensim_inverse_dynamics(knee, opensim_resul
     for joint in ["knee", "hip"]:
         for phase in ["stride", "stance", "swing"]:
             assert summary[f"{joint}_rmse"][phase] == pytest.approx(table[joint][phase], rel=1e-9)
+    if leg == "right":
+        doc_row(table, "knee, GRF at the centre of pressure (`--osim`)", "knee")
+        doc_row(table, "hip, GRF at the centre of pressure (`--osim`)", "hip")
+
+
+def doc_row(table, label, joint):
+    """docs/real-data.md states the figures this test measures."""
+    row = "| {} | {:.2f} | {:.2f} | {:.2f} |".format(
+        label, *(table[joint][p] for p in ["stride", "stance", "swing"]))
+    assert row in (ROOT / "docs" / "real-data.md").read_text(), f"docs/real-data.md is stale: {row}"
 
 
 def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, opensim_results, tmp_path):
@@ -143,6 +153,7 @@ def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, open
     print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
     assert 70.0 <= table["knee"]["stance"] <= 85.0
     assert table["knee"]["swing"] <= 2.0
+    doc_row(table, "knee, the paper's foot point (`--grf-point foot-point`)", "knee")
 
 
 def test_the_stride_table_is_the_frames_at_101_points(knee, opensim_results, tmp_path):
