@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use transfemoral_knee::gait::Markers;
 use transfemoral_knee::model::{GrfPoint, Outputs, Params};
 use transfemoral_knee::opensim::{ExternalLoads, LengthUnit, Storage, TrcFile};
 use transfemoral_knee::osim::OsimModel;
@@ -36,7 +37,8 @@ enum UnitArg {
 pub struct AnalyzeArgs {
     /// Joint centres: an OpenSim .trc marker file with the hip, knee and
     /// ankle joint centres of the leg (examples/opensim_joint_centres.py
-    /// writes one from OpenSim's IK).
+    /// writes one from OpenSim's IK), or a sagittal marker file as `knee
+    /// inputs` reads it (Winter's Table A.1, or CSV with hip_x, hip_y, ...).
     #[arg(long)]
     markers: PathBuf,
     /// The leg to analyse.
@@ -172,32 +174,26 @@ impl AnalyzeArgs {
             self.knee.clone().unwrap_or_else(|| default_name("KNEE")),
             self.ankle.clone().unwrap_or_else(|| default_name("ANKLE")),
         ];
-        if self.markers.extension().is_none_or(|e| e != "trc") {
-            bail!(
-                "{}: knee analyze reads the joint centres from an OpenSim .trc marker file",
-                self.markers.display()
-            );
-        }
-        let mut trc = TrcFile::read(&self.markers)?;
-        if let Some(unit) = self.marker_unit {
-            let unit = match unit {
-                UnitArg::Mm => LengthUnit::Millimetre,
-                UnitArg::Cm => LengthUnit::Centimetre,
-                UnitArg::M => LengthUnit::Metre,
+        let centres = if self.markers.extension().is_some_and(|e| e == "trc") {
+            self.trc_centres(&names)?
+        } else {
+            // Winter's Table A.1 or a CSV of sagittal markers (x forward, y up).
+            let m = Markers::read(&self.markers)?;
+            let lab = |t: &transfemoral_knee::gait::Trajectory| -> Vec<[f64; 3]> {
+                t.x.iter().zip(&t.y).map(|(x, y)| [*x, *y, 0.0]).collect()
             };
-            let scale = unit.metres() / trc.unit.metres();
-            for row in &mut trc.coordinates {
-                for p in row.iter_mut() {
-                    *p = p.map(|v| v * scale);
-                }
+            JointCentres {
+                file: self.markers.clone(),
+                names: ["hip", "knee", "ankle"].map(str::to_owned),
+                t0: m.t0,
+                dt: m.dt,
+                hip: lab(&m.hip),
+                knee: lab(&m.knee),
+                ankle: lab(&m.ankle),
+                unit: "m".into(),
+                unit_metres: 1.0,
             }
-            trc.unit = unit;
-        }
-        let centres = JointCentres::from_trc(
-            &self.markers,
-            &trc,
-            [names[0].as_str(), names[1].as_str(), names[2].as_str()],
-        )?;
+        };
         let force = self.force_record(leg)?;
         let options = TrialOptions {
             up: self.vertical,
@@ -392,6 +388,30 @@ impl AnalyzeArgs {
             println!("wrote {}", p.display());
         }
         Ok(())
+    }
+
+    /// The joint centres `names` of an OpenSim marker file, in metres.
+    fn trc_centres(&self, names: &[String; 3]) -> Result<JointCentres> {
+        let mut trc = TrcFile::read(&self.markers)?;
+        if let Some(unit) = self.marker_unit {
+            let unit = match unit {
+                UnitArg::Mm => LengthUnit::Millimetre,
+                UnitArg::Cm => LengthUnit::Centimetre,
+                UnitArg::M => LengthUnit::Metre,
+            };
+            let scale = unit.metres() / trc.unit.metres();
+            for row in &mut trc.coordinates {
+                for p in row.iter_mut() {
+                    *p = p.map(|v| v * scale);
+                }
+            }
+            trc.unit = unit;
+        }
+        Ok(JointCentres::from_trc(
+            &self.markers,
+            &trc,
+            [names[0].as_str(), names[1].as_str(), names[2].as_str()],
+        )?)
     }
 
     /// The leg's force set from the GRF file, chosen by the ExternalLoads

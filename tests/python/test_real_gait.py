@@ -218,3 +218,26 @@ def test_bad_trials_are_refused_with_file_column_and_what_to_pass(knee, tmp_path
     ok = subprocess.run([knee, "analyze", "--markers", bad, "--marker-unit", "m", "-o", tmp_path / "ok"],
                         capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
+
+
+def test_the_fmu_gives_the_same_torques_on_the_trial(fmu, knee, opensim_results, tmp_path):
+    """TransfemoralKnee.fmu (FMPy, Model Exchange) fed the trial's inputs.csv
+    with grf_point = 2 and the subject's segments equals `knee analyze`."""
+    from fmpy import simulate_fmu
+
+    _, summary, out, _ = errors(knee, opensim_results, tmp_path, "right")
+    columns = read_csv(out / "inputs.csv")
+    names = [n for n in columns if n != "time"]
+    signals = np.zeros(len(columns["time"]), dtype=[("time", float)] + [(n, float) for n in names])
+    for n in ["time", *names]:
+        signals[n] = columns[n]
+    p = summary["parameters"]
+    start = {k: p[k] for k in ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2"]} | {"grf_point": 2}
+    dt = columns["time"][1] - columns["time"][0]
+    result = simulate_fmu(fmu, fmi_type="ModelExchange", solver="Euler", start_time=columns["time"][0],
+                          stop_time=columns["time"][-1], step_size=dt, output_interval=dt,
+                          input=signals, output=["tau2", "tau_hip"], start_values=start)
+    torques = read_csv(out / "torques.csv")
+    assert len(result) == len(torques["time"])
+    np.testing.assert_allclose(result["tau2"], torques["tau2"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(result["tau_hip"], torques["tau_hip"], rtol=0, atol=1e-9)
