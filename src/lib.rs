@@ -4,6 +4,8 @@
 //!
 //! - [`model`]: the equations (pure; no FFI, no `unsafe`).
 //! - [`analysis`]: NRMSE, the friction threshold, optimal (β2, F1, F2).
+//! - [`c3d`]: C3D files (points, analog channels, events, parameters);
+//!   [`forceplate`]: their force plates in the lab frame.
 //! - [`gait`]: marker data → kinematics, gait events.
 //! - [`opensim`]: OpenSim's marker, storage and ExternalLoads files.
 //! - [`osim`]: a scaled OpenSim model's bodies as segment parameters.
@@ -19,7 +21,9 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod c3d;
 pub mod fmi;
+pub mod forceplate;
 pub mod gait;
 pub mod knee_fmu;
 pub mod model;

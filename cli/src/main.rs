@@ -2,6 +2,7 @@
 
 mod analyze;
 mod figures;
+mod grf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -50,6 +51,9 @@ enum Command {
     Figures(FiguresArgs),
     /// An OpenSim file (.trc markers, .mot/.sto storage) as CSV in SI units, as `knee` reads it.
     Convert(ConvertArgs),
+    /// Force plates of a .c3d file (or the force sets of an OpenSim .mot) as CSV: force on
+    /// the subject, centre of pressure and free moment per plate, in the file's lab axes.
+    Grf(grf::GrfArgs),
     /// A gait trial (joint centres, ground reaction force) → torques per frame and per % of
     /// the stride, figures, and the comparison with OpenSim's inverse dynamics.
     Analyze(analyze::AnalyzeArgs),
@@ -656,6 +660,10 @@ struct ConvertArgs {
     /// Output file (default: standard output).
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// For a .c3d file: the analog channels (in their units, at the analog
+    /// rate) instead of the points.
+    #[arg(long)]
+    analog: bool,
 }
 
 impl ConvertArgs {
@@ -690,8 +698,37 @@ impl ConvertArgs {
                     out.write_record(row.iter().map(|v| number(*v)))?;
                 }
             }
+            "c3d" => {
+                let c3d = transfemoral_knee::c3d::C3dFile::read(&self.file)?;
+                if self.analog {
+                    out.write_record(
+                        std::iter::once("time").chain(c3d.analog_labels.iter().map(String::as_str)),
+                    )?;
+                    let n = c3d.analog.first().map_or(0, Vec::len);
+                    let t0 = (c3d.first_frame - 1) as f64 / c3d.point_rate;
+                    for i in 0..n {
+                        let t = t0 + i as f64 / c3d.analog_rate;
+                        out.write_record(
+                            std::iter::once(number(t))
+                                .chain(c3d.analog.iter().map(|c| number(c[i]))),
+                        )?;
+                    }
+                } else {
+                    let metres = c3d.point_metres()?;
+                    let mut header = vec!["time".to_owned()];
+                    for m in &c3d.point_labels {
+                        header.extend(["x", "y", "z"].map(|a| format!("{m}_{a}")));
+                    }
+                    out.write_record(&header)?;
+                    for (i, row) in c3d.points.iter().enumerate() {
+                        let cells = std::iter::once(number(c3d.frame_time(i)))
+                            .chain(row.iter().flatten().map(|v| number(v * metres)));
+                        out.write_record(cells)?;
+                    }
+                }
+            }
             other => bail!(
-                "{}: extension {other:?}: knee convert reads OpenSim .trc, .mot and .sto files",
+                "{}: extension {other:?}: knee convert reads OpenSim .trc, .mot and .sto files and .c3d files",
                 self.file.display()
             ),
         }
@@ -726,6 +763,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Figures(args) => args.run(),
         Command::Convert(args) => args.run(),
         Command::Analyze(args) => args.run(),
+        Command::Grf(args) => args.run(),
     }
 }
 
