@@ -233,6 +233,11 @@ impl C3dFile {
             )));
         }
         let p0 = (parameter_block - 1) * BLOCK;
+        if bytes.get(p0 + 1) != Some(&0x50) {
+            return Err(bad(format!(
+                "the header puts the parameter section at block {parameter_block}, but that block does not start with the parameter key 0x50"
+            )));
+        }
         let processor = match bytes.get(p0 + 3) {
             Some(84) => Processor::Intel,
             Some(85) => Processor::Dec,
@@ -564,7 +569,11 @@ fn parse_parameters(r: &Reader, mut at: usize, end: usize) -> Result<Parameters,
                 .map(|k| r.u8(body + 2 + k).map(|d| d as usize))
                 .collect::<Option<_>>()
                 .ok_or_else(|| short(&name, body))?;
-            let count: usize = dimensions.iter().product();
+            let count = dimensions
+                .iter()
+                .try_fold(1usize, |n, &d| n.checked_mul(d))
+                .filter(|&n| n <= end)
+                .ok_or_else(|| format!("parameter {name} at byte {at} has dimensions {dimensions:?}: more values than the file holds"))?;
             let width = kind.unsigned_abs() as usize;
             if !matches!(kind, -1 | 1 | 2 | 4) {
                 return Err(format!(

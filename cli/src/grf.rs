@@ -72,9 +72,12 @@ impl GrfArgs {
                 let storage = Storage::read(&self.file)?;
                 let time = storage.column(&self.file, "time")?;
                 let mut plates = Vec::new();
-                for prefix in storage.labels.iter().filter_map(|l| l.strip_suffix("vx")) {
-                    let point = format!("{}p", prefix.strip_suffix('v').unwrap_or(prefix));
-                    let torque = prefix.replace("force_v", "torque_");
+                // OpenSim's names: <base>vx (force), <base>px (point), and
+                // the torque with "force_" → "torque_" (ground_torque_x).
+                for base in storage.labels.iter().filter_map(|l| l.strip_suffix("vx")) {
+                    let prefix = &format!("{base}v");
+                    let point = format!("{base}p");
+                    let torque = base.replace("force_", "torque_");
                     let get = |name: String| storage.column(&self.file, &name);
                     let three = |base: &str| -> Result<Vec<[f64; 3]>> {
                         let (x, y, z) = (

@@ -1,0 +1,291 @@
+//! The C3D reader on files written here byte by byte in each processor
+//! format (values known by construction), and on damaged copies of the
+//! c3d.org samples: a clear error naming the file and what is wrong, never a
+//! panic.
+
+use proptest::prelude::*;
+use std::path::Path;
+use transfemoral_knee::c3d::{C3dFile, Processor};
+use transfemoral_knee::forceplate;
+
+const SAMPLES: [&str; 4] = [
+    "data/c3d-samples/sample_03_gait-pig.c3d",
+    "data/c3d-samples/sample_03_gait-raw.c3d",
+    "data/c3d-samples/sample_06_newwalk.c3d",
+    "data/c3d-samples/sample_26_Walking_Hybrid_1_1.c3d",
+];
+
+/// Numbers in a processor's byte order.
+struct Encoder(Processor);
+
+impl Encoder {
+    fn i16(&self, v: i16) -> [u8; 2] {
+        match self.0 {
+            Processor::Sgi => v.to_be_bytes(),
+            _ => v.to_le_bytes(),
+        }
+    }
+    fn f32(&self, v: f32) -> [u8; 4] {
+        match self.0 {
+            Processor::Intel => v.to_le_bytes(),
+            Processor::Sgi => v.to_be_bytes(),
+            // DEC F-floating: four times the IEEE bits, 16-bit halves swapped.
+            Processor::Dec => {
+                let b = (v * 4.0).to_le_bytes();
+                [b[2], b[3], b[0], b[1]]
+            }
+        }
+    }
+}
+
+enum Data {
+    Ints(Vec<i16>),
+    Floats(Vec<f32>),
+    Text(Vec<&'static str>),
+}
+
+/// A parameter record: name, group id, dimensions, data.
+fn record(e: &Encoder, name: &str, group: i8, data: &Data, last: bool) -> Vec<u8> {
+    let mut body = Vec::new();
+    match data {
+        Data::Ints(v) => {
+            body.push(2u8);
+            body.extend([1u8, v.len() as u8]);
+            for x in v {
+                body.extend(e.i16(*x));
+            }
+        }
+        Data::Floats(v) => {
+            body.push(4u8);
+            body.extend([1u8, v.len() as u8]);
+            for x in v {
+                body.extend(e.f32(*x));
+            }
+        }
+        Data::Text(v) => {
+            let width = v.iter().map(|s| s.len()).max().unwrap_or(0);
+            body.push(0xFF); // -1: characters
+            body.extend([2u8, width as u8, v.len() as u8]);
+            for s in v {
+                body.extend(format!("{s:<width$}").bytes());
+            }
+        }
+    }
+    body.push(0); // no description
+    let mut out = vec![name.len() as u8, group as u8];
+    out.extend(name.bytes());
+    let next = if last { 0 } else { (body.len() + 2) as i16 };
+    out.extend(e.i16(next));
+    out.extend(body);
+    out
+}
+
+fn group(e: &Encoder, name: &str, id: i8) -> Vec<u8> {
+    let mut out = vec![name.len() as u8, (-id) as u8];
+    out.extend(name.bytes());
+    out.extend(e.i16(3));
+    out.push(0);
+    out
+}
+
+/// A file with two points over three frames (integer format, scale 0.5)
+/// and two analog channels at two samples per frame.
+fn small_file(processor: Processor) -> Vec<u8> {
+    let e = Encoder(processor);
+    let code = match processor {
+        Processor::Intel => 84,
+        Processor::Dec => 85,
+        Processor::Sgi => 86,
+    };
+    let mut params = vec![0u8, 0x50, 1, code];
+    params.extend(group(&e, "POINT", 1));
+    params.extend(record(&e, "USED", 1, &Data::Ints(vec![2]), false));
+    params.extend(record(&e, "SCALE", 1, &Data::Floats(vec![0.5]), false));
+    params.extend(record(&e, "RATE", 1, &Data::Floats(vec![100.0]), false));
+    params.extend(record(&e, "DATA_START", 1, &Data::Ints(vec![3]), false));
+    params.extend(record(
+        &e,
+        "LABELS",
+        1,
+        &Data::Text(vec!["HIP", "KNEE"]),
+        false,
+    ));
+    params.extend(record(&e, "UNITS", 1, &Data::Text(vec!["mm"]), false));
+    params.extend(group(&e, "ANALOG", 2));
+    params.extend(record(&e, "USED", 2, &Data::Ints(vec![2]), false));
+    params.extend(record(
+        &e,
+        "LABELS",
+        2,
+        &Data::Text(vec!["FZ", "MX"]),
+        false,
+    ));
+    params.extend(record(
+        &e,
+        "SCALE",
+        2,
+        &Data::Floats(vec![0.25, -2.0]),
+        false,
+    ));
+    params.extend(record(&e, "OFFSET", 2, &Data::Ints(vec![10, -4]), false));
+    params.extend(record(&e, "GEN_SCALE", 2, &Data::Floats(vec![2.0]), false));
+    params.extend(record(&e, "RATE", 2, &Data::Floats(vec![200.0]), true));
+    params.resize(512, 0);
+
+    let mut header = vec![0u8; 512];
+    header[0] = 2; // parameters in block 2
+    header[1] = 0x50;
+    let mut put = |word: usize, b: &[u8]| header[2 * word..2 * word + b.len()].copy_from_slice(b);
+    put(1, &e.i16(2)); // points
+    put(2, &e.i16(4)); // analog samples per frame: 2 channels × 2
+    put(3, &e.i16(1)); // first frame
+    put(4, &e.i16(3)); // last frame
+    put(6, &e.f32(0.5)); // scale
+    put(8, &e.i16(3)); // data start block
+    put(9, &e.i16(2)); // analog samples per channel per frame
+    put(10, &e.f32(100.0));
+
+    let mut data = Vec::new();
+    for f in 0..3i16 {
+        for p in 0..2i16 {
+            let invalid = f == 1 && p == 1;
+            for k in 0..3i16 {
+                data.extend(e.i16(100 * f + 10 * p + k));
+            }
+            data.extend(e.i16(if invalid { -1 } else { 0x0102 }));
+        }
+        for s in 0..2i16 {
+            data.extend(e.i16(20 + 4 * f + 2 * s)); // FZ
+            data.extend(e.i16(-(f + s))); // MX
+        }
+    }
+    let mut bytes = header;
+    bytes.extend(params);
+    bytes.extend(data);
+    bytes
+}
+
+#[test]
+fn every_processor_format_reads_the_same_values() {
+    for processor in [Processor::Intel, Processor::Dec, Processor::Sgi] {
+        let c = C3dFile::parse(Path::new("small.c3d"), &small_file(processor)).unwrap();
+        assert_eq!(c.processor, processor);
+        assert_eq!(c.point_labels, ["HIP", "KNEE"]);
+        assert_eq!(c.point_rate, 100.0);
+        assert_eq!(c.points.len(), 3);
+        // Integer points times the scale 0.5.
+        assert_eq!(c.points[2][1], [105.0, 105.5, 106.0]);
+        assert!(
+            c.points[1][1].iter().all(|v| v.is_nan()),
+            "a negative residual word"
+        );
+        assert_eq!(c.points[1][0], [50.0, 50.5, 51.0]);
+        // (raw − offset) × scale × general scale.
+        assert_eq!(c.analog_labels, ["FZ", "MX"]);
+        assert_eq!(c.analog_per_frame, 2);
+        assert_eq!(c.analog[0].len(), 6);
+        assert_eq!(c.analog[0][3], ((20 + 4 + 2) as f64 - 10.0) * 0.25 * 2.0);
+        assert_eq!(c.analog[1][5], (-(2 + 1) as f64 + 4.0) * -2.0 * 2.0);
+        assert_eq!(c.frame_time(2), 0.02);
+        assert_eq!(c.point_metres().unwrap(), 1e-3);
+    }
+}
+
+fn error_of(bytes: &[u8]) -> String {
+    C3dFile::parse(Path::new("bad.c3d"), bytes)
+        .map(|_| ())
+        .expect_err("a damaged file is refused")
+        .to_string()
+}
+
+#[test]
+fn damaged_files_name_what_is_wrong() {
+    let good = std::fs::read(SAMPLES[0]).unwrap();
+    let err = error_of(&good[..good.len() - 1000]);
+    assert!(
+        err.starts_with("bad.c3d: truncated:") && err.contains("need"),
+        "{err}"
+    );
+    let err = error_of(&good[..300]);
+    assert!(err.contains("300 bytes") && err.contains("header"), "{err}");
+    let mut b = good.clone();
+    b[0] = 200;
+    let err = error_of(&b);
+    assert!(
+        err.contains("parameter section at block 200, but that block does not start"),
+        "{err}"
+    );
+    b[0] = 255;
+    assert!(error_of(&b).contains("parameter section at block 255"));
+    let mut b = good.clone();
+    b[1] = 0x51;
+    assert!(error_of(&b).contains("not a C3D file"));
+    // The header's point count against POINT:USED (DEC: little-endian words).
+    let mut b = good.clone();
+    b[2] = b[2].wrapping_add(1);
+    let err = error_of(&b);
+    assert!(err.contains("the point count does not match"), "{err}");
+    let mut b = good.clone();
+    b[512 + 3] = 99;
+    assert!(error_of(&b).contains("processor type Some(99)"));
+}
+
+#[test]
+fn an_unsupported_plate_type_is_named() {
+    let mut c = C3dFile::read(Path::new(SAMPLES[0])).unwrap();
+    let types = c
+        .parameters
+        .groups
+        .get_mut("FORCE_PLATFORM")
+        .unwrap()
+        .get_mut("TYPE")
+        .unwrap();
+    types.values = transfemoral_knee::c3d::Values::Integers(vec![2, 5]);
+    let err = forceplate::plates(&c).unwrap_err().to_string();
+    assert!(
+        err.contains("sample_03_gait-pig.c3d")
+            && err.contains("force plate 2 is of type 5")
+            && err.contains("2, 3 and 4"),
+        "{err}"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// Random damage of a sample (bytes changed in the header, the
+    /// parameter section or the data, or the file cut short): the reader and
+    /// the plates either work or say what is wrong with the file's name;
+    /// a panic fails the test.
+    #[test]
+    fn randomly_damaged_samples_never_panic(
+        sample in 0..SAMPLES.len(),
+        cut in proptest::option::of(0.0f64..1.0),
+        changes in proptest::collection::vec((0.0f64..1.0, any::<u8>()), 0..8),
+        in_front in any::<bool>(),
+    ) {
+        let mut bytes = std::fs::read(SAMPLES[sample]).unwrap();
+        for (at, value) in changes {
+            // Mostly the first blocks (header and parameters), where a byte
+            // changes the structure; else anywhere.
+            let span = if in_front { bytes.len().min(8 * 512) } else { bytes.len() };
+            let i = ((at * span as f64) as usize).min(bytes.len() - 1);
+            bytes[i] = value;
+        }
+        if let Some(cut) = cut {
+            bytes.truncate((cut * bytes.len() as f64) as usize);
+        }
+        match C3dFile::parse(Path::new("damaged.c3d"), &bytes) {
+            Err(e) => prop_assert!(e.to_string().starts_with("damaged.c3d: "), "{e}"),
+            Ok(c) => {
+                if let Ok(plates) = forceplate::plates(&c) {
+                    for p in &plates {
+                        if let Err(e) = forceplate::record(&c, p, &forceplate::PlateOptions::default()) {
+                            prop_assert!(e.to_string().starts_with("damaged.c3d: "), "{e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
