@@ -520,6 +520,30 @@ impl C3dFile {
         (self.first_frame - 1 + i) as f64 / self.point_rate
     }
 
+    /// The subject's values the file has (Vicon writes them to PROCESSING):
+    /// body mass (kg), height and leg lengths (mm), by name.
+    pub fn subject_values(&self) -> Vec<(String, f64)> {
+        let mut out = Vec::new();
+        for group in ["PROCESSING", "SUBJECTS", "SUBJECT"] {
+            for name in [
+                "BODYMASS",
+                "MASS",
+                "HEIGHT",
+                "LEFTLEGLENGTH",
+                "RIGHTLEGLENGTH",
+            ] {
+                if let Some(v) = self
+                    .parameters
+                    .number(group, name)
+                    .filter(|v| v.is_finite() && *v > 0.0)
+                {
+                    out.push((format!("{group}:{name}"), v));
+                }
+            }
+        }
+        out
+    }
+
     /// Body mass in kg, when the file has it (PROCESSING:Bodymass, as Vicon
     /// writes it, or SUBJECTS:MASS / SUBJECT:MASS).
     pub fn body_mass(&self) -> Option<f64> {

@@ -162,7 +162,7 @@ pub struct JointCentres {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceRecord {
     pub file: PathBuf,
-    /// The column prefixes, for the messages (`ground_force_v`, ...).
+    /// What the force, point and torque columns are, for the messages.
     pub columns: [String; 3],
     pub time: Vec<f64>,
     pub force: Vec<[f64; 3]>,
@@ -232,7 +232,11 @@ impl ForceRecord {
         }
         Ok(ForceRecord {
             file: file.to_owned(),
-            columns: [force.into(), point.into(), torque.into()],
+            columns: [
+                format!("{force}x/y/z"),
+                format!("{point}x/y/z"),
+                format!("{torque}x/y/z"),
+            ],
             time,
             force: column(force)?,
             point: column(point)?,
@@ -314,6 +318,12 @@ pub struct TrialOptions {
     /// Only frames in this time range, s.
     pub start: Option<f64>,
     pub end: Option<f64>,
+    /// Where the joint centres have gaps, analyse the longest stretch of
+    /// frames without one (instead of an error).
+    pub longest_window: bool,
+    /// Gait events of the leg given by the file (a C3D EVENT group),
+    /// used instead of the events found in the force.
+    pub events: Option<Vec<Event>>,
 }
 
 impl Default for TrialOptions {
@@ -327,6 +337,8 @@ impl Default for TrialOptions {
             force_threshold: 20.0,
             start: None,
             end: None,
+            longest_window: false,
+            events: None,
         }
     }
 }
@@ -559,6 +571,45 @@ pub fn build(
     let mut notes = Vec::new();
     let file = centres.file.clone();
     centres.crop(options.start, options.end)?;
+    if options.longest_window {
+        let valid: Vec<bool> = (0..centres.len())
+            .map(|i| {
+                [&centres.hip, &centres.knee, &centres.ankle]
+                    .iter()
+                    .all(|s| s[i].iter().all(|v| v.is_finite()))
+            })
+            .collect();
+        let (mut best, mut run_start) = ((0, 0), 0);
+        for i in 0..=valid.len() {
+            if i == valid.len() || !valid[i] {
+                if i - run_start > best.1 - best.0 {
+                    best = (run_start, i);
+                }
+                run_start = i + 1;
+            }
+        }
+        if best.1 - best.0 < valid.len() {
+            if best.1 - best.0 < 4 {
+                return Err(data_error(
+                    &file,
+                    centres.names.join(", "),
+                    "no 4 consecutive frames have all three joint centres",
+                ));
+            }
+            let (t0, dt) = (centres.t0, centres.dt);
+            centres.crop(
+                Some(t0 + best.0 as f64 * dt),
+                Some(t0 + (best.1 - 1) as f64 * dt),
+            )?;
+            notes.push(format!(
+                "the joint centres have gaps: analysing the longest stretch without one, {:.4} to {:.4} s ({} of {} frames)",
+                t0 + best.0 as f64 * dt,
+                t0 + (best.1 - 1) as f64 * dt,
+                best.1 - best.0,
+                valid.len()
+            ));
+        }
+    }
 
     // Gaps: filled when short and asked for, else an error with the range.
     let time_of = |i: usize, c: &JointCentres| c.t0 + i as f64 * c.dt;
@@ -846,7 +897,7 @@ pub fn build(
         }
         if folded {
             notes.push(format!(
-                "the free torque's component about the lateral axis ({}x/y/z) is folded into the point where the force acts",
+                "the free torque's component about the lateral axis ({}) is folded into the point where the force acts",
                 record.columns[2]
             ));
         }
@@ -855,6 +906,11 @@ pub fn build(
         // Events from the vertical force, on the record's own samples.
         let vertical: Vec<f64> = record.force.iter().map(|v| dot(*v, e_u)).collect();
         events = force_events(&record.time, &vertical, options.force_threshold);
+    }
+    if let Some(given) = &options.events {
+        events = given.clone();
+    }
+    if sagittal.is_some() {
         let (t_first, t_last) = (kinematics.time[0], kinematics.time[kinematics.len() - 1]);
         for w in events.windows(3) {
             if let [a, b, c] = w
@@ -986,5 +1042,314 @@ mod tests {
         );
         assert_eq!(a.to_string(), "-z");
         assert!("w".parse::<Axis>().unwrap_err().contains("not an axis"));
+    }
+}
+
+/// The C3D side of the reading layer: joint centres by name, the leg's
+/// events from the EVENT group, and the force plates that carry the leg's
+/// foot combined into one force record.
+pub mod c3d {
+    use super::{Event, ForceRecord, JointCentres, Leg, TrialError, data_error};
+    use crate::c3d::C3dFile;
+    use crate::forceplate::{self, PlateOptions, PlateRecord};
+    use crate::gait::EventKind;
+
+    /// Joint-centre names tried in order when none are given: Plug-in
+    /// Gait's (or any model's) joint centres, Plug-in Gait's segment points
+    /// (femur proximal = hip centre, femur origin = knee centre, tibia
+    /// origin = ankle centre), Winter's names.
+    pub fn default_names(c3d: &C3dFile, leg: Leg) -> Option<[String; 3]> {
+        let s = match leg {
+            Leg::Right => "R",
+            Leg::Left => "L",
+        };
+        let candidates = [
+            [format!("{s}HJC"), format!("{s}KJC"), format!("{s}AJC")],
+            [format!("{s}FEP"), format!("{s}FEO"), format!("{s}TIO")],
+            ["HIP", "KNEE", "ANKLE"].map(|j| format!("{} {j}", leg.word())),
+        ];
+        candidates
+            .into_iter()
+            .find(|names| names.iter().all(|n| c3d.point_index(n).is_some()))
+    }
+
+    /// The other leg's name for a joint-centre name (R… ↔ L…, RIGHT ↔ LEFT).
+    pub fn other_side(name: &str) -> Option<String> {
+        let (prefix, rest) = match name.rsplit_once(':') {
+            Some((p, r)) => (format!("{p}:"), r),
+            None => (String::new(), name),
+        };
+        let swapped = if let Some(r) = rest.strip_prefix("RIGHT") {
+            format!("LEFT{r}")
+        } else if let Some(r) = rest.strip_prefix("LEFT") {
+            format!("RIGHT{r}")
+        } else if let Some(r) = rest.strip_prefix('R') {
+            format!("L{r}")
+        } else if let Some(r) = rest.strip_prefix('L') {
+            format!("R{r}")
+        } else {
+            return None;
+        };
+        Some(format!("{prefix}{swapped}"))
+    }
+
+    impl JointCentres {
+        /// The joint centres `names` (hip, knee, ankle) of a C3D file, m.
+        pub fn from_c3d(c3d: &C3dFile, names: [&str; 3]) -> Result<Self, TrialError> {
+            let metres = c3d
+                .point_metres()
+                .map_err(|e| data_error(&c3d.file, "POINT:UNITS", e.to_string()))?;
+            let mut series = Vec::new();
+            for name in names {
+                let p = c3d.point(name).ok_or_else(|| {
+                    data_error(
+                        &c3d.file,
+                        name,
+                        format!(
+                            "no such point; the file has {} (name the joint centres with --hip, --knee, --ankle)",
+                            c3d.point_labels.join(", ")
+                        ),
+                    )
+                })?;
+                series.push(
+                    p.into_iter()
+                        .map(|v| v.map(|x| x * metres))
+                        .collect::<Vec<_>>(),
+                );
+            }
+            if c3d.points.len() < 4 {
+                return Err(data_error(
+                    &c3d.file,
+                    "POINT",
+                    format!("{} frames: need at least 4", c3d.points.len()),
+                ));
+            }
+            let mut it = series.into_iter();
+            let mut next = || it.next().expect("three points");
+            Ok(JointCentres {
+                file: c3d.file.clone(),
+                names: names.map(str::to_owned),
+                t0: c3d.frame_time(0),
+                dt: 1.0 / c3d.point_rate,
+                hip: next(),
+                knee: next(),
+                ankle: next(),
+                unit: c3d.point_unit.clone(),
+                unit_metres: metres,
+            })
+        }
+    }
+
+    /// The leg's foot strikes and foot offs of the EVENT group, in time order.
+    pub fn events(c3d: &C3dFile, leg: Leg) -> Vec<Event> {
+        let side = leg.to_string();
+        let mut out: Vec<Event> = c3d
+            .events
+            .iter()
+            .filter(|e| e.context.eq_ignore_ascii_case(&side))
+            .filter_map(|e| {
+                let kind = match e.label.to_ascii_lowercase().as_str() {
+                    "foot strike" | "heel strike" => EventKind::HeelStrike,
+                    "foot off" | "toe off" => EventKind::ToeOff,
+                    _ => return None,
+                };
+                Some(Event { kind, time: e.time })
+            })
+            .collect();
+        out.sort_by(|a, b| a.time.total_cmp(&b.time));
+        out
+    }
+
+    /// The force plates under the leg's foot, combined.
+    #[derive(Debug, Clone)]
+    pub struct LegForce {
+        pub record: ForceRecord,
+        /// The plates (1-based) assigned to the leg, and to the other foot.
+        pub plates: Vec<usize>,
+        pub other_plates: Vec<usize>,
+        /// Body mass from the plates (kg), when one complete stance of each
+        /// foot is on them: their vertical impulse / (g × stride time).
+        pub impulses: Vec<(usize, f64)>,
+        pub notes: Vec<String>,
+    }
+
+    fn horizontal_distance(a: [f64; 3], b: [f64; 3], up: [f64; 3]) -> f64 {
+        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let v = d[0] * up[0] + d[1] * up[1] + d[2] * up[2];
+        let h = [d[0] - v * up[0], d[1] - v * up[1], d[2] - v * up[2]];
+        (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
+    }
+
+    fn median(mut v: Vec<f64>) -> Option<f64> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        Some(v[v.len() / 2])
+    }
+
+    /// Each plate is the leg's when, while it is loaded, its centre of
+    /// pressure is within 0.3 m (horizontally, median) of the leg's ankle
+    /// and nearer to it than to the other ankle.
+    pub fn leg_force(
+        c3d: &C3dFile,
+        ankle: &[[f64; 3]],
+        other_ankle: Option<&[[f64; 3]]>,
+        options: &PlateOptions,
+    ) -> Result<Option<LegForce>, TrialError> {
+        let plates = forceplate::plates(c3d)
+            .map_err(|e| data_error(&c3d.file, "FORCE_PLATFORM", e.to_string()))?;
+        if plates.is_empty() {
+            return Ok(None);
+        }
+        let mut records: Vec<PlateRecord> = Vec::new();
+        for p in &plates {
+            records.push(forceplate::record(c3d, p, options).map_err(|e| {
+                data_error(
+                    &c3d.file,
+                    format!("force plate {}", p.number),
+                    e.to_string(),
+                )
+            })?);
+        }
+        let frame_of = |t: f64| -> usize {
+            (((t - c3d.frame_time(0)) * c3d.point_rate).round().max(0.0) as usize)
+                .min(ankle.len() - 1)
+        };
+        let mut mine = Vec::new();
+        let mut other = Vec::new();
+        let mut notes = Vec::new();
+        for r in &records {
+            let distances = |a: &[[f64; 3]]| -> Vec<f64> {
+                r.time
+                    .iter()
+                    .zip(&r.cop)
+                    .filter(|(_, c)| c[0].is_finite())
+                    .map(|(t, c)| (*c, a[frame_of(*t)]))
+                    .filter(|(_, a)| a.iter().all(|v| v.is_finite()))
+                    .map(|(c, a)| horizontal_distance(c, a, r.normal))
+                    .collect()
+            };
+            let Some(d) = median(distances(ankle)) else {
+                continue;
+            };
+            let d_other = other_ankle.and_then(|a| median(distances(a)));
+            if d < 0.3 && d_other.is_none_or(|o| d < o) {
+                mine.push(r.number);
+            } else {
+                other.push(r.number);
+            }
+            notes.push(format!(
+                "force plate {}: centre of pressure {:.3} m from this ankle{} (median while loaded): {}",
+                r.number,
+                d,
+                d_other.map_or(String::new(), |o| format!(", {o:.3} m from the other")),
+                if mine.last() == Some(&r.number) { "under this foot" } else { "not this foot's" }
+            ));
+        }
+        let n = records[0].time.len();
+        let mut record = ForceRecord {
+            file: c3d.file.clone(),
+            columns: [
+                "the plates' forces".into(),
+                "the plates' centres of pressure".into(),
+                "the plates' free moments".into(),
+            ],
+            time: records[0].time.clone(),
+            force: vec![[0.0; 3]; n],
+            point: vec![[0.0; 3]; n],
+            torque: vec![[0.0; 3]; n],
+        };
+        // Where the leg's plates are loaded: the sum of their forces, at
+        // the most loaded one's centre of pressure, with the others'
+        // moments about it and every free moment as the torque.
+        for i in 0..n {
+            let loaded: Vec<&PlateRecord> = records
+                .iter()
+                .filter(|r| mine.contains(&r.number) && r.cop[i][0].is_finite())
+                .collect();
+            let Some(main) = loaded.iter().max_by(|a, b| {
+                let up = |r: &PlateRecord| {
+                    r.force[i]
+                        .iter()
+                        .zip(r.normal)
+                        .map(|(f, n)| f * n)
+                        .sum::<f64>()
+                };
+                up(a).total_cmp(&up(b))
+            }) else {
+                continue;
+            };
+            let p = main.cop[i];
+            let mut f = [0.0; 3];
+            let mut t = [0.0; 3];
+            for r in &loaded {
+                let (c, fr) = (r.cop[i], r.force[i]);
+                let d = [c[0] - p[0], c[1] - p[1], c[2] - p[2]];
+                let m = [
+                    d[1] * fr[2] - d[2] * fr[1],
+                    d[2] * fr[0] - d[0] * fr[2],
+                    d[0] * fr[1] - d[1] * fr[0],
+                ];
+                for a in 0..3 {
+                    f[a] += fr[a];
+                    t[a] += m[a] + r.free_moment[i] * r.normal[a];
+                }
+            }
+            record.force[i] = f;
+            record.point[i] = p;
+            record.torque[i] = t;
+        }
+        // One complete contact per plate (unloaded at both ends of the
+        // record): its vertical impulse, for the body mass.
+        let dt = 1.0 / c3d.analog_rate;
+        let mut impulses = Vec::new();
+        for r in &records {
+            let loaded: Vec<bool> = r.cop.iter().map(|c| c[0].is_finite()).collect();
+            let starts = loaded.windows(2).filter(|w| !w[0] && w[1]).count();
+            if starts == 1 && !loaded[0] && !loaded[n - 1] {
+                let impulse: f64 = r
+                    .force
+                    .iter()
+                    .zip(&loaded)
+                    .filter(|(_, l)| **l)
+                    .map(|(f, _)| f.iter().zip(r.normal).map(|(a, b)| a * b).sum::<f64>() * dt)
+                    .sum();
+                impulses.push((r.number, impulse));
+            }
+        }
+        if mine.is_empty() {
+            notes.push("no force plate carries this foot: the force is zero".into());
+        }
+        notes.push(format!(
+            "forces of plates carrying less than {} N are left out (their centre of pressure is undefined)",
+            options.threshold
+        ));
+        Ok(Some(LegForce {
+            record,
+            plates: mine,
+            other_plates: other,
+            impulses,
+            notes,
+        }))
+    }
+
+    impl LegForce {
+        /// Body mass from one complete stance of each foot on the plates
+        /// and the leg's stride time: over a stride each foot has one
+        /// stance, and the vertical impulse of the two equals m g T.
+        pub fn body_mass(&self, stride_time: f64) -> Option<f64> {
+            let of = |plates: &[usize]| -> Option<f64> {
+                let found: Vec<f64> = self
+                    .impulses
+                    .iter()
+                    .filter(|(p, _)| plates.contains(p))
+                    .map(|(_, i)| *i)
+                    .collect();
+                (found.len() == 1).then(|| found[0])
+            };
+            let total = of(&self.plates)? + of(&self.other_plates)?;
+            (stride_time > 0.0).then(|| total / (9.81 * stride_time))
+        }
     }
 }

@@ -9,6 +9,8 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use transfemoral_knee::c3d::C3dFile;
+use transfemoral_knee::forceplate::PlateOptions;
 use transfemoral_knee::gait::Markers;
 use transfemoral_knee::model::{GrfPoint, Outputs, Params};
 use transfemoral_knee::opensim::{ExternalLoads, LengthUnit, Storage, TrcFile};
@@ -86,6 +88,9 @@ pub struct AnalyzeArgs {
     /// (knee_angle_<r|l>_moment, hip_flexion_<r|l>_moment).
     #[arg(long)]
     compare: Option<PathBuf>,
+    /// Find the gait events in the force even when the file (C3D) has them.
+    #[arg(long)]
+    events_from_force: bool,
     /// Which complete stride of the trial to normalise (1 = the first).
     #[arg(long, default_value_t = 1)]
     stride: usize,
@@ -174,28 +179,12 @@ impl AnalyzeArgs {
             self.knee.clone().unwrap_or_else(|| default_name("KNEE")),
             self.ankle.clone().unwrap_or_else(|| default_name("ANKLE")),
         ];
-        let centres = if self.markers.extension().is_some_and(|e| e == "trc") {
-            self.trc_centres(&names)?
-        } else {
-            // Winter's Table A.1 or a CSV of sagittal markers (x forward, y up).
-            let m = Markers::read(&self.markers)?;
-            let lab = |t: &transfemoral_knee::gait::Trajectory| -> Vec<[f64; 3]> {
-                t.x.iter().zip(&t.y).map(|(x, y)| [*x, *y, 0.0]).collect()
-            };
-            JointCentres {
-                file: self.markers.clone(),
-                names: ["hip", "knee", "ankle"].map(str::to_owned),
-                t0: m.t0,
-                dt: m.dt,
-                hip: lab(&m.hip),
-                knee: lab(&m.knee),
-                ankle: lab(&m.ankle),
-                unit: "m".into(),
-                unit_metres: 1.0,
-            }
-        };
-        let force = self.force_record(leg)?;
-        let options = TrialOptions {
+        let extension = self
+            .markers
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("");
+        let mut options = TrialOptions {
             up: self.vertical,
             forward: self.forward,
             fill_gaps: self.fill_gaps,
@@ -204,9 +193,108 @@ impl AnalyzeArgs {
             force_threshold: self.force_threshold,
             start: self.start,
             end: self.end,
+            longest_window: false,
+            events: None,
+        };
+        let mut reading_notes = Vec::new();
+        let mut c3d_force = None;
+        let mut file_mass = None;
+        let (centres, force) = match extension {
+            "trc" => (self.trc_centres(&names)?, self.force_record(leg)?),
+            "c3d" => {
+                let c3d = C3dFile::read(&self.markers)?;
+                let names = match (&self.hip, &self.knee, &self.ankle) {
+                    (None, None, None) => trial::c3d::default_names(&c3d, leg).with_context(|| {
+                        format!(
+                            "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO): pass --hip, --knee and --ankle; the points are {}",
+                            self.markers.display(),
+                            c3d.point_labels.join(", "),
+                            s = if leg == Leg::Right { "R" } else { "L" },
+                        )
+                    })?,
+                    _ => names.clone(),
+                };
+                reading_notes.push(format!("joint centres: {}", names.join(", ")));
+                let centres = JointCentres::from_c3d(
+                    &c3d,
+                    [names[0].as_str(), names[1].as_str(), names[2].as_str()],
+                )?;
+                options.longest_window = true;
+                let events = trial::c3d::events(&c3d, leg);
+                if !events.is_empty() && !self.events_from_force {
+                    reading_notes.push(format!(
+                        "gait events: the file's EVENT group ({} of the {leg} foot; --events-from-force finds them in the force)",
+                        events.len()
+                    ));
+                    options.events = Some(events);
+                }
+                file_mass = c3d.body_mass();
+                for (name, value) in c3d.subject_values() {
+                    reading_notes.push(format!("subject: {name} = {value}"));
+                }
+                let force = if self.grf.is_some() {
+                    self.force_record(leg)?
+                } else {
+                    let other = trial::c3d::other_side(&names[2])
+                        .and_then(|n| c3d.point(&n))
+                        .map(|p| {
+                            p.into_iter()
+                                .map(|v| v.map(|x| x * centres.unit_metres))
+                                .collect::<Vec<_>>()
+                        });
+                    let plate_options = PlateOptions {
+                        threshold: self.force_threshold,
+                        lowpass: self.grf_lowpass,
+                    };
+                    // The plates are filtered here, not again in the trial.
+                    options.grf_lowpass = None;
+                    let leg_force = trial::c3d::leg_force(
+                        &c3d,
+                        &centres.ankle,
+                        other.as_deref(),
+                        &plate_options,
+                    )?;
+                    let record = leg_force.as_ref().map(|f| f.record.clone());
+                    if let Some(f) = &leg_force {
+                        reading_notes.extend(f.notes.iter().cloned());
+                    }
+                    c3d_force = leg_force;
+                    record
+                };
+                (centres, force)
+            }
+            _ => {
+                // Winter's Table A.1 or a CSV of sagittal markers (x forward, y up).
+                let m = Markers::read(&self.markers)?;
+                let lab = |t: &transfemoral_knee::gait::Trajectory| -> Vec<[f64; 3]> {
+                    t.x.iter().zip(&t.y).map(|(x, y)| [*x, *y, 0.0]).collect()
+                };
+                let centres = JointCentres {
+                    file: self.markers.clone(),
+                    names: ["hip", "knee", "ankle"].map(str::to_owned),
+                    t0: m.t0,
+                    dt: m.dt,
+                    hip: lab(&m.hip),
+                    knee: lab(&m.knee),
+                    ankle: lab(&m.ankle),
+                    unit: "m".into(),
+                    unit_metres: 1.0,
+                };
+                (centres, self.force_record(leg)?)
+            }
         };
         let trial = trial::build(centres, force, &options)?;
-        let mut notes = trial.notes.clone();
+        let mut notes = reading_notes;
+        notes.extend(trial.notes.iter().cloned());
+        // A C3D file's body mass: its own, else from its force plates.
+        let file_mass = file_mass.or_else(|| {
+            let stride = trial.strides.first()?;
+            let m = c3d_force.as_ref()?.body_mass(stride.next_heel_strike - stride.heel_strike)?;
+            notes.push(format!(
+                "body mass {m:.1} kg, estimated from the force plates (one complete stance of each foot: their vertical impulse / (g × stride time)); pass --mass to set it"
+            ));
+            Some(m)
+        });
 
         // Parameters: the subject's when given, the measured lengths always.
         let (base, body_mass) = if let Some(osim) = &self.osim {
@@ -235,7 +323,7 @@ impl AnalyzeArgs {
                 ..Params::default()
             };
             (p, Some(s.body_mass))
-        } else if let Some(mass) = self.mass {
+        } else if let Some(mass) = self.mass.or(file_mass) {
             if !(mass.is_finite() && (10.0..=300.0).contains(&mass)) {
                 bail!("--mass {mass}: a body mass in kg between 10 and 300 is expected");
             }
