@@ -289,3 +289,35 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn plates_can_be_low_passed_and_the_centre_of_pressure_follows_the_threshold() {
+    let c = C3dFile::read(Path::new(SAMPLES[2])).unwrap();
+    let plates = forceplate::plates(&c).unwrap();
+    assert_eq!(plates.len(), 2);
+    assert!(
+        plates
+            .iter()
+            .all(|p| p.type_number == 4 && p.calibration.is_some())
+    );
+    let raw = forceplate::record(&c, &plates[0], &forceplate::PlateOptions::default()).unwrap();
+    let options = forceplate::PlateOptions {
+        lowpass: Some(20.0),
+        ..forceplate::PlateOptions::default()
+    };
+    let smooth = forceplate::record(&c, &plates[0], &options).unwrap();
+    let peak = |r: &forceplate::PlateRecord| r.force.iter().map(|f| f[2]).fold(0.0, f64::max);
+    assert!((peak(&smooth) / peak(&raw) - 1.0).abs() < 0.05);
+    assert_ne!(smooth.force, raw.force);
+    // A higher threshold gives the centre of pressure at fewer samples.
+    let strict = forceplate::PlateOptions {
+        threshold: 200.0,
+        ..forceplate::PlateOptions::default()
+    };
+    let strict = forceplate::record(&c, &plates[0], &strict).unwrap();
+    let given = |r: &forceplate::PlateRecord| r.cop.iter().filter(|c| c[0].is_finite()).count();
+    assert!(given(&strict) < given(&raw) && given(&strict) > 0);
+    for (c, f) in strict.cop.iter().zip(&strict.force) {
+        assert_eq!(c[0].is_finite(), f[2].abs() >= 200.0);
+    }
+}
