@@ -350,7 +350,20 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "fmi2Instantiate: fmuGUID {guid} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds"
             ));
         }
-        let instance = Instance::new(&name, interface, bool_arg(loggingOn), log);
+        // The resources folder (None when the importer gives no file URI;
+        // a model that needs it says so).
+        let resources = if fmuResourceLocation.is_null() {
+            None
+        } else {
+            // SAFETY: non-NULL NUL-terminated string (FMI contract).
+            let uri = unsafe { CStr::from_ptr(fmuResourceLocation) }.to_string_lossy();
+            super::resources::resource_path(&uri)
+        };
+        let model = match Exported::instantiate(resources.as_deref()) {
+            Ok(model) => model,
+            Err(why) => return fail(format!("fmi2Instantiate: {why}")),
+        };
+        let instance = Instance::with_model(&name, interface, bool_arg(loggingOn), log, model);
         Box::into_raw(Box::new(Component {
             magic: COMPONENT_MAGIC,
             instance,

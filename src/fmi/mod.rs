@@ -17,6 +17,7 @@ pub mod abi;
 mod exports;
 pub mod instance;
 pub mod model;
+pub mod resources;
 pub mod saved_state;
 
 pub use abi::*;

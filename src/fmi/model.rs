@@ -48,8 +48,13 @@ pub trait Model: Clone + Sized + 'static {
     const STATE_FORMAT_VERSION: u32;
     const CAPABILITIES: Capabilities;
 
-    /// A model at its start values.
-    fn new() -> Self;
+    /// fmi2Instantiate: a model at its start values; `resources` is the
+    /// unzipped FMU's resources folder when the importer gave one. An `Err`
+    /// says why the FMU cannot be instantiated (fmi2Instantiate returns NULL
+    /// with the message logged).
+    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String>;
+    /// fmi2Reset: back to the start values, keeping what `instantiate` loaded.
+    fn reset(&mut self);
     /// fmi2EnterInitializationMode: the run starts at `ctx.time`.
     fn enter_initialization(&mut self, ctx: &Context);
     /// fmi2ExitInitializationMode: the parameters are checked and fixed.
@@ -93,8 +98,9 @@ pub trait Model: Clone + Sized + 'static {
     /// The payload's fields in byte order (see [`crate::fmi::saved_state`]).
     fn visit_payload(payload: &mut Self::Payload, io: &mut impl FieldIo);
     fn payload(&self) -> Self::Payload;
-    /// The model of a payload read back, or why no run of this model could
+    /// The model of a payload read back into the instance whose model is
+    /// `self` (which keeps what it loaded), or why no run of this model could
     /// have saved it (each field must pass the check of the call that sets
     /// it); `ctx` is the validated envelope.
-    fn from_payload(payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
+    fn from_payload(&self, payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
 }

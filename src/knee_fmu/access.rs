@@ -356,7 +356,6 @@ impl Knee {
 mod tests {
     use super::*;
     use crate::fmi::instance::ModelState;
-    use crate::fmi::model::Model;
 
     fn ctx(interface: InterfaceType, state: ModelState) -> Context {
         Context {

@@ -116,17 +116,9 @@ impl Knee {
     }
 }
 
-impl Model for Knee {
-    fn guid() -> &'static str {
-        variables::guid()
-    }
-    const STATE_MAGIC: [u8; 8] = *b"TFKNEEST";
-    /// Version 2 added the time of the current θ sample; version 3 the
-    /// inputs cop_dx, cop_dy and the parameter grf_point.
-    const STATE_FORMAT_VERSION: u32 = 3;
-    const CAPABILITIES: Capabilities = CAPABILITIES;
-
-    fn new() -> Self {
+impl Knee {
+    /// A knee at the table's start values (the knee needs no resources).
+    pub fn new() -> Self {
         let mut inputs = [0.0; Inputs::COUNT];
         let mut parameters = [0.0; parameter_index::COUNT];
         let mut items = [1; variables::CHOICE_COUNT];
@@ -153,6 +145,31 @@ impl Model for Knee {
             params: Params::default(),
             outputs: None,
         }
+    }
+}
+
+impl Default for Knee {
+    fn default() -> Self {
+        Knee::new()
+    }
+}
+
+impl Model for Knee {
+    fn guid() -> &'static str {
+        variables::guid()
+    }
+    const STATE_MAGIC: [u8; 8] = *b"TFKNEEST";
+    /// Version 2 added the time of the current θ sample; version 3 the
+    /// inputs cop_dx, cop_dy and the parameter grf_point.
+    const STATE_FORMAT_VERSION: u32 = 3;
+    const CAPABILITIES: Capabilities = CAPABILITIES;
+
+    fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
+        Ok(Knee::new())
+    }
+
+    fn reset(&mut self) {
+        *self = Knee::new();
     }
 
     fn enter_initialization(&mut self, ctx: &Context) {
@@ -243,7 +260,7 @@ impl Model for Knee {
         KneePayload::of(self)
     }
 
-    fn from_payload(payload: &KneePayload, ctx: &Context) -> Result<Self, String> {
+    fn from_payload(&self, payload: &KneePayload, ctx: &Context) -> Result<Self, String> {
         payload.validated(ctx)
     }
 }

@@ -8,7 +8,6 @@
 use super::{History, Knee, derivative_source};
 use crate::fmi::instance::{InterfaceType, ModelState};
 use crate::fmi::model::Context;
-use crate::fmi::model::Model;
 use crate::fmi::saved_state::FieldIo;
 use crate::model::{Inputs, parameter_index};
 use crate::variables::{self, CHOICE_COUNT, REAL_SETTERS, Storage, VARIABLES};

@@ -66,7 +66,20 @@ pub struct Instance<M: Model> {
 
 impl<M: Model> Instance<M> {
     /// Creates an instance after the GUID has been checked by the caller.
+    /// An instance of a model that needs no resources (the tests' way).
     pub fn new(name: &str, interface: InterfaceType, logging_on: bool, logger: Logger) -> Self {
+        let model = M::instantiate(None).expect("a model that needs no resources folder");
+        Self::with_model(name, interface, logging_on, logger, model)
+    }
+
+    /// An instance of `model` (fmi2Instantiate's way).
+    pub fn with_model(
+        name: &str,
+        interface: InterfaceType,
+        logging_on: bool,
+        logger: Logger,
+        model: M,
+    ) -> Self {
         let mut instance = Instance {
             name: name.to_owned(),
             logger,
@@ -79,7 +92,7 @@ impl<M: Model> Instance<M> {
             },
             stop_time: None,
             last_step: Status::Ok,
-            model: M::new(),
+            model,
         };
         instance.categories[logging::LOG_ALL] = logging_on;
         instance
@@ -155,7 +168,7 @@ impl<M: Model> Instance<M> {
         self.ctx.time = 0.0;
         self.stop_time = None;
         self.last_step = Status::Ok;
-        self.model = M::new();
+        self.model.reset();
         Ok(Status::Ok)
     }
 }

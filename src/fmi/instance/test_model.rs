@@ -30,8 +30,11 @@ impl Model for Doubler {
         can_not_use_memory_management_functions: true,
         completed_integrator_step_not_needed: true,
     };
-    fn new() -> Self {
-        Doubler::default()
+    fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
+        Ok(Doubler::default())
+    }
+    fn reset(&mut self) {
+        *self = Doubler::default();
     }
     fn enter_initialization(&mut self, _: &Context) {}
     fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
@@ -113,7 +116,7 @@ impl Model for Doubler {
     fn payload(&self) -> Doubler {
         *self
     }
-    fn from_payload(payload: &Doubler, _: &Context) -> Result<Self, String> {
+    fn from_payload(&self, payload: &Doubler, _: &Context) -> Result<Self, String> {
         if payload.u.is_finite() {
             Ok(*payload)
         } else {
