@@ -102,5 +102,5 @@ pub trait Model: Clone + Sized + 'static {
     /// `self` (which keeps what it loaded), or why no run of this model could
     /// have saved it (each field must pass the check of the call that sets
     /// it); `ctx` is the validated envelope.
-    fn from_payload(&self, payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
+    fn restored(&self, payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
 }

@@ -260,7 +260,7 @@ impl Model for Knee {
         KneePayload::of(self)
     }
 
-    fn from_payload(&self, payload: &KneePayload, ctx: &Context) -> Result<Self, String> {
+    fn restored(&self, payload: &KneePayload, ctx: &Context) -> Result<Self, String> {
         payload.validated(ctx)
     }
 }

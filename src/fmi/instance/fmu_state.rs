@@ -120,7 +120,7 @@ impl<M: Model> Instance<M> {
             time: envelope.time,
             stop_time: envelope.stop_time,
             last_step: envelope.last_step,
-            model: self.model.from_payload(&raw.payload, &ctx).map_err(bad)?,
+            model: self.model.restored(&raw.payload, &ctx).map_err(bad)?,
         })
     }
 }

@@ -116,7 +116,7 @@ impl Model for Doubler {
     fn payload(&self) -> Doubler {
         *self
     }
-    fn from_payload(&self, payload: &Doubler, _: &Context) -> Result<Self, String> {
+    fn restored(&self, payload: &Doubler, _: &Context) -> Result<Self, String> {
         if payload.u.is_finite() {
             Ok(*payload)
         } else {
