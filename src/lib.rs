@@ -17,6 +17,8 @@
 //! - [`fmi`]: the FMI 2.0 layer, model-agnostic: the C ABI (the only
 //!   `unsafe` code, in `fmi/exports.rs`), the instance and its state machine.
 //! - [`knee_fmu`]: the knee as a model of that layer.
+//! - [`playback`]: GaitPlayback, a recorded trial played as the knee's
+//!   inputs, the second model of that layer.
 
 #![deny(unsafe_code)]
 
@@ -29,6 +31,7 @@ pub mod knee_fmu;
 pub mod model;
 pub mod opensim;
 pub mod osim;
+pub mod playback;
 pub mod study;
 pub mod table;
 pub mod trial;
@@ -36,5 +39,10 @@ pub mod variables;
 
 pub use model::{FrictionModel, GrfPoint, Inputs, ModelError, Outputs, Params, Tau2Components};
 
-/// The model this library's FMI functions export.
+/// The model this library's FMI functions export: the knee, or with the
+/// feature `gait-playback` the playback (one model per shared library, as
+/// every library exports the same C names).
+#[cfg(not(feature = "gait-playback"))]
 pub type ExportedModel = knee_fmu::Knee;
+#[cfg(feature = "gait-playback")]
+pub type ExportedModel = playback::fmu::GaitPlayback;

@@ -10,8 +10,18 @@ use std::process::Command;
 pub const FMU_PROFILE: &str = "fmu-release";
 
 /// The command that builds the FMU's shared library, for `cross` or (None)
-/// the host.
+/// the host: the knee's, or with `features` (e.g. `gait-playback`) another
+/// model's.
 pub fn library_command(root: &Path, cross: Option<&CrossToolchain>) -> Command {
+    model_library_command(root, cross, None)
+}
+
+/// [`library_command`] with the crate features that choose the model.
+pub fn model_library_command(
+    root: &Path,
+    cross: Option<&CrossToolchain>,
+    features: Option<&str>,
+) -> Command {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
     // Only the cdylib (not the rlib beside it): then LTO can make every
@@ -26,6 +36,9 @@ pub fn library_command(root: &Path, cross: Option<&CrossToolchain>) -> Command {
     ])
     .args(["--crate-type", "cdylib"])
     .current_dir(root);
+    if let Some(features) = features {
+        cmd.args(["--features", features]);
+    }
     if let Some(cross) = cross {
         let variable = format!(
             "CARGO_TARGET_{}_LINKER",

@@ -9,6 +9,7 @@ pub mod header;
 pub mod importer;
 pub mod model_description;
 pub mod package;
+pub mod playback_description;
 pub mod toolchain;
 
 use std::path::{Path, PathBuf};
@@ -36,6 +37,14 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
         (
             PathBuf::from("modelDescription/documentation/index.html"),
             documentation::index_html(),
+        ),
+        (
+            PathBuf::from("modelDescription/GaitPlayback/resources/trial.csv"),
+            playback_description::default_record()?,
+        ),
+        (
+            PathBuf::from("modelDescription/GaitPlayback/modelDescription.xml"),
+            playback_description::model_description(&playback_description::default_record()?)?,
         ),
     ])
 }

@@ -12,6 +12,7 @@ use clap::Parser;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
 use transfemoral_knee::model::{Inputs, Params};
+use transfemoral_knee::playback::variables::{MODEL_IDENTIFIER as PLAYBACK, RECORD_FILE};
 use transfemoral_knee::study::{Study, TABLE2, Window};
 use transfemoral_knee::variables::{self, MODEL_IDENTIFIER};
 
@@ -38,14 +39,19 @@ struct Args {
     platforms: Vec<String>,
 }
 
-/// Builds the shared library for a platform; returns its bytes.
-fn build_platform(root: &Path, platform: &Platform) -> Result<Vec<u8>> {
+/// Builds the shared library of a model (None: the knee; else the crate
+/// feature that selects it) for a platform; returns its bytes.
+fn build_platform(root: &Path, platform: &Platform, features: Option<&str>) -> Result<Vec<u8>> {
     let cross = platform.cross.as_ref();
-    let status = cargo::library_command(root, cross)
+    let status = cargo::model_library_command(root, cross, features)
         .status()
         .context("cannot run cargo")?;
     if !status.success() {
-        bail!("cargo build of the {} library failed", platform.folder);
+        bail!(
+            "cargo build of the {} library{} failed",
+            platform.folder,
+            features.map_or(String::new(), |f| format!(" ({f})"))
+        );
     }
     let library = cargo::library_path(root, cross, platform.built);
     std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
@@ -82,6 +88,18 @@ fn main() -> Result<()> {
         executable: false,
     }];
     let mut built = Vec::new();
+    let mut playback_entries = vec![
+        Entry {
+            path: "modelDescription.xml".into(),
+            contents: read("modelDescription/GaitPlayback/modelDescription.xml")?,
+            executable: false,
+        },
+        Entry {
+            path: format!("resources/{RECORD_FILE}"),
+            contents: read("modelDescription/GaitPlayback/resources/trial.csv")?,
+            executable: false,
+        },
+    ];
     for name in &args.platforms {
         let Some(platform) = toolchain::platform(name) else {
             bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
@@ -97,7 +115,18 @@ fn main() -> Result<()> {
         }
         entries.push(Entry {
             path: format!("binaries/{}/{}", platform.folder, platform.packaged),
-            contents: build_platform(&root, platform)?,
+            contents: build_platform(&root, platform, None)?,
+            executable: true,
+        });
+        // The playback's library for the same platform, right after the
+        // knee's (the same file name: it is read before the next build).
+        playback_entries.push(Entry {
+            path: format!(
+                "binaries/{}/{}",
+                platform.folder,
+                platform.packaged.replace(MODEL_IDENTIFIER, PLAYBACK)
+            ),
+            contents: build_platform(&root, platform, Some("gait-playback"))?,
             executable: true,
         });
         built.push(platform.folder);
@@ -116,6 +145,14 @@ fn main() -> Result<()> {
             .join(format!("{MODEL_IDENTIFIER}.fmu"))
     });
     write_fmu(&fmu, &entries)?;
+    let playback = fmu.with_file_name(format!("{PLAYBACK}.fmu"));
+    write_fmu(&playback, &playback_entries)?;
+    println!(
+        "built     {} ({} kB; FMI 2.0 CS; binaries: {}; record: Winter's, resources/{RECORD_FILE})",
+        playback.display(),
+        std::fs::metadata(&playback)?.len() / 1024,
+        built.join(", ")
+    );
     let size = std::fs::metadata(&fmu)?.len();
     println!(
         "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",

@@ -13,15 +13,15 @@ use transfemoral_knee::variables::{
 };
 
 /// A unit: name, base-unit exponents (kg, m, s, rad) and display units (name, factor).
-struct UnitDefinition {
-    name: &'static str,
-    exponents: [(&'static str, i32); 4],
-    display: Option<(&'static str, f64)>,
+pub(crate) struct UnitDefinition {
+    pub(crate) name: &'static str,
+    pub(crate) exponents: [(&'static str, i32); 4],
+    pub(crate) display: Option<(&'static str, f64)>,
 }
 
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
-const UNITS: [UnitDefinition; 11] = [
+pub(crate) const UNITS: [UnitDefinition; 11] = [
     unit("rad", [0, 0, 0, 1], Some(("deg", DEG_PER_RAD))),
     unit("rad/s", [0, 0, -1, 1], Some(("deg/s", DEG_PER_RAD))),
     unit("rad/s2", [0, 0, -2, 1], Some(("deg/s2", DEG_PER_RAD))),
@@ -265,13 +265,13 @@ pub fn parameter_dependencies() -> Vec<Vec<u32>> {
     deps
 }
 
-fn fmt_real(v: f64) -> String {
+pub(crate) fn fmt_real(v: f64) -> String {
     format!("{v:?}")
 }
 
-type W = Writer<Vec<u8>>;
+pub(crate) type W = Writer<Vec<u8>>;
 
-fn empty(w: &mut W, name: &str, attrs: &[(&str, String)]) {
+pub(crate) fn empty(w: &mut W, name: &str, attrs: &[(&str, String)]) {
     let mut e = BytesStart::new(name);
     for (k, v) in attrs {
         e.push_attribute((*k, v.as_str()));
@@ -279,7 +279,7 @@ fn empty(w: &mut W, name: &str, attrs: &[(&str, String)]) {
     w.write_event(Event::Empty(e)).expect("writing to memory");
 }
 
-fn open(w: &mut W, name: &str, attrs: &[(&str, String)]) {
+pub(crate) fn open(w: &mut W, name: &str, attrs: &[(&str, String)]) {
     let mut e = BytesStart::new(name);
     for (k, v) in attrs {
         e.push_attribute((*k, v.as_str()));
@@ -287,12 +287,12 @@ fn open(w: &mut W, name: &str, attrs: &[(&str, String)]) {
     w.write_event(Event::Start(e)).expect("writing to memory");
 }
 
-fn close(w: &mut W, name: &str) {
+pub(crate) fn close(w: &mut W, name: &str) {
     w.write_event(Event::End(BytesEnd::new(name)))
         .expect("writing to memory");
 }
 
-fn s(v: &str) -> String {
+pub(crate) fn s(v: &str) -> String {
     v.to_owned()
 }
 
