@@ -103,7 +103,10 @@ impl Record {
         if time.len() < 2 {
             return Err(format!("{} samples: a record needs at least 2", time.len()));
         }
-        if let Some(i) = (1..time.len()).find(|&i| !(time[i] > time[i - 1])) {
+        if let Some(t) = time.iter().find(|t| !t.is_finite()) {
+            return Err(format!("time {t}: every time must be finite"));
+        }
+        if let Some(i) = (1..time.len()).find(|&i| time[i] <= time[i - 1]) {
             return Err(format!(
                 "time {} s after {} s (row {}): the times must increase",
                 time[i],
@@ -120,9 +123,6 @@ impl Record {
                     time[i]
                 ));
             }
-        }
-        if let Some(t) = time.iter().find(|t| !t.is_finite()) {
-            return Err(format!("time {t}: every time must be finite"));
         }
         let curvature = columns.iter().map(|y| natural_spline(&time, y)).collect();
         Ok(Record {
