@@ -45,3 +45,9 @@ def winter_kinematics(knee, tmp_path_factory):
     path = tmp_path_factory.mktemp("kinematics") / "winter.csv"
     run(knee, "inputs", WINTER, "-o", path)
     return path, read_csv(path)
+
+
+@pytest.fixture(scope="session")
+def playback(fmu):
+    """Path of GaitPlayback.fmu, packaged by build-fmu beside the knee."""
+    return fmu.parent / "GaitPlayback.fmu"

@@ -1,0 +1,183 @@
+"""GaitPlayback.fmu through FMPy: the record at its samples, each
+interpolation between them against numpy and scipy (scipy's natural
+CubicSpline is the independent cubic), the output derivatives, a replaced
+record, bad records and parameters, and the playback driving the knee equal
+to `knee evaluate` on the same rows."""
+
+import shutil
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+from scipy.interpolate import CubicSpline
+
+from conftest import ROOT, read_csv, run
+
+SIGNALS = ["theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay",
+           "F1", "F2", "cop_dx", "cop_dy"]
+RECORD = ROOT / "modelDescription" / "GaitPlayback" / "resources" / "trial.csv"
+
+
+def test_the_playback_validates_and_names_its_outputs_like_the_knees_inputs(playback, fmu):
+    assert validate_fmu(str(playback)) == []
+    md = read_model_description(str(playback))
+    knee = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    assert [v.name for v in outputs] == SIGNALS
+    for v in outputs:
+        assert knee[v.name].causality == "input" and knee[v.name].unit == v.unit, v.name
+    assert md.coSimulation.maxOutputDerivativeOrder == 2
+    assert md.modelExchange is None
+    assert "resources/trial.csv" in zipfile.ZipFile(playback).namelist()
+
+
+class Opened:
+    def __init__(self, fmu, directory=None, interpolation=None):
+        md = read_model_description(str(fmu))
+        self.directory = directory or extract(str(fmu))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.unit = FMU2Slave(guid=md.guid, unzipDirectory=self.directory,
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="playback")
+        self.unit.instantiate()
+        self.unit.setupExperiment(startTime=0.0)
+        self.unit.enterInitializationMode()
+        if interpolation is not None:
+            self.unit.setInteger([self.vr["interpolation"]], [interpolation])
+        self.unit.exitInitializationMode()
+        self.time = 0.0
+
+    def step_to(self, t):
+        self.unit.doStep(self.time, t - self.time)
+        self.time = t
+
+    def get(self, names):
+        return np.array(self.unit.getReal([self.vr[n] for n in names]))
+
+    def derivatives(self, names, order):
+        return np.array(self.unit.getRealOutputDerivatives([self.vr[n] for n in names], [order] * len(names)))
+
+    def close(self):
+        self.unit.terminate()
+        self.unit.freeInstance()
+
+
+@pytest.mark.parametrize("interpolation", [1, 2, 3])
+def test_the_record_at_and_between_its_samples(playback, interpolation):
+    rec = read_csv(RECORD)
+    t = rec["time"]
+    unit = Opened(playback, interpolation=interpolation)
+    kinematic = SIGNALS[:8]
+    try:
+        # Half-way between samples, then on the sample: every signal.
+        for k in range(1, 40):
+            mid = 0.5 * (t[k - 1] + t[k])
+            unit.step_to(mid)
+            got = unit.get(kinematic)
+            for j, name in enumerate(kinematic):
+                y = rec[name]
+                if interpolation == 1:
+                    want = y[k - 1]
+                elif interpolation == 2:
+                    want = np.interp(mid, t, y)
+                else:
+                    want = CubicSpline(t, y, bc_type="natural")(mid)
+                assert got[j] == pytest.approx(want, rel=1e-12, abs=1e-12), (name, k)
+            if interpolation == 3:
+                for order in (1, 2):
+                    want = [CubicSpline(t, rec[n], bc_type="natural")(mid, order) for n in kinematic]
+                    np.testing.assert_allclose(unit.derivatives(kinematic, order), want, rtol=1e-9, atol=1e-9)
+            if interpolation == 2:
+                slope = [(rec[n][k] - rec[n][k - 1]) / (t[k] - t[k - 1]) for n in kinematic]
+                np.testing.assert_allclose(unit.derivatives(kinematic, 1), slope, rtol=1e-12, atol=1e-12)
+            unit.step_to(t[k])
+            np.testing.assert_allclose(unit.get(kinematic), [rec[n][k] for n in kinematic], rtol=0, atol=1e-12)
+        # The record has no force columns: they play 0.
+        assert list(unit.get(["F1", "F2", "cop_dx", "cop_dy"])) == [0.0] * 4
+        # After the end: the last sample, held.
+        unit.step_to(t[-1] + 0.5)
+        np.testing.assert_allclose(unit.get(kinematic), [rec[n][-1] for n in kinematic], rtol=0, atol=0)
+    finally:
+        unit.close()
+
+
+def test_a_replaced_record_with_forces_plays_its_columns(playback, tmp_path):
+    directory = extract(str(playback), unzipdir=str(tmp_path / "unzipped"))
+    t = np.arange(5) * 0.01
+    columns = {"time": t, "theta1": 0.1 * t, "F2": 700.0 + 10 * t, "cop_dx": -0.1 + t, "extra": t}
+    with open(f"{directory}/resources/trial.csv", "w") as f:
+        f.write(",".join(columns) + "\n")
+        for i in range(len(t)):
+            f.write(",".join(repr(float(c[i])) for c in columns.values()) + "\n")
+    unit = Opened(playback, directory=directory)
+    try:
+        unit.step_to(0.025)
+        np.testing.assert_allclose(unit.get(["theta1", "F2", "cop_dx", "theta2"]),
+                                   [0.0025, 700.25, -0.075, 0.0], rtol=1e-12, atol=1e-15)
+    finally:
+        unit.close()
+
+
+def test_a_bad_record_or_code_is_refused_with_the_reason(playback, tmp_path, capfd):
+    directory = extract(str(playback), unzipdir=str(tmp_path / "unzipped"))
+    with open(f"{directory}/resources/trial.csv", "w") as f:
+        f.write("time,theta1\n0,1\n0,2\n")
+    md = read_model_description(str(playback))
+    unit = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier="GaitPlayback",
+                     instanceName="bad")
+    with pytest.raises(Exception):
+        unit.instantiate()
+    # FMPy's logger prints the FMU's message.
+    out = capfd.readouterr().out
+    assert "fmi2Instantiate:" in out and "trial.csv: time 0 s after 0 s (row 2): the times must increase" in out, out
+    good = Opened(playback)
+    try:
+        from fmpy.fmi1 import FMICallException
+        good.unit.reset()
+        good.unit.setupExperiment(startTime=0.0)
+        good.unit.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            good.unit.setInteger([good.vr["interpolation"]], [4])
+        assert good.unit.getInteger([good.vr["interpolation"]]) == [2]
+        with pytest.raises(FMICallException):
+            good.unit.setReal([good.vr["theta1"]], [1.0])
+        good.unit.exitInitializationMode()
+    finally:
+        good.close()
+
+
+def test_the_playback_drives_the_knee_as_knee_evaluate(playback, fmu, knee, tmp_path):
+    """GaitPlayback → TransfemoralKnee, both Co-Simulation, every step at the
+    record's samples: the knee's outputs after the step from t_k are those of
+    row k (FMI 2.0's one-step alignment of a direct-feedthrough unit, see the
+    README), so they equal `knee evaluate` on the record shifted by one row."""
+    rec = read_csv(RECORD)
+    ref_path = tmp_path / "ref.csv"
+    run(knee, "evaluate", RECORD, "--beta2", "0.3", "-o", ref_path)
+    ref = read_csv(ref_path)
+    source = Opened(playback)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    sink = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier="TransfemoralKnee",
+                     instanceName="knee")
+    sink.instantiate()
+    sink.setupExperiment(startTime=0.0)
+    sink.enterInitializationMode()
+    sink.exitInitializationMode()
+    t = rec["time"]
+    got = []
+    try:
+        for k in range(len(t) - 1):
+            sink.setReal([vr[n] for n in SIGNALS], list(source.get(SIGNALS)))
+            sink.doStep(t[k], t[k + 1] - t[k])
+            source.step_to(t[k + 1])
+            got.append(sink.getReal([vr["tau2"], vr["tau_hip"]]))
+    finally:
+        source.close()
+        sink.terminate()
+        sink.freeInstance()
+    got = np.array(got)
+    np.testing.assert_allclose(got[:, 0], ref["tau2"][:-1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got[:, 1], ref["tau_hip"][:-1], rtol=1e-12, atol=1e-12)
