@@ -233,19 +233,14 @@ impl C3dFile {
             )));
         }
         let p0 = (parameter_block - 1) * BLOCK;
-        if bytes.get(p0 + 1) != Some(&0x50) {
-            return Err(bad(format!(
-                "the header puts the parameter section at block {parameter_block}, but that block does not start with the parameter key 0x50"
-            )));
-        }
         let processor = match bytes.get(p0 + 3) {
             Some(84) => Processor::Intel,
             Some(85) => Processor::Dec,
             Some(86) => Processor::Sgi,
             other => {
                 return Err(bad(format!(
-                    "processor type {:?} at byte {}: expected 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)",
-                    other,
+                    "processor type {} at byte {} (in the parameter section at block {parameter_block}, where the header puts it): expected 84 (Intel), 85 (DEC) or 86 (SGI/MIPS)",
+                    other.map_or("(none)".into(), |b| b.to_string()),
                     p0 + 4
                 )));
             }

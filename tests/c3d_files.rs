@@ -212,7 +212,7 @@ fn damaged_files_name_what_is_wrong() {
     b[0] = 200;
     let err = error_of(&b);
     assert!(
-        err.contains("parameter section at block 200, but that block does not start"),
+        err.contains("in the parameter section at block 200, where the header puts it"),
         "{err}"
     );
     b[0] = 255;
@@ -227,7 +227,7 @@ fn damaged_files_name_what_is_wrong() {
     assert!(err.contains("the point count does not match"), "{err}");
     let mut b = good.clone();
     b[512 + 3] = 99;
-    assert!(error_of(&b).contains("processor type Some(99)"));
+    assert!(error_of(&b).contains("processor type 99 at byte 516"));
 }
 
 #[test]
