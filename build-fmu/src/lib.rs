@@ -10,6 +10,7 @@ pub mod importer;
 pub mod model_description;
 pub mod package;
 pub mod playback_description;
+pub mod ssp;
 pub mod toolchain;
 
 use std::path::{Path, PathBuf};
@@ -25,7 +26,7 @@ pub fn repository_root() -> PathBuf {
 /// The generated files committed under `modelDescription/`: (path relative
 /// to the repository, contents).
 pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
-    Ok(vec![
+    let mut files = vec![
         (
             PathBuf::from("modelDescription/modelDescription.xml"),
             model_description::model_description(),
@@ -46,5 +47,16 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
             PathBuf::from("modelDescription/GaitPlayback/modelDescription.xml"),
             playback_description::model_description(&playback_description::default_record()?)?,
         ),
-    ])
+        (
+            PathBuf::from("modelDescription/ssp/SystemStructure.ssd"),
+            ssp::ssd(),
+        ),
+    ];
+    for set in ssp::parameter_sets(root)? {
+        files.push((
+            PathBuf::from(format!("modelDescription/ssp/resources/{}.ssv", set.name)),
+            ssp::ssv(&set),
+        ));
+    }
+    Ok(files)
 }

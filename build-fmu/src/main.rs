@@ -153,6 +153,37 @@ fn main() -> Result<()> {
         std::fs::metadata(&playback)?.len() / 1024,
         built.join(", ")
     );
+    // The system model: both FMUs, the structure, the parameter sets.
+    let ssp = fmu.with_extension("ssp");
+    let mut ssp_entries = vec![Entry {
+        path: "SystemStructure.ssd".into(),
+        contents: read("modelDescription/ssp/SystemStructure.ssd")?,
+        executable: false,
+    }];
+    for (name, file) in [
+        ("TransfemoralKnee.fmu", &fmu),
+        ("GaitPlayback.fmu", &playback),
+    ] {
+        ssp_entries.push(Entry {
+            path: format!("resources/{name}"),
+            contents: std::fs::read(file)?,
+            executable: false,
+        });
+    }
+    for set in build_fmu::ssp::parameter_sets(&root)? {
+        let path = format!("resources/{}.ssv", set.name);
+        ssp_entries.push(Entry {
+            contents: read(&format!("modelDescription/ssp/{path}"))?,
+            path,
+            executable: false,
+        });
+    }
+    write_fmu(&ssp, &ssp_entries)?;
+    println!(
+        "built     {} (SSP 1.0: GaitPlayback -> TransfemoralKnee, {} parameter sets)",
+        ssp.display(),
+        ssp_entries.len() - 3
+    );
     let size = std::fs::metadata(&fmu)?.len();
     println!(
         "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",

@@ -1,0 +1,311 @@
+//! The SSP 1.0 system model `TransfemoralKnee.ssp`: GaitPlayback's
+//! kinematic outputs connected to TransfemoralKnee's inputs of the same
+//! names, units on every connector, and parameter sets (.ssv) for the
+//! paper's base case, its six Table 2 cases and OpenSim's subject01.
+//!
+//! The knee's ground reaction force (F1, F2, cop_dx, cop_dy) and β2 are
+//! left unconnected: the parameter sets give them (Winter's record has no
+//! force); for a record with forces, connect them as the kinematics and set
+//! grf_point = 2.
+
+use crate::model_description::{
+    DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, UNITS, W, close, empty, fmt_real, open, s,
+};
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, Event};
+use std::path::Path;
+use transfemoral_knee::osim::OsimModel;
+use transfemoral_knee::playback::variables::SIGNALS;
+use transfemoral_knee::study::TABLE2;
+use transfemoral_knee::variables::{Causality, Kind, VARIABLES};
+
+const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+
+/// The playback outputs connected to the knee: the kinematics.
+pub const CONNECTED: [&str; 8] = [
+    "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay",
+];
+
+/// A parameter value of a set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+}
+
+/// A parameter set: its name (the .ssv file's stem), a description, and
+/// values of the knee's variables by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterSet {
+    pub name: String,
+    pub description: String,
+    pub values: Vec<(&'static str, Value)>,
+}
+
+/// The parameter sets shipped in the SSP.
+pub fn parameter_sets(root: &Path) -> anyhow::Result<Vec<ParameterSet>> {
+    let mut sets = vec![ParameterSet {
+        name: "base".into(),
+        description: "The paper's base case: beta2 = 0.3 N.m.s/rad, no ground reaction force"
+            .into(),
+        values: vec![
+            ("beta2", Value::Real(0.3)),
+            ("F1", Value::Real(0.0)),
+            ("F2", Value::Real(0.0)),
+        ],
+    }];
+    for (k, (f1, f2, beta2, _)) in TABLE2.iter().enumerate() {
+        sets.push(ParameterSet {
+            name: format!("table2-case{}", k + 1),
+            description: format!(
+                "The paper's Table 2, case {}: F1 = {f1} N, F2 = {f2} N constant, beta2 = {beta2} N.m.s/rad",
+                k + 1
+            ),
+            values: vec![("beta2", Value::Real(*beta2)), ("F1", Value::Real(*f1)), ("F2", Value::Real(*f2))],
+        });
+    }
+    let osim = root.join("data/opensim-subject01/subject01_simbody.osim");
+    let leg = OsimModel::read(&osim)?.leg("r")?;
+    sets.push(ParameterSet {
+        name: "subject01".into(),
+        description: format!(
+            "OpenSim's subject01 ({:.1} kg), right leg: the scaled model's thigh and shank with foot (locked ankle), no prosthesis friction",
+            leg.body_mass
+        ),
+        values: vec![
+            ("m1", Value::Real(leg.m1)),
+            ("r1", Value::Real(leg.r1)),
+            ("I1", Value::Real(leg.i1)),
+            ("L1", Value::Real(leg.l1)),
+            ("m2", Value::Real(leg.m2)),
+            ("r2", Value::Real(leg.r2)),
+            ("I2", Value::Real(leg.i2)),
+            ("L2", Value::Real(leg.l2)),
+            ("beta2", Value::Real(0.0)),
+        ],
+    });
+    Ok(sets)
+}
+
+fn start(w: &mut W) {
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .expect("writing to memory");
+}
+
+fn finish(w: W) -> String {
+    let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");
+    text.push('\n');
+    text
+}
+
+/// One .ssv file.
+pub fn ssv(set: &ParameterSet) -> String {
+    let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
+    start(&mut w);
+    open(
+        &mut w,
+        "ssv:ParameterSet",
+        &[
+            ("xmlns:ssc", s(SSC)),
+            ("xmlns:ssv", s(SSV)),
+            ("version", s("1.0")),
+            ("name", set.name.clone()),
+            ("description", set.description.clone()),
+        ],
+    );
+    open(&mut w, "ssv:Parameters", &[]);
+    for (name, value) in &set.values {
+        open(&mut w, "ssv:Parameter", &[("name", s(name))]);
+        match value {
+            Value::Real(v) => {
+                let unit = VARIABLES
+                    .iter()
+                    .find(|x| x.name == *name)
+                    .and_then(|x| x.real())
+                    .map(|r| r.unit)
+                    .expect("a real knee variable");
+                empty(
+                    &mut w,
+                    "ssv:Real",
+                    &[("value", fmt_real(*v)), ("unit", s(unit))],
+                );
+            }
+            Value::Integer(v) => empty(&mut w, "ssv:Integer", &[("value", v.to_string())]),
+        }
+        close(&mut w, "ssv:Parameter");
+    }
+    close(&mut w, "ssv:Parameters");
+    // The units the values use.
+    let units: Vec<&str> = set
+        .values
+        .iter()
+        .filter_map(|(name, _)| {
+            VARIABLES
+                .iter()
+                .find(|x| x.name == *name)?
+                .real()
+                .map(|r| r.unit)
+        })
+        .collect();
+    write_units(&mut w, "ssv:Units", &units);
+    close(&mut w, "ssv:ParameterSet");
+    finish(w)
+}
+
+fn write_units(w: &mut W, element: &str, used: &[&str]) {
+    open(w, element, &[]);
+    for u in UNITS.iter().filter(|u| used.contains(&u.name)) {
+        open(w, "ssc:Unit", &[("name", s(u.name))]);
+        let base: Vec<(&str, String)> = u
+            .exponents
+            .iter()
+            .filter(|(_, e)| *e != 0)
+            .map(|(k, e)| (*k, e.to_string()))
+            .collect();
+        empty(w, "ssc:BaseUnit", &base);
+        close(w, "ssc:Unit");
+    }
+    close(w, element);
+}
+
+fn connector(w: &mut W, name: &str, kind: &str, unit: Option<&str>) {
+    match unit {
+        Some(u) => {
+            open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
+            empty(w, "ssc:Real", &[("unit", s(u))]);
+            close(w, "ssd:Connector");
+        }
+        None => {
+            open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
+            empty(w, "ssc:Integer", &[]);
+            close(w, "ssd:Connector");
+        }
+    }
+}
+
+/// SystemStructure.ssd.
+pub fn ssd() -> String {
+    let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
+    start(&mut w);
+    open(
+        &mut w,
+        "ssd:SystemStructureDescription",
+        &[
+            ("xmlns:ssc", s(SSC)),
+            ("xmlns:ssd", s(SSD)),
+            ("xmlns:ssv", s(SSV)),
+            ("version", s("1.0")),
+            ("name", s("TransfemoralKnee")),
+            (
+                "generationTool",
+                format!("build-fmu {}", env!("CARGO_PKG_VERSION")),
+            ),
+        ],
+    );
+    open(
+        &mut w,
+        "ssd:System",
+        &[
+            ("name", s("Gait")),
+            (
+                "description",
+                s(
+                    "A recorded gait trial (GaitPlayback) drives the knee model (TransfemoralKnee): thigh and shank kinematics and hip accelerations connected; ground reaction force and beta2 from the parameter set",
+                ),
+            ),
+        ],
+    );
+    open(&mut w, "ssd:Elements", &[]);
+
+    open(
+        &mut w,
+        "ssd:Component",
+        &[
+            ("name", s("playback")),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", s("resources/GaitPlayback.fmu")),
+        ],
+    );
+    open(&mut w, "ssd:Connectors", &[]);
+    for sig in &SIGNALS {
+        connector(&mut w, sig.name, "output", Some(sig.unit()));
+    }
+    close(&mut w, "ssd:Connectors");
+    close(&mut w, "ssd:Component");
+
+    open(
+        &mut w,
+        "ssd:Component",
+        &[
+            ("name", s("knee")),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", s("resources/TransfemoralKnee.fmu")),
+        ],
+    );
+    open(&mut w, "ssd:Connectors", &[]);
+    // The connected inputs and every output: the other inputs and the
+    // parameters are set by the parameter sets (masters such as FMPy set
+    // every input connector at each step).
+    for v in VARIABLES.iter() {
+        let kind = match v.causality {
+            Causality::Input if CONNECTED.contains(&v.name) => "input",
+            Causality::Output => "output",
+            _ => continue,
+        };
+        match v.kind {
+            Kind::Real(r) => connector(&mut w, v.name, kind, Some(r.unit)),
+            Kind::Choice { .. } => connector(&mut w, v.name, kind, None),
+        }
+    }
+    close(&mut w, "ssd:Connectors");
+    open(&mut w, "ssd:ParameterBindings", &[]);
+    empty(
+        &mut w,
+        "ssd:ParameterBinding",
+        &[
+            ("type", s("application/x-ssp-parameter-set")),
+            ("source", s("resources/base.ssv")),
+        ],
+    );
+    close(&mut w, "ssd:ParameterBindings");
+    close(&mut w, "ssd:Component");
+    close(&mut w, "ssd:Elements");
+
+    open(&mut w, "ssd:Connections", &[]);
+    for name in CONNECTED {
+        empty(
+            &mut w,
+            "ssd:Connection",
+            &[
+                ("startElement", s("playback")),
+                ("startConnector", s(name)),
+                ("endElement", s("knee")),
+                ("endConnector", s(name)),
+            ],
+        );
+    }
+    close(&mut w, "ssd:Connections");
+    close(&mut w, "ssd:System");
+
+    let mut used: Vec<&str> = VARIABLES
+        .iter()
+        .filter_map(|v| v.real().map(|r| r.unit))
+        .collect();
+    used.extend(SIGNALS.iter().map(|sig| sig.unit()));
+    write_units(&mut w, "ssd:Units", &used);
+    empty(
+        &mut w,
+        "ssd:DefaultExperiment",
+        &[
+            ("startTime", s("0")),
+            ("stopTime", fmt_real(DEFAULT_STOP_TIME)),
+        ],
+    );
+    close(&mut w, "ssd:SystemStructureDescription");
+    finish(w)
+}
+
+/// The communication step of the system: Winter's sample interval.
+pub const STEP_SIZE: f64 = DEFAULT_STEP_SIZE;
