@@ -46,6 +46,15 @@ pub fn model_library_command(
         );
         cmd.args(["--target", cross.target])
             .env(variable, cross.linker);
+        // A PE file carries its link time unless told not to: without it two
+        // builds of the same sources differ (the FMU must be reproducible).
+        if cross.target.contains("windows") {
+            let flags = format!(
+                "CARGO_TARGET_{}_RUSTFLAGS",
+                cross.target.to_uppercase().replace('-', "_")
+            );
+            cmd.env(flags, "-C link-arg=-Wl,--no-insert-timestamp");
+        }
     }
     cmd
 }

@@ -104,11 +104,17 @@ def test_model_description_contract(fmu):
 
 
 def test_two_builds_are_byte_identical(fmu, tmp_path):
-    outputs = []
-    for name in ["a.fmu", "b.fmu"]:
-        out = tmp_path / name
+    """Both FMUs and the SSP, built twice (each build links every library
+    again, since the two models are one crate with different features)."""
+    import hashlib
+    digest = lambda p: hashlib.sha256(p.read_bytes()).hexdigest()  # noqa: E731 (a short diff on failure)
+    builds = []
+    for name in ["a", "b"]:
+        out = tmp_path / name / "TransfemoralKnee.fmu"
+        out.parent.mkdir()
         subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo", "-o", str(out)],
                        cwd=ROOT, check=True, capture_output=True)
-        outputs.append(out.read_bytes())
-    assert outputs[0] == outputs[1]
-    assert outputs[0] == fmu.read_bytes()
+        builds.append({f: digest(out.parent / f) for f in ["TransfemoralKnee.fmu", "GaitPlayback.fmu",
+                                                             "TransfemoralKnee.ssp"]})
+    assert builds[0] == builds[1]
+    assert builds[0]["TransfemoralKnee.fmu"] == digest(fmu)
