@@ -180,3 +180,32 @@ def test_fmutool_check_is_clean(fmu, name):
     assert "This FMU seems to be compliant with FMI-2.0." in text
     assert "No semantic error against the FMI-2 standard." in text
     assert "ERROR" not in text and "WARNING" not in text, text
+
+
+# Every parameter of the knee away from its start value, and every choice.
+EVERY_REAL = {"m1": 9.1, "r1": 0.19, "I1": 0.12, "L1": 0.44, "m2": 4.2, "r2": 0.25, "I2": 0.09, "L2": 0.43,
+              "g": 9.80665, "beta1": 0.2, "beta2": 0.7, "F1": 150.0, "F2": 500.0}
+EVERY_CHOICE = {"friction_model": 2, "derivative_source": 1, "grf_point": 1}
+
+
+def every_parameter_reference(knee, tmp_path):
+    args = [a for k, v in EVERY_REAL.items() for a in (f"--{k}" if k not in FLAGS else FLAGS[k], v)]
+    out = tmp_path / "every.csv"
+    run(knee, "evaluate", RECORD, *args, "--friction-model", "relative", "-o", out)
+    return read_csv(out)
+
+
+def test_libcosim_sets_every_parameter(ssp, knee, tmp_path):
+    _, directory = ssp
+    got = libcosim_run(directory, EVERY_REAL, EVERY_CHOICE)
+    ref = every_parameter_reference(knee, tmp_path)
+    np.testing.assert_allclose(got[:, 0], ref["tau2"][:-1], rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(got[:, 1], ref["tau_hip"][:-1], rtol=1e-12, atol=1e-10)
+
+
+def test_ecos_sets_every_parameter(ssp, knee, tmp_path):
+    path, _ = ssp
+    got = ecos_run(path, EVERY_REAL, EVERY_CHOICE)
+    ref = every_parameter_reference(knee, tmp_path)
+    np.testing.assert_allclose(got[:, 0], ref["tau2"][1:], rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(got[:, 1], ref["tau_hip"][1:], rtol=1e-12, atol=1e-10)
