@@ -296,6 +296,27 @@ pub(crate) fn s(v: &str) -> String {
     v.to_owned()
 }
 
+/// One unit element: FMI's `Unit` (prefix "", with its display unit) or
+/// SSP's `ssc:Unit` (prefix "ssc:", base units only).
+pub(crate) fn unit_element(w: &mut W, u: &UnitDefinition, prefix: &str, display: bool) {
+    open(w, &format!("{prefix}Unit"), &[("name", s(u.name))]);
+    let base: Vec<(&str, String)> = u
+        .exponents
+        .iter()
+        .filter(|(_, e)| *e != 0)
+        .map(|(k, e)| (*k, e.to_string()))
+        .collect();
+    empty(w, &format!("{prefix}BaseUnit"), &base);
+    if let (true, Some((name, factor))) = (display, u.display) {
+        empty(
+            w,
+            &format!("{prefix}DisplayUnit"),
+            &[("name", s(name)), ("factor", fmt_real(factor))],
+        );
+    }
+    close(w, &format!("{prefix}Unit"));
+}
+
 /// The complete modelDescription.xml.
 pub fn model_description() -> String {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
@@ -361,22 +382,7 @@ pub fn model_description() -> String {
 
     open(&mut w, "UnitDefinitions", &[]);
     for u in &UNITS {
-        open(&mut w, "Unit", &[("name", s(u.name))]);
-        let base: Vec<(&str, String)> = u
-            .exponents
-            .iter()
-            .filter(|(_, e)| *e != 0)
-            .map(|(k, e)| (*k, e.to_string()))
-            .collect();
-        empty(&mut w, "BaseUnit", &base);
-        if let Some((name, factor)) = u.display {
-            empty(
-                &mut w,
-                "DisplayUnit",
-                &[("name", s(name)), ("factor", fmt_real(factor))],
-            );
-        }
-        close(&mut w, "Unit");
+        unit_element(&mut w, u, "", true);
     }
     close(&mut w, "UnitDefinitions");
 

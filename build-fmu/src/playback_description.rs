@@ -2,7 +2,7 @@
 //! table (`transfemoral_knee::playback::variables`) and the default record,
 //! Winter's kinematics as `knee inputs` writes them.
 
-use crate::model_description::{UNITS, W, close, empty, fmt_real, open, s};
+use crate::model_description::{UNITS, W, close, empty, fmt_real, open, s, unit_element};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 use transfemoral_knee::fmi::instance::LOG_CATEGORIES;
@@ -90,22 +90,7 @@ pub fn model_description(csv: &str) -> anyhow::Result<String> {
         .iter()
         .filter(|u| SIGNALS.iter().any(|sig| sig.unit() == u.name))
     {
-        open(&mut w, "Unit", &[("name", s(u.name))]);
-        let base: Vec<(&str, String)> = u
-            .exponents
-            .iter()
-            .filter(|(_, e)| *e != 0)
-            .map(|(k, e)| (*k, e.to_string()))
-            .collect();
-        empty(&mut w, "BaseUnit", &base);
-        if let Some((name, factor)) = u.display {
-            empty(
-                &mut w,
-                "DisplayUnit",
-                &[("name", s(name)), ("factor", fmt_real(factor))],
-            );
-        }
-        close(&mut w, "Unit");
+        unit_element(&mut w, u, "", true);
     }
     close(&mut w, "UnitDefinitions");
     open(&mut w, "LogCategories", &[]);

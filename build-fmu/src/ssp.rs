@@ -9,7 +9,7 @@
 //! grf_point = 2.
 
 use crate::model_description::{
-    DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, UNITS, W, close, empty, fmt_real, open, s,
+    DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, UNITS, W, close, empty, fmt_real, open, s, unit_element,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
@@ -157,15 +157,7 @@ pub fn ssv(set: &ParameterSet) -> String {
 fn write_units(w: &mut W, element: &str, used: &[&str]) {
     open(w, element, &[]);
     for u in UNITS.iter().filter(|u| used.contains(&u.name)) {
-        open(w, "ssc:Unit", &[("name", s(u.name))]);
-        let base: Vec<(&str, String)> = u
-            .exponents
-            .iter()
-            .filter(|(_, e)| *e != 0)
-            .map(|(k, e)| (*k, e.to_string()))
-            .collect();
-        empty(w, "ssc:BaseUnit", &base);
-        close(w, "ssc:Unit");
+        unit_element(w, u, "ssc:", false);
     }
     close(w, element);
 }
