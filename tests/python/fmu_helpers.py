@@ -1,14 +1,38 @@
 """Low-level access to the FMU through FMPy's ctypes wrappers, with a logger
 that records every message (FMPy's native proxy formats the variadic text)."""
 
+import itertools
 import shutil
 import tempfile
-from ctypes import byref, c_double, c_int, c_uint, POINTER
+import weakref
+from ctypes import byref, c_double, c_int, c_uint, c_void_p, POINTER
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi1 import FMICallException
 from fmpy.logging import addLoggerProxy
+
+
+# FMPy's logger proxy keeps one process-wide pointer to the last Python
+# logger it was given and calls it for every FMU that logs through the
+# proxy, also those opened with FMPy's default callbacks. A logger that is
+# garbage-collected leaves that pointer dangling (the next message through
+# the proxy crashes the process), so there is one logger for the whole
+# session, kept here, and each instance is found by its environment.
+_OPEN = weakref.WeakValueDictionary()
+_KEYS = itertools.count(1)
+_LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
+def _dispatch(env, instance, status, category, message):
+    target = _OPEN.get(env)
+    if target is not None:
+        target.messages.append((status, category.decode(), message.decode()))
+    else:  # an FMU opened with FMPy's default callbacks: print as FMPy does
+        print(f"[{_LABELS[status]}] {message.decode('utf-8')}")
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
 
 
 class Opened:
@@ -24,13 +48,13 @@ class Opened:
         self.fmu = cls(guid=guid or self.md.guid, unzipDirectory=self.dir,
                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="test")
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks.logger = _LOGGER
+        key = next(_KEYS)
+        self.callbacks.componentEnvironment = c_void_p(key)
+        _OPEN[key] = self
         addLoggerProxy(byref(self.callbacks))
         if instantiate:
             self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
-
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((status, category.decode(), message.decode()))
 
     def last_message(self):
         return self.messages[-1][2] if self.messages else ""
