@@ -26,6 +26,7 @@
 
 use crate::c3d::{C3dError, C3dFile};
 use crate::gait::ZeroLagLowpass;
+use crate::vec3::{cross, sub, unit};
 
 /// The force plate types read here.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,23 +92,6 @@ impl Default for PlateOptions {
             lowpass: None,
         }
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
-    let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    (n > 0.0 && n.is_finite()).then(|| [a[0] / n, a[1] / n, a[2] / n])
 }
 
 /// Plate axes → lab axes: the columns are the plate's x, y, z in the lab.
@@ -287,7 +271,11 @@ pub fn record(
     };
     // Moments in the channels are in N × POINT unit (N·mm for mm files).
     for i in 0..n {
-        let ch: Vec<f64> = channels.iter().map(|c| c[i]).collect();
+        // At most eight channels (type 3); no allocation per sample.
+        let mut ch = [0.0; 8];
+        for (v, c) in ch.iter_mut().zip(&channels) {
+            *v = c[i];
+        }
         let (f, m_surface) = match plate.kind {
             PlateType::Six | PlateType::Calibrated => {
                 let raw: [f64; 6] = match &plate.calibration {

@@ -92,6 +92,31 @@ impl Markers {
         self.len() == 0
     }
 
+    /// Hip, knee and ankle low-passed as the kinematics are (6 Hz zero-lag
+    /// Butterworth); heel and toe are kept raw (the events use them so).
+    pub fn lowpassed(&self) -> Result<Markers, GaitError> {
+        if self.len() < 4 {
+            return Err(GaitError::TooShort {
+                what: "marker record",
+                samples: self.len(),
+                needed: 4,
+            });
+        }
+        let filter = ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / self.dt)?;
+        let smooth = |t: &Trajectory| -> Result<Trajectory, GaitError> {
+            Ok(Trajectory {
+                x: filter.filtfilt(&t.x)?,
+                y: filter.filtfilt(&t.y)?,
+            })
+        };
+        Ok(Markers {
+            hip: smooth(&self.hip)?,
+            knee: smooth(&self.knee)?,
+            ankle: smooth(&self.ankle)?,
+            ..self.clone()
+        })
+    }
+
     /// Reads Winter's Table A.1 format (quoted header, cm) or a CSV with a
     /// header `time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y` and
     /// optionally `heel_x, heel_y, toe_x, toe_y` (s and m), by content.
@@ -508,6 +533,15 @@ impl Kinematics {
     /// Angles, rates and hip accelerations from markers, low-passed first
     /// unless `filter` is false.
     pub fn from_markers(m: &Markers, filter: bool) -> Result<Self, GaitError> {
+        if filter {
+            Self::from_markers(&m.lowpassed()?, false)
+        } else {
+            Self::from_smoothed(m)
+        }
+    }
+
+    /// Angles, rates and hip accelerations from markers as they are.
+    fn from_smoothed(m: &Markers) -> Result<Self, GaitError> {
         let n = m.len();
         if n < 4 {
             return Err(GaitError::TooShort {
@@ -516,16 +550,9 @@ impl Kinematics {
                 needed: 4,
             });
         }
-        let smooth = |x: &[f64]| -> Result<Vec<f64>, GaitError> {
-            if filter {
-                ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / m.dt)?.filtfilt(x)
-            } else {
-                Ok(x.to_vec())
-            }
-        };
-        let (hx, hy) = (smooth(&m.hip.x)?, smooth(&m.hip.y)?);
-        let (kx, ky) = (smooth(&m.knee.x)?, smooth(&m.knee.y)?);
-        let (ax, ay) = (smooth(&m.ankle.x)?, smooth(&m.ankle.y)?);
+        let (hx, hy) = (&m.hip.x, &m.hip.y);
+        let (kx, ky) = (&m.knee.x, &m.knee.y);
+        let (ax, ay) = (&m.ankle.x, &m.ankle.y);
         let mut theta1: Vec<f64> = (0..n)
             .map(|i| segment_angle(hx[i], hy[i], kx[i], ky[i]))
             .collect();
@@ -540,8 +567,8 @@ impl Kinematics {
             omega2: first_derivative(&theta2, m.dt),
             alpha1: second_derivative(&theta1, m.dt),
             alpha2: second_derivative(&theta2, m.dt),
-            hip_ax: second_derivative(&hx, m.dt),
-            hip_ay: second_derivative(&hy, m.dt),
+            hip_ax: second_derivative(hx, m.dt),
+            hip_ay: second_derivative(hy, m.dt),
             theta1,
             theta2,
         })

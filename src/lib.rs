@@ -36,6 +36,7 @@ pub mod study;
 pub mod table;
 pub mod trial;
 pub mod variables;
+mod vec3;
 
 pub use model::{FrictionModel, GrfPoint, Inputs, ModelError, Outputs, Params, Tau2Components};
 

@@ -314,6 +314,16 @@ impl Storage {
         })
     }
 
+    /// The force sets of a ground reaction force file, by OpenSim's column
+    /// names (every `<base>vx` column starts one).
+    pub fn force_sets(&self) -> Vec<ForceColumns> {
+        self.labels
+            .iter()
+            .filter_map(|l| l.strip_suffix("vx"))
+            .map(ForceColumns::of_base)
+            .collect()
+    }
+
     /// The column `label`, or an error naming the columns there are.
     pub fn column(&self, path: &Path, label: &str) -> Result<Vec<f64>, OpenSimError> {
         let j = self.labels.iter().position(|l| l == label).ok_or_else(|| {
@@ -344,6 +354,32 @@ impl Storage {
             writeln!(out, "{}", cells.join("\t"))?;
         }
         out.flush()
+    }
+}
+
+/// The column prefixes of one force set in OpenSim's names: force
+/// `<base>v`, point `<base>p`, torque `<base>` with "force_" turned into
+/// "torque_" (ground_force_v, ground_force_p, ground_torque_).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceColumns {
+    pub force: String,
+    pub point: String,
+    pub torque: String,
+}
+
+impl ForceColumns {
+    fn of_base(base: &str) -> Self {
+        ForceColumns {
+            force: format!("{base}v"),
+            point: format!("{base}p"),
+            torque: base.replace("force_", "torque_"),
+        }
+    }
+
+    /// The set whose force prefix is `force` (e.g. `1_ground_force_v`), or
+    /// None when it does not end in `v` as OpenSim's do.
+    pub fn from_force_prefix(force: &str) -> Option<Self> {
+        force.strip_suffix('v').map(Self::of_base)
     }
 }
 

@@ -21,6 +21,7 @@
 use crate::gait::{self, EventKind, GaitError, Markers, Trajectory, ZeroLagLowpass};
 use crate::model::Inputs;
 use crate::opensim::LengthUnit;
+use crate::vec3::{cross, dot, sub};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -124,22 +125,6 @@ impl fmt::Display for Axis {
     }
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 /// Joint-centre trajectories of one leg in the lab frame, m, on a uniform
 /// time grid; NaN where the file has a gap.
 #[derive(Debug, Clone, PartialEq)]
@@ -186,20 +171,14 @@ impl ForceRecord {
                 for a in ["x", "y", "z"] {
                     let label = format!("{prefix}{a}");
                     let j = storage.labels.iter().position(|l| *l == label).ok_or_else(|| {
-                    let sets: Vec<&str> = storage
-                        .labels
-                        .iter()
-                        .filter_map(|l| l.strip_suffix("vx"))
-                        .collect();
+                    let sets: Vec<String> =
+                        storage.force_sets().into_iter().map(|s| s.force).collect();
                     data_error(
                         file,
                         &label,
                         format!(
                             "no such column; the force sets of this file have the prefixes {}",
-                            sets.iter()
-                                .map(|s| format!("{s}v"))
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            sets.join(", ")
                         ),
                     )
                 })?;
@@ -821,7 +800,14 @@ pub fn build(
         heel: None,
         toe: None,
     };
-    let mut kinematics = gait::Kinematics::from_markers(&markers, options.filter)?;
+    // Low-passed once: the kinematics, and the knee the force's point is
+    // taken from.
+    let smoothed = if options.filter {
+        markers.lowpassed()?
+    } else {
+        markers.clone()
+    };
+    let mut kinematics = gait::Kinematics::from_markers(&smoothed, false)?;
 
     let mut events = Vec::new();
     let mut strides = Vec::new();
@@ -866,16 +852,7 @@ pub fn build(
             };
         }
         // The knee where the kinematics place it (after their low-pass).
-        let smooth = |x: &[f64]| -> Result<Vec<f64>, TrialError> {
-            Ok(if options.filter {
-                ZeroLagLowpass::butterworth(gait::CUTOFF_HZ, 1.0 / markers.dt)?.filtfilt(x)?
-            } else {
-                x.to_vec()
-            })
-        };
-        // Filtered on the whole record, then cut, as the kinematics.
-        let full_knee = plane(&centres.knee);
-        let (kx, ky) = (smooth(&full_knee.x)?, smooth(&full_knee.y)?);
+        let (kx, ky) = (&smoothed.knee.x, &smoothed.knee.y);
         let offset = ((kinematics.time[0] - centres.t0) / centres.dt).round() as usize;
         let mut f = SagittalForce::default();
         let mut folded = false;
@@ -1053,6 +1030,7 @@ pub mod c3d {
     use crate::c3d::C3dFile;
     use crate::forceplate::{self, PlateOptions, PlateRecord};
     use crate::gait::EventKind;
+    use crate::vec3::{cross, dot, sub};
 
     /// Joint-centre names tried in order when none are given: Plug-in
     /// Gait's (or any model's) joint centres, Plug-in Gait's segment points
@@ -1174,10 +1152,9 @@ pub mod c3d {
     }
 
     fn horizontal_distance(a: [f64; 3], b: [f64; 3], up: [f64; 3]) -> f64 {
-        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        let v = d[0] * up[0] + d[1] * up[1] + d[2] * up[2];
-        let h = [d[0] - v * up[0], d[1] - v * up[1], d[2] - v * up[2]];
-        (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
+        let d = sub(a, b);
+        let h = sub(d, up.map(|u| u * dot(d, up)));
+        dot(h, h).sqrt()
     }
 
     fn median(mut v: Vec<f64>) -> Option<f64> {
@@ -1285,12 +1262,7 @@ pub mod c3d {
             let mut t = [0.0; 3];
             for r in &loaded {
                 let (c, fr) = (r.cop[i], r.force[i]);
-                let d = [c[0] - p[0], c[1] - p[1], c[2] - p[2]];
-                let m = [
-                    d[1] * fr[2] - d[2] * fr[1],
-                    d[2] * fr[0] - d[0] * fr[2],
-                    d[0] * fr[1] - d[1] * fr[0],
-                ];
+                let m = cross(sub(c, p), fr);
                 for a in 0..3 {
                     f[a] += fr[a];
                     t[a] += m[a] + r.free_moment[i] * r.normal[a];

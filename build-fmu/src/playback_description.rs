@@ -161,24 +161,17 @@ pub fn model_description(csv: &str) -> anyhow::Result<String> {
     close(&mut w, "ModelVariables");
     // The outputs depend on time only.
     open(&mut w, "ModelStructure", &[]);
-    open(&mut w, "Outputs", &[]);
-    for vr in 0..SIGNALS.len() {
-        empty(
-            &mut w,
-            "Unknown",
-            &[("index", (vr + 1).to_string()), ("dependencies", s(""))],
-        );
+    for section in ["Outputs", "InitialUnknowns"] {
+        open(&mut w, section, &[]);
+        for vr in 0..SIGNALS.len() {
+            empty(
+                &mut w,
+                "Unknown",
+                &[("index", (vr + 1).to_string()), ("dependencies", s(""))],
+            );
+        }
+        close(&mut w, section);
     }
-    close(&mut w, "Outputs");
-    open(&mut w, "InitialUnknowns", &[]);
-    for vr in 0..SIGNALS.len() {
-        empty(
-            &mut w,
-            "Unknown",
-            &[("index", (vr + 1).to_string()), ("dependencies", s(""))],
-        );
-    }
-    close(&mut w, "InitialUnknowns");
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");
     let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");

@@ -17,7 +17,7 @@ use std::path::Path;
 use transfemoral_knee::osim::OsimModel;
 use transfemoral_knee::playback::variables::SIGNALS;
 use transfemoral_knee::study::TABLE2;
-use transfemoral_knee::variables::{Causality, Kind, VARIABLES};
+use transfemoral_knee::variables::{Causality, VARIABLES};
 
 const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
@@ -162,19 +162,11 @@ fn write_units(w: &mut W, element: &str, used: &[&str]) {
     close(w, element);
 }
 
-fn connector(w: &mut W, name: &str, kind: &str, unit: Option<&str>) {
-    match unit {
-        Some(u) => {
-            open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
-            empty(w, "ssc:Real", &[("unit", s(u))]);
-            close(w, "ssd:Connector");
-        }
-        None => {
-            open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
-            empty(w, "ssc:Integer", &[]);
-            close(w, "ssd:Connector");
-        }
-    }
+/// A Real connector with its unit (every connector of the system is one).
+fn connector(w: &mut W, name: &str, kind: &str, unit: &str) {
+    open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
+    empty(w, "ssc:Real", &[("unit", s(unit))]);
+    close(w, "ssd:Connector");
 }
 
 /// SystemStructure.ssd.
@@ -222,7 +214,7 @@ pub fn ssd() -> String {
     );
     open(&mut w, "ssd:Connectors", &[]);
     for sig in &SIGNALS {
-        connector(&mut w, sig.name, "output", Some(sig.unit()));
+        connector(&mut w, sig.name, "output", sig.unit());
     }
     close(&mut w, "ssd:Connectors");
     close(&mut w, "ssd:Component");
@@ -246,10 +238,8 @@ pub fn ssd() -> String {
             Causality::Output => "output",
             _ => continue,
         };
-        match v.kind {
-            Kind::Real(r) => connector(&mut w, v.name, kind, Some(r.unit)),
-            Kind::Choice { .. } => connector(&mut w, v.name, kind, None),
-        }
+        let unit = v.real().expect("inputs and outputs are Real").unit;
+        connector(&mut w, v.name, kind, unit);
     }
     close(&mut w, "ssd:Connectors");
     open(&mut w, "ssd:ParameterBindings", &[]);

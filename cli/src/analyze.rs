@@ -13,7 +13,7 @@ use transfemoral_knee::c3d::C3dFile;
 use transfemoral_knee::forceplate::PlateOptions;
 use transfemoral_knee::gait::Markers;
 use transfemoral_knee::model::{GrfPoint, Outputs, Params};
-use transfemoral_knee::opensim::{ExternalLoads, LengthUnit, Storage, TrcFile};
+use transfemoral_knee::opensim::{ExternalLoads, ForceColumns, LengthUnit, Storage, TrcFile};
 use transfemoral_knee::osim::OsimModel;
 use transfemoral_knee::table::write_outputs;
 use transfemoral_knee::trial::{
@@ -24,6 +24,15 @@ use transfemoral_knee::trial::{
 enum LegArg {
     Right,
     Left,
+}
+
+impl From<LegArg> for Leg {
+    fn from(leg: LegArg) -> Leg {
+        match leg {
+            LegArg::Right => Leg::Right,
+            LegArg::Left => Leg::Left,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -169,10 +178,7 @@ struct StrideSummary {
 
 impl AnalyzeArgs {
     pub fn run(self) -> Result<()> {
-        let leg = match self.leg {
-            LegArg::Right => Leg::Right,
-            LegArg::Left => Leg::Left,
-        };
+        let leg = Leg::from(self.leg);
         let default_name = |joint: &str| format!("{} {joint}", leg.word());
         let names = [
             self.hip.clone().unwrap_or_else(|| default_name("HIP")),
@@ -378,15 +384,13 @@ impl AnalyzeArgs {
                 if n == 1 { "" } else { "s" }
             ),
         };
-        let rmse = |model: &[f64], reference: &Option<Vec<Option<f64>>>| {
-            reference
-                .as_ref()
-                .map(|r| phase_rmse(time, model, r, stride.as_ref()))
+        let (knee_rmse, hip_rmse) = match &reference {
+            Some((k, h)) => (
+                Some(phase_rmse(time, &knee, k, stride.as_ref())),
+                Some(phase_rmse(time, &hip, h, stride.as_ref())),
+            ),
+            None => (None, None),
         };
-        let (knee_rmse, hip_rmse) = (
-            rmse(&knee, &reference.as_ref().map(|r| r.0.clone())),
-            rmse(&hip, &reference.as_ref().map(|r| r.1.clone())),
-        );
 
         if let Some(s) = &stride {
             written.extend(self.write_stride(s, &trial, &outputs, &reference, body_mass)?);
@@ -523,20 +527,21 @@ impl AnalyzeArgs {
         };
         let storage = Storage::read(&grf)?;
         let (force, point, torque) = if let Some(prefix) = &self.grf_force {
-            let point = prefix
-                .strip_suffix('v')
-                .map(|p| format!("{p}p"))
-                .with_context(|| {
-                    format!(
-                        "--grf-force {prefix}: OpenSim's force prefixes end in v (ground_force_v)"
-                    )
-                })?;
-            let torque = prefix.replace("force_v", "torque_");
-            let has_torque = storage.labels.iter().any(|l| *l == format!("{torque}x"));
+            let set = ForceColumns::from_force_prefix(prefix).with_context(|| {
+                format!("--grf-force {prefix}: OpenSim's force prefixes end in v (ground_force_v)")
+            })?;
+            let has_torque = storage
+                .labels
+                .iter()
+                .any(|l| *l == format!("{}x", set.torque));
             (
-                prefix.clone(),
-                point,
-                if has_torque { torque } else { String::new() },
+                set.force,
+                set.point,
+                if has_torque {
+                    set.torque
+                } else {
+                    String::new()
+                },
             )
         } else if let Some((path, loads)) = &loads {
             let suffix = format!("_{}", leg.suffix());
@@ -564,11 +569,7 @@ impl AnalyzeArgs {
                 ),
             }
         } else {
-            let sets: Vec<&str> = storage
-                .labels
-                .iter()
-                .filter_map(|l| l.strip_suffix('x').filter(|p| p.ends_with("force_v")))
-                .collect();
+            let sets: Vec<String> = storage.force_sets().into_iter().map(|s| s.force).collect();
             bail!(
                 "{}: which force set is the {leg} foot's? Pass --external-loads FILE.xml or --grf-force PREFIX (the file has {})",
                 grf.display(),
@@ -719,7 +720,7 @@ impl AnalyzeArgs {
             ),
         ] {
             let mut lines = vec![figures::StrideLine {
-                label: format!("knee model ({} leg)", trial_leg_word(self.leg)),
+                label: format!("knee model ({} leg)", Leg::from(self.leg)),
                 values: model,
             }];
             if let Some(r) = reference {
@@ -733,13 +734,6 @@ impl AnalyzeArgs {
             written.push(path);
         }
         Ok(written)
-    }
-}
-
-fn trial_leg_word(leg: LegArg) -> &'static str {
-    match leg {
-        LegArg::Right => "right",
-        LegArg::Left => "left",
     }
 }
 

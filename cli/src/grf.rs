@@ -72,12 +72,7 @@ impl GrfArgs {
                 let storage = Storage::read(&self.file)?;
                 let time = storage.column(&self.file, "time")?;
                 let mut plates = Vec::new();
-                // OpenSim's names: <base>vx (force), <base>px (point), and
-                // the torque with "force_" → "torque_" (ground_torque_x).
-                for base in storage.labels.iter().filter_map(|l| l.strip_suffix("vx")) {
-                    let prefix = &format!("{base}v");
-                    let point = format!("{base}p");
-                    let torque = base.replace("force_", "torque_");
+                for set in storage.force_sets() {
                     let get = |name: String| storage.column(&self.file, &name);
                     let three = |base: &str| -> Result<Vec<[f64; 3]>> {
                         let (x, y, z) = (
@@ -87,10 +82,11 @@ impl GrfArgs {
                         );
                         Ok((0..x.len()).map(|i| [x[i], y[i], z[i]]).collect())
                     };
-                    let force = three(prefix)?;
-                    let mut cop = three(&point)?;
+                    let force = three(&set.force)?;
+                    let mut cop = three(&set.point)?;
                     // OpenSim's lab: y up; the free moment about it.
-                    let tz = get(format!("{torque}y")).unwrap_or_else(|_| vec![0.0; time.len()]);
+                    let tz =
+                        get(format!("{}y", set.torque)).unwrap_or_else(|_| vec![0.0; time.len()]);
                     for (c, f) in cop.iter_mut().zip(&force) {
                         if f[1].abs() < self.threshold {
                             *c = [f64::NAN; 3];
