@@ -599,11 +599,11 @@ impl RealAccess {
     pub const OUTPUT: u8 = 3;
 }
 
-const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABLE_COUNT] {
+const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABLE_COUNT + 1] {
     let mut out = [RealAccess {
         target: RealAccess::NOT_REAL,
         index: 0,
-    }; VARIABLE_COUNT];
+    }; VARIABLE_COUNT + 1];
     let mut i = 0;
     while i < table.len() {
         if let Kind::Real(_) = &table[i].kind {
@@ -623,8 +623,9 @@ const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABL
     out
 }
 
-/// [`RealAccess`] per value reference.
-pub static REAL_ACCESS: [RealAccess; VARIABLE_COUNT] = real_access(&TABLE);
+/// [`RealAccess`] per value reference, and past the table one row
+/// ([`RealSetters::row`]) that is not real.
+pub static REAL_ACCESS: [RealAccess; VARIABLE_COUNT + 1] = real_access(&TABLE);
 
 /// Number of reals fmi2SetReal can store: the inputs, then the real parameters.
 pub const SETTABLE_REALS: usize = Inputs::COUNT + PARAMETER_NAMES.len();
@@ -632,25 +633,35 @@ pub const SETTABLE_REALS: usize = Inputs::COUNT + PARAMETER_NAMES.len();
 /// What fmi2SetReal needs of the variables in one phase of the instance,
 /// per value reference, derived at compile time from [`VARIABLES`]; columns
 /// rather than records, so that a run of values is checked in vector
-/// registers.
+/// registers. One row more than there are variables: a value reference past
+/// the table reads that row ([`RealSetters::row`]), which no value passes,
+/// so that a call is checked without a branch per value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RealSetters {
     /// Accepted range: the table's bounds, or ±`f64::MAX` where it has none,
     /// so that `min <= v && v <= max` also rejects NaN and ±∞. NaN for a
     /// variable that cannot be set in this phase: no value passes.
-    pub min: [f64; VARIABLE_COUNT],
-    pub max: [f64; VARIABLE_COUNT],
+    pub min: [f64; VARIABLE_COUNT + 1],
+    pub max: [f64; VARIABLE_COUNT + 1],
     /// Slot in the inputs followed by the real parameters
-    /// ([`SETTABLE_REALS`] of them).
-    pub slot: [u8; VARIABLE_COUNT],
+    /// ([`SETTABLE_REALS`] of them); 0 where no value passes.
+    pub slot: [u8; VARIABLE_COUNT + 1],
 }
 
 impl RealSetters {
+    /// The row of value reference `vr`: its own, or past the table the
+    /// last, which accepts nothing.
+    #[inline]
+    pub fn row(vr: u32) -> usize {
+        (vr as usize).min(VARIABLE_COUNT)
+    }
+
     /// Whether fmi2SetReal accepts `value` for value reference `vr`: two
     /// compares, false for NaN and for a variable not settable now.
     #[inline]
-    pub fn accepts(&self, vr: usize, value: f64) -> bool {
-        vr < self.min.len() && self.min[vr] <= value && value <= self.max[vr]
+    pub fn accepts(&self, vr: u32, value: f64) -> bool {
+        let row = Self::row(vr);
+        (self.min[row] <= value) & (value <= self.max[row])
     }
 }
 
@@ -664,9 +675,9 @@ const fn real_setters(
     parameters_settable: bool,
 ) -> RealSetters {
     let mut out = RealSetters {
-        min: [f64::NAN; VARIABLE_COUNT],
-        max: [f64::NAN; VARIABLE_COUNT],
-        slot: [0; VARIABLE_COUNT],
+        min: [f64::NAN; VARIABLE_COUNT + 1],
+        max: [f64::NAN; VARIABLE_COUNT + 1],
+        slot: [0; VARIABLE_COUNT + 1],
     };
     let mut i = 0;
     while i < table.len() {
@@ -841,6 +852,11 @@ mod tests {
                     _ => unreachable!(),
                 };
                 assert_eq!(setters.slot[vr] as usize, slot, "{}", v.name);
+            }
+            // Past the table: nothing is accepted.
+            assert!(setters.min[VARIABLE_COUNT].is_nan() && setters.max[VARIABLE_COUNT].is_nan());
+            for vr in [VARIABLE_COUNT as u32, u32::MAX] {
+                assert!(!setters.accepts(vr, 0.0));
             }
         }
         for (i, name) in Inputs::NAMES.iter().enumerate() {

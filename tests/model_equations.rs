@@ -504,3 +504,49 @@ fn at_rest_the_force_at_a_given_point_acts_through_its_lever() {
         1e-12
     ));
 }
+
+/// The paper's matrix form, eq. 17, composed from the model's matrices:
+/// τ = M(θ)α + C(θ, ω) + G(θ) + B(θ)[ẍh, ÿh]ᵀ + fm.
+fn matrix_form(p: &Params, x: &Inputs) -> [f64; 2] {
+    use nalgebra::Vector2;
+    let tau = p.mass_matrix(x.theta1, x.theta2) * Vector2::new(x.alpha1, x.alpha2)
+        + p.centripetal(x.theta1, x.theta2, x.omega1, x.omega2)
+        + p.hip_matrix(x.theta1, x.theta2) * Vector2::new(x.hip_ax, x.hip_ay)
+        + p.gravity(x.theta1, x.theta2)
+        + p.friction(x.omega1, x.omega2, x.beta2)
+        + p.ground_reaction(x);
+    [tau[0], tau[1]]
+}
+
+/// The evaluation (sines and cosines first, parameter products computed
+/// once) gives the matrix form's torques bit for bit, also where inputs are
+/// zero or negative zero (where a sum's order decides the sign of a zero).
+#[test]
+fn evaluation_equals_the_matrix_form_bit_for_bit() {
+    let mut rng = StdRng::seed_from_u64(17);
+    for case in 0..50_000 {
+        let friction = [FrictionModel::PaperAbsolute, FrictionModel::RelativeKnee][case % 2];
+        let mut p = random_params(&mut rng, friction);
+        p.grf_point = POINTS[(case / 2) % 2];
+        let mut x = random_inputs(&mut rng).to_array();
+        // Some inputs exactly zero, of either sign.
+        for v in x.iter_mut() {
+            match rng.random_range(0..8) {
+                0 => *v = 0.0,
+                1 => *v = -0.0,
+                _ => {}
+            }
+        }
+        let x = Inputs::from_array(x);
+        let out = p.evaluate_unchecked(&x);
+        let expected = matrix_form(&p, &x);
+        assert_eq!(
+            [out.tau1.to_bits(), out.tau2.to_bits()],
+            [expected[0].to_bits(), expected[1].to_bits()],
+            "{p:?} {x:?}: {:?} against {expected:?}",
+            [out.tau1, out.tau2]
+        );
+        // And so does a reused set of coefficients.
+        assert_eq!(p.coefficients().evaluate_unchecked(&x), out);
+    }
+}

@@ -143,3 +143,99 @@ proptest! {
         }
     }
 }
+
+/// Values for steps: mostly in the model's domain (so that steps succeed),
+/// some that fmi2SetReal refuses.
+fn step_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        20 => -3.0..3.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(-1.0), // below beta2's minimum
+        1 => Just(-0.0),
+    ]
+}
+
+/// The library's outputs in [`variables`] order of the outputs' value
+/// references, at `x` with the default parameters.
+fn library_outputs(x: &[f64; Inputs::COUNT]) -> Vec<u64> {
+    transfemoral_knee::Params::default()
+        .evaluate_unchecked(&Inputs::from_array(*x))
+        .to_array()
+        .iter()
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(3_000))]
+
+    /// Any call shape a master may use, repeated step after step as masters
+    /// do (so that the remembered shape is used): any subset of the inputs,
+    /// in any order, with repeats, in one call or in one call per value, in
+    /// Co-Simulation and in Model Exchange. Every step's outputs equal the
+    /// library's at the inputs an oracle keeps from the variable table's
+    /// rules (an accepted call stores its values, the last of a repeated
+    /// one winning; a rejected call stores nothing and changes nothing).
+    #[test]
+    fn every_call_shape_gives_the_library_outputs(
+        model_exchange in any::<bool>(),
+        one_call in any::<bool>(),
+        shape in prop::collection::vec(0usize..Inputs::COUNT, 0..16),
+        steps in prop::collection::vec(prop::collection::vec(step_value(), 16), 1..6),
+    ) {
+        let interface = if model_exchange { InterfaceType::ModelExchange } else { InterfaceType::CoSimulation };
+        let mut inst = Instance::new("shapes", interface, false, Box::new(|_, _, _| {}));
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        if model_exchange {
+            inst.enter_continuous_time_mode().unwrap();
+        }
+        let input_vrs = common::input_vrs();
+        let output_vrs: Vec<u32> = (0..transfemoral_knee::Outputs::COUNT)
+            .map(variables::output_value_reference)
+            .collect();
+        let vrs: Vec<u32> = shape.iter().map(|&i| input_vrs[i]).collect();
+        let mut expected = [0.0; Inputs::COUNT];
+        inst.get_real(&input_vrs, &mut expected).unwrap();
+        let (mut t, h) = (0.0, 1e-3);
+        for values in &steps {
+            let values = &values[..shape.len()];
+            let calls: Vec<(&[u32], &[f64])> = if one_call {
+                vec![(&vrs, values)]
+            } else {
+                vrs.chunks(1).zip(values.chunks(1)).collect()
+            };
+            for (call_vrs, call_values) in calls {
+                let accepted = call_values.iter().zip(call_vrs).all(|(&v, vr)| {
+                    table_accepts(input_vrs.iter().position(|x| x == vr).unwrap(), v)
+                });
+                let state = serialized(&inst);
+                let result = inst.set_real(call_vrs, call_values);
+                prop_assert_eq!(result.is_ok(), accepted, "{:?} = {:?}: {:?}", call_vrs, call_values, result);
+                if accepted {
+                    for (vr, &v) in call_vrs.iter().zip(call_values) {
+                        expected[input_vrs.iter().position(|x| x == vr).unwrap()] = v;
+                    }
+                } else {
+                    prop_assert_eq!(serialized(&inst), state, "a rejected call changed the instance");
+                }
+            }
+            if model_exchange {
+                t += h;
+                inst.set_time(t).unwrap();
+            } else {
+                inst.do_step(t, h).unwrap();
+                t += h;
+            }
+            let mut outputs = vec![0.0; output_vrs.len()];
+            inst.get_real(&output_vrs, &mut outputs).unwrap();
+            let got: Vec<u64> = outputs.iter().map(|v| v.to_bits()).collect();
+            prop_assert_eq!(got, library_outputs(&expected));
+            let mut stored = [0.0; Inputs::COUNT];
+            inst.get_real(&input_vrs, &mut stored).unwrap();
+            prop_assert_eq!(stored.map(f64::to_bits), expected.map(f64::to_bits));
+        }
+    }
+}

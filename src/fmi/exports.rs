@@ -54,6 +54,11 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 /// The panic boundary and dispatcher of every instance function: checks the
 /// component pointer, the interface and the state machine, runs `body`,
 /// logs a failure through the importer's logger and returns its status.
+///
+/// Inlined into every export: on success it is the pointer and state
+/// checks around `body`; tracing, failures and panics are out of line
+/// ([`traced`], [`failed`]), so that they add nothing to the call's frame.
+#[inline(always)]
 fn call(
     c: fmi2Component,
     f: Function,
@@ -66,31 +71,65 @@ fn call(
     if !instance.may_call(f) {
         return refuse(instance, f);
     }
+    // The status is passed out through a local rather than in the unwind
+    // result, which then stays a pointer: on success nothing else moves.
+    let mut status = fmi2OK;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         if instance.tracing() {
-            instance.trace(f.name());
+            traced(instance, f);
         }
-        body(instance)
+        status = match body(instance) {
+            Ok(ok) => ok as fmi2Status,
+            Err(failure) => failed(instance, failure),
+        };
     }));
     match outcome {
-        Ok(Ok(status)) => status as fmi2Status,
-        Ok(Err(failure)) => {
-            instance.log(failure.status, &failure.message);
-            failure.status as fmi2Status
-        }
-        Err(payload) => {
-            let text = panic_text(payload.as_ref());
-            instance.set_fatal();
-            instance.log(
-                Status::Fatal,
-                &format!(
-                    "{}: internal error ({text}); the instance is unusable, free it",
-                    f.name()
-                ),
-            );
-            fmi2Fatal
-        }
+        Ok(()) => status,
+        Err(payload) => panicked(instance, f, payload),
     }
+}
+
+/// The call trace (category logAll).
+#[cold]
+#[inline(never)]
+fn traced(instance: &mut Instance, f: Function) {
+    instance.trace(f.name());
+}
+
+/// A call that failed: logged; its status.
+#[cold]
+#[inline(never)]
+fn failed(instance: &mut Instance, failure: Failure) -> fmi2Status {
+    instance.log(failure.status, &failure.message);
+    failure.status as fmi2Status
+}
+
+/// A call that panicked: the instance becomes fatal and says why.
+#[cold]
+#[inline(never)]
+fn panicked(
+    instance: &mut Instance,
+    f: Function,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    instance.set_fatal();
+    // Inside a panic boundary too: nothing here may unwind into the importer.
+    let logged = catch_unwind(AssertUnwindSafe(move || {
+        let text = panic_text(payload.as_ref());
+        drop(payload);
+        instance.log(
+            Status::Fatal,
+            &format!(
+                "{}: internal error ({text}); the instance is unusable, free it",
+                f.name()
+            ),
+        );
+    }));
+    // A second payload (a panic while logging the first) is leaked rather than dropped.
+    if let Err(payload) = logged {
+        std::mem::forget(payload);
+    }
+    fmi2Fatal
 }
 
 /// A call the state machine or the interface does not allow: logged and

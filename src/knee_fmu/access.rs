@@ -10,7 +10,7 @@ use crate::model::Inputs;
 use crate::model::input_index::{THETA1, THETA2};
 use crate::variables::{
     self, CHOICES, Causality, DERIVATIVE_SOURCE, DerivativeSource, Kind, REAL_ACCESS, REAL_SETTERS,
-    RealAccess, SETTABLE_REALS, Storage, VARIABLES, Variability, Variable,
+    RealAccess, RealSetters, Storage, VARIABLES, Variability, Variable,
 };
 
 /// "name (value reference n)".
@@ -28,6 +28,77 @@ pub(super) fn unknown(f: Function, vr: u32) -> Failure {
         f.name(),
         VARIABLES.len() - 1
     ))
+}
+
+/// How many values a remembered fmi2SetReal call may have.
+const SHAPE_CAPACITY: usize = 16;
+
+/// The last fmi2SetReal call accepted after initialization, prepared for
+/// its next time: masters repeat one call every step. For each value in the
+/// call's order: the value reference, the accepted range and the input it
+/// is stored into, so that the next call with the same value references is
+/// checked with contiguous, vectorized compares and stored without looking
+/// anything up. A cache, not state: equal for every instance, not saved.
+#[derive(Clone, Copy)]
+pub(super) struct CallShape {
+    len: usize,
+    value_references: [u32; SHAPE_CAPACITY],
+    min: [f64; SHAPE_CAPACITY],
+    max: [f64; SHAPE_CAPACITY],
+    slot: [u8; SHAPE_CAPACITY],
+}
+
+impl CallShape {
+    pub(super) const EMPTY: CallShape = CallShape {
+        len: usize::MAX,
+        value_references: [0; SHAPE_CAPACITY],
+        min: [f64::NAN; SHAPE_CAPACITY],
+        max: [f64::NAN; SHAPE_CAPACITY],
+        slot: [0; SHAPE_CAPACITY],
+    };
+
+    /// Remembers an accepted call of inputs (after initialization) of two
+    /// or more values.
+    fn remember(&mut self, vrs: &[u32]) {
+        if !(2..=SHAPE_CAPACITY).contains(&vrs.len()) {
+            return;
+        }
+        let setters = &REAL_SETTERS[variables::INITIALIZED];
+        for (j, &vr) in vrs.iter().enumerate() {
+            let row = RealSetters::row(vr);
+            self.value_references[j] = vr;
+            self.min[j] = setters.min[row];
+            self.max[j] = setters.max[row];
+            self.slot[j] = setters.slot[row];
+        }
+        self.len = vrs.len();
+    }
+}
+
+impl std::fmt::Debug for CallShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("CallShape")
+    }
+}
+
+/// A cache: two knees with the same state are equal whatever calls they remember.
+impl PartialEq for CallShape {
+    fn eq(&self, _: &CallShape) -> bool {
+        true
+    }
+}
+
+/// What fmi2GetReal reads where no output was asked for.
+static NOT_COMPUTED: [f64; crate::Outputs::COUNT] = [f64::NAN; crate::Outputs::COUNT];
+
+/// fmi2GetReal of a value reference that is not a Real variable.
+#[cold]
+#[inline(never)]
+fn not_real(f: Function, vr: u32) -> Failure {
+    match variables::by_value_reference(vr) {
+        Some(v) => wrong_type(f, v, "fmi2GetInteger"),
+        None => unknown(f, vr),
+    }
 }
 
 pub(super) fn variable(f: Function, vr: u32) -> CallResult<&'static Variable> {
@@ -77,18 +148,13 @@ impl Knee {
     /// Initialization Mode with the parameters as set so far). They may be
     /// non-finite: each read says so for the outputs it asks for.
     #[inline(never)]
-    fn compute_outputs(
-        &mut self,
-        ctx: &Context,
-        f: Function,
-    ) -> CallResult<[f64; crate::Outputs::COUNT]> {
+    fn compute_outputs(&mut self, ctx: &Context, f: Function) -> CallResult<()> {
         if ctx.state == crate::fmi::instance::ModelState::InitializationMode {
             self.refresh_params_for_initialization(f)?;
         }
         let x = self.effective_inputs();
-        let out = self.params.evaluate_unchecked(&x).to_array();
-        self.outputs = Some(out);
-        Ok(out)
+        self.outputs = Some(self.evaluate(&x).to_array());
+        Ok(())
     }
 
     #[inline(always)]
@@ -99,24 +165,26 @@ impl Knee {
         values: &mut [f64],
     ) -> CallResult {
         let f = Function::GetReal;
+        // Outputs are computed (once) when they are asked for and the inputs
+        // changed since they were (Model Exchange, or fmi2SetReal after a step).
+        let wants_output = |vr: u32| REAL_ACCESS[RealSetters::row(vr)].target == RealAccess::OUTPUT;
+        if self.outputs.is_none() && vrs.iter().any(|&vr| wants_output(vr)) {
+            self.compute_outputs(ctx, f)?;
+        }
+        let outputs = self.outputs.as_ref().unwrap_or(&NOT_COMPUTED);
         // One pass. On an error the importer's array may be partly written
         // (the standard leaves it undefined); the instance never changes.
         // Inputs and parameters are always finite, so only outputs can fail
         // the finiteness fold.
         let mut finite = true;
         for (value, &vr) in values.iter_mut().zip(vrs) {
-            let Some(a) = REAL_ACCESS.get(vr as usize) else {
-                return Err(unknown(f, vr));
-            };
+            let a = REAL_ACCESS[RealSetters::row(vr)];
             let i = a.index as usize;
             *value = match a.target {
                 RealAccess::INPUT => self.inputs[i],
                 RealAccess::PARAMETER => self.parameters[i],
-                RealAccess::OUTPUT => match &self.outputs {
-                    Some(outputs) => outputs[i],
-                    None => self.compute_outputs(ctx, f)?[i],
-                },
-                _ => return Err(wrong_type(f, &VARIABLES[vr as usize], "fmi2GetInteger")),
+                RealAccess::OUTPUT => outputs[i],
+                _ => return Err(not_real(f, vr)),
             };
             finite &= value.is_finite();
         }
@@ -201,12 +269,6 @@ impl Knee {
 
     #[inline(always)]
     pub(super) fn write_reals(&mut self, ctx: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
-        let phase = if ctx.state.before_initialized() {
-            variables::BEFORE_INITIALIZED
-        } else {
-            variables::INITIALIZED
-        };
-        let setters = &REAL_SETTERS[phase];
         if let (Ok(vrs), Ok(values)) = (
             <&[u32; Inputs::COUNT]>::try_from(vrs),
             <&[f64; Inputs::COUNT]>::try_from(values),
@@ -214,11 +276,14 @@ impl Knee {
             // The usual call, all inputs in their order: fixed-size compares
             // without branches, then one copy.
             let block = &variables::INPUT_BLOCK;
-            let accepted = (block.min.iter().zip(&block.max).zip(values))
-                .fold(true, |ok, ((min, max), value)| {
-                    ok & (min <= value) & (value <= max)
-                });
-            if accepted && *vrs == block.value_references {
+            let differs = (vrs.iter().zip(&block.value_references))
+                .fold(0, |differs, (vr, input)| differs | (vr ^ input));
+            if differs == 0
+                && (block.min.iter().zip(&block.max).zip(values))
+                    .fold(true, |ok, ((min, max), value)| {
+                        ok & (min <= value) & (value <= max)
+                    })
+            {
                 let replaced = self.theta();
                 self.inputs = *values;
                 self.outputs = None;
@@ -227,32 +292,104 @@ impl Knee {
             }
             // Another set of variables, or a rejected value: the general path.
         }
-        // One pass into a copy, committed when every value is accepted: a
-        // rejected call changes nothing. The error path builds the message.
-        let mut staged = [0.0; SETTABLE_REALS];
-        let (inputs, parameters) = staged.split_at_mut(Inputs::COUNT);
-        inputs.copy_from_slice(&self.inputs);
-        parameters.copy_from_slice(&self.parameters);
-        let mut sets_theta = false;
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if !setters.accepts(vr as usize, value) {
-                return Err(self.rejected_real(ctx, vr, value));
+        let shape = &self.call_shape;
+        if vrs.len() == shape.len && !ctx.state.before_initialized() {
+            // (Only calls of two or more values are remembered: a one-value
+            // call costs no more on the general path.)
+            // The call made last time: its value references compared and
+            // its values checked against contiguous ranges, then stored.
+            let n = shape.len;
+            let differs = (vrs.iter().zip(&shape.value_references[..n]))
+                .fold(0, |differs, (vr, remembered)| differs | (vr ^ remembered));
+            let accepted = (values.iter().zip(&shape.min[..n]).zip(&shape.max[..n]))
+                .fold(true, |ok, ((value, min), max)| {
+                    ok & (min <= value) & (value <= max)
+                });
+            if accepted & (differs == 0) {
+                let replaced = self.theta();
+                for (&slot, &value) in shape.slot[..n].iter().zip(values) {
+                    self.inputs[slot as usize] = value;
+                }
+                if n > 0 {
+                    self.outputs = None;
+                }
+                if self.derivative_source == DerivativeSource::Differentiate {
+                    self.theta_written(ctx.time, vrs, replaced);
+                }
+                return Ok(Status::Ok);
             }
-            let slot = setters.slot[vr as usize] as usize;
-            staged[slot] = value;
-            sets_theta |= (slot == THETA1) | (slot == THETA2);
+        }
+        self.write_any_reals(ctx, vrs, values)?;
+        if !ctx.state.before_initialized() {
+            self.call_shape.remember(vrs);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetReal of any other set of variables, in two passes over the
+    /// call: every value is checked (two compares against its variable's
+    /// range in this phase, without a branch per value), then, if all are
+    /// accepted, stored. A rejected call changes nothing, and nothing of
+    /// the instance is copied.
+    #[inline(always)]
+    fn write_any_reals(&mut self, ctx: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
+        let phase = if ctx.state.before_initialized() {
+            variables::BEFORE_INITIALIZED
+        } else {
+            variables::INITIALIZED
+        };
+        let setters = &REAL_SETTERS[phase];
+        let accepted = (vrs.iter().zip(values))
+            .fold(true, |ok, (&vr, &value)| ok & setters.accepts(vr, value));
+        if !accepted {
+            return Err(self.rejected_reals(ctx, vrs, values));
         }
         let replaced = self.theta();
-        let (inputs, parameters) = staged.split_at(Inputs::COUNT);
-        self.inputs.copy_from_slice(inputs);
-        self.parameters.copy_from_slice(parameters);
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let slot = setters.slot[RealSetters::row(vr)] as usize;
+            match self.inputs.get_mut(slot) {
+                Some(input) => *input = value,
+                None => self.parameters[slot - Inputs::COUNT] = value,
+            }
+        }
         if !vrs.is_empty() {
             self.outputs = None;
         }
-        if sets_theta {
-            self.theta_set(ctx.time, replaced);
+        if self.derivative_source == DerivativeSource::Differentiate {
+            self.theta_written(ctx.time, vrs, replaced);
         }
         Ok(Status::Ok)
+    }
+
+    /// In the `differentiate` mode, a call that sets θ1 or θ2 makes a sample.
+    #[inline(never)]
+    fn theta_written(&mut self, now: f64, vrs: &[u32], replaced: [f64; 2]) {
+        let sets_theta = vrs.iter().any(|&vr| {
+            variables::by_value_reference(vr).is_some_and(
+                |v| matches!(v.storage, Storage::Input(i) if i == THETA1 || i == THETA2),
+            )
+        });
+        if sets_theta {
+            self.theta_set(now, replaced);
+        }
+    }
+
+    /// The first value of a rejected fmi2SetReal call, and why.
+    #[cold]
+    #[inline(never)]
+    fn rejected_reals(&self, ctx: &Context, vrs: &[u32], values: &[f64]) -> Failure {
+        let phase = if ctx.state.before_initialized() {
+            variables::BEFORE_INITIALIZED
+        } else {
+            variables::INITIALIZED
+        };
+        let setters = &REAL_SETTERS[phase];
+        let (&vr, &value) = vrs
+            .iter()
+            .zip(values)
+            .find(|&(&vr, &value)| !setters.accepts(vr, value))
+            .expect("a rejected call has a value its phase does not accept");
+        self.rejected_real(ctx, vr, value)
     }
 
     /// Why fmi2SetReal rejects `value` for `vr`.

@@ -24,7 +24,9 @@ pub use saved_state::KneePayload;
 use crate::fmi::instance::{CallResult, Failure, Function};
 use crate::fmi::model::{Capabilities, Context, Model};
 use crate::fmi::saved_state::FieldIo;
-use crate::model::{FrictionModel, GrfPoint, Inputs, Outputs, Params, parameter_index};
+use crate::model::{
+    Coefficients, FrictionModel, GrfPoint, Inputs, Outputs, Params, parameter_index,
+};
 use crate::variables::{self, DerivativeSource, Kind, Storage, VARIABLES};
 
 /// The knee FMU's capabilities (modelDescription.xml, the documentation and
@@ -58,13 +60,29 @@ pub struct Knee {
     pub grf_point: GrfPoint,
     pub history: History,
     /// The parameters in use: validated at the end of initialization, and
-    /// in Initialization Mode those set so far.
+    /// in Initialization Mode those set so far; set only by [`Knee::use_params`].
     params: Params,
+    /// Their products, for the evaluations ([`Params::coefficients`]).
+    coefficients: Coefficients,
     /// Outputs of the current inputs, when computed.
     outputs: Option<[f64; Outputs::COUNT]>,
+    /// The last fmi2SetReal call, for the next (a cache, not state).
+    call_shape: access::CallShape,
 }
 
 impl Knee {
+    /// Makes `params` the parameters in use.
+    fn use_params(&mut self, params: Params) {
+        self.params = params;
+        self.coefficients = params.coefficients();
+    }
+
+    /// The outputs at the inputs `x` with the parameters in use.
+    #[inline(always)]
+    fn evaluate(&self, x: &Inputs) -> Outputs {
+        self.coefficients.evaluate_unchecked(x)
+    }
+
     /// Stores the input derivatives and what follows from them.
     fn set_input_derivatives(&mut self, derivatives: [[f64; 2]; Inputs::COUNT]) {
         self.input_derivatives = derivatives;
@@ -109,7 +127,7 @@ impl Knee {
             .validate()
             .map_err(|e| Failure::error(format!("{}: cannot compute outputs: {e}", f.name())))?;
         if params != self.params {
-            self.params = params;
+            self.use_params(params);
             self.outputs = None;
         }
         Ok(())
@@ -143,7 +161,9 @@ impl Knee {
                 .expect("the start item is an item"),
             history: History::default(),
             params: Params::default(),
+            coefficients: Params::default().coefficients(),
             outputs: None,
+            call_shape: access::CallShape::EMPTY,
         }
     }
 }
@@ -185,7 +205,7 @@ impl Model for Knee {
         debug_assert!(
             derivative_source::source_unavailable(ctx.interface, self.derivative_source).is_none()
         );
-        self.params = params;
+        self.use_params(params);
         self.outputs = None;
         // The differentiated run starts here: θ as set now is its first sample.
         self.history = History::starting_at(ctx.time);

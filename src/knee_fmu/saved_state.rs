@@ -75,7 +75,7 @@ impl KneePayload {
                 Storage::Parameter(i) => self.parameters[i],
                 _ => continue,
             };
-            if !setters.accepts(vr, value) {
+            if !setters.accepts(vr as u32, value) {
                 let r = v.real().expect("inputs and parameters are real");
                 return Err(format!(
                     "{} = {value:?} is outside [{}, {}] or not finite",
@@ -141,7 +141,7 @@ impl KneePayload {
             params
                 .validate()
                 .map_err(|e| format!("invalid parameters: {e}"))?;
-            knee.params = params;
+            knee.use_params(params);
         }
         Ok(knee)
     }

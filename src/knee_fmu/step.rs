@@ -37,10 +37,7 @@ impl Knee {
         if !self.inputs_move && self.derivative_source == DerivativeSource::Inputs {
             // The common case: inputs constant over the step, ω and α given.
             // Nothing but the outputs changes, so nothing is copied.
-            let out = self
-                .params
-                .evaluate_unchecked(&Inputs::from_array(self.inputs))
-                .to_array();
+            let out = self.evaluate(&Inputs::from_array(self.inputs)).to_array();
             if !all_finite(&out) {
                 return Err(self.non_finite_step(&self.effective_inputs()));
             }
@@ -86,7 +83,7 @@ impl Knee {
             &derivatives,
             &history,
         );
-        let out = self.params.evaluate_unchecked(&x).to_array();
+        let out = self.evaluate(&x).to_array();
         if !all_finite(&out) {
             return Err(self.non_finite_step(&x));
         }
@@ -101,7 +98,7 @@ impl Knee {
     #[cold]
     #[inline(never)]
     fn non_finite_step(&self, x: &Inputs) -> Failure {
-        let reason = match self.params.evaluate_unchecked(x).check_finite() {
+        let reason = match self.evaluate(x).check_finite() {
             Err(e) => e.to_string(),
             Ok(()) => "an output is not finite".into(),
         };

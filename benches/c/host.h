@@ -1,0 +1,81 @@
+/*
+ * What the C benchmark hosts share: the importer's logger, symbol lookup,
+ * value-reference lists and a monotonic clock. Benchmark tooling for
+ * docs/performance.md, not part of the FMU.
+ */
+#ifndef BENCH_HOST_H
+#define BENCH_HOST_H
+
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fmi2Functions.h"
+
+#define MAX_VARIABLES 64
+
+static void host_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                        fmi2String category, fmi2String message, ...) {
+    (void)env;
+    va_list args;
+    va_start(args, message);
+    fprintf(stderr, "[%s %d %s] ", instance ? instance : "?", (int)status, category ? category : "");
+    vfprintf(stderr, message, args);
+    fputc('\n', stderr);
+    va_end(args);
+}
+
+/* Comma-separated unsigned integers into out (at most MAX_VARIABLES); "-" is the empty list. */
+static size_t host_parse_list(const char *text, fmi2ValueReference *out) {
+    size_t n = 0;
+    if (strcmp(text, "-") == 0) return 0;
+    char *copy = strdup(text);
+    for (char *item = strtok(copy, ","); item && n < MAX_VARIABLES; item = strtok(NULL, ",")) {
+        out[n++] = (fmi2ValueReference)strtoul(item, NULL, 10);
+    }
+    free(copy);
+    return n;
+}
+
+static void *host_symbol(void *library, const char *name) {
+    void *p = dlsym(library, name);
+    if (!p) {
+        fprintf(stderr, "missing %s\n", name);
+        exit(2);
+    }
+    return p;
+}
+
+/* POSIX: a symbol's address converts to a function pointer. */
+#define HOST_LOAD(library, variable, name) (*(void **)&(variable) = host_symbol((library), (name)))
+
+static double host_now_ns(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e9 + t.tv_nsec;
+}
+
+/* A gait-like cycle of input rows, in the order theta1 theta2 omega1 omega2
+   alpha1 alpha2 hip_ax hip_ay beta2 F1 F2 cop_dx cop_dy (valid for every FMU
+   benchmarked: beta2 >= 0; cop_dx, cop_dy are 0, used only by the knee's
+   grf_point = inputs). */
+#define HOST_ROWS 1024
+#define HOST_INPUTS 13
+
+static void host_gait_rows(double rows[HOST_ROWS][HOST_INPUTS]) {
+    for (int k = 0; k < HOST_ROWS; k++) {
+        double phase = 2.0 * 3.141592653589793 * k / HOST_ROWS;
+        double row[HOST_INPUTS] = {0.3 * sin(phase), 0.5 * sin(phase - 0.6), 1.9 * cos(phase),
+                                   3.1 * cos(phase - 0.6), -11.9 * sin(phase), -15.5 * sin(phase - 0.6),
+                                   0.5 * sin(2 * phase), 1.0 * cos(2 * phase), 0.3 + 0.1 * sin(phase),
+                                   150.0 + 20.0 * sin(phase), 400.0 + 50.0 * cos(phase), 0.0, 0.0};
+        memcpy(rows[k], row, sizeof row);
+    }
+}
+
+#endif
