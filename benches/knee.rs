@@ -89,8 +89,12 @@ fn c_abi(c: &mut Criterion) {
 fn knee_evaluate(c: &mut Criterion) {
     let rows = 1_000_000;
     let xs = samples(rows);
-    let mut text =
-        String::from("time,theta1,theta2,omega1,omega2,alpha1,alpha2,hip_ax,hip_ay,beta2,F1,F2\n");
+    let mut text = String::from("time");
+    for name in Inputs::NAMES {
+        text += ",";
+        text += name;
+    }
+    text.push('\n');
     for (i, x) in xs.iter().enumerate() {
         text += &format!("{:?}", i as f64 * 0.001);
         for v in x.to_array() {
@@ -102,7 +106,7 @@ fn knee_evaluate(c: &mut Criterion) {
     let params = Params::default();
     let table = KinematicsTable::parse(path, &text).unwrap();
     let inputs = table.kinematics.inputs(0.3, 100.0, 400.0, None);
-    let outputs: Vec<Outputs> = inputs.iter().map(|x| params.evaluate(x).unwrap()).collect();
+    let outputs: Vec<Outputs> = params.evaluate_all(&inputs).unwrap();
     let mut group = c.benchmark_group("e_knee_evaluate_1M_rows");
     group.sample_size(10);
     group.throughput(Throughput::Elements(rows as u64));
@@ -110,14 +114,7 @@ fn knee_evaluate(c: &mut Criterion) {
         b.iter(|| black_box(KinematicsTable::parse(path, &text).unwrap()))
     });
     group.bench_function("model", |b| {
-        b.iter(|| {
-            black_box(
-                inputs
-                    .iter()
-                    .map(|x| params.evaluate(x).unwrap())
-                    .collect::<Vec<_>>(),
-            )
-        })
+        b.iter(|| black_box(params.evaluate_all(&inputs).unwrap()))
     });
     group.bench_function("format", |b| {
         b.iter_batched(

@@ -242,15 +242,59 @@ fn parse_winter(file: &Path, text: &str) -> Result<Markers, GaitError> {
     })
 }
 
-/// One numeric CSV row with its line number in the file.
-pub type NumericRow = (u64, Vec<f64>);
+/// A CSV of named numeric columns, as read by [`read_numeric_table`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericTable {
+    /// Column names, trimmed.
+    pub header: Vec<String>,
+    /// The file's line of each data row (1-based).
+    pub lines: Vec<u64>,
+    /// The values, row after row.
+    values: Vec<f64>,
+}
 
-/// Reads a CSV of named numeric columns: returns the header and the rows,
-/// with errors giving file, line and column.
-pub fn read_numeric_csv(
-    file: &Path,
-    text: &str,
-) -> Result<(Vec<String>, Vec<NumericRow>), GaitError> {
+impl NumericTable {
+    /// Number of data rows.
+    pub fn len(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Whether there are no data rows.
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// Data row `i`, one value per column.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let width = self.header.len();
+        &self.values[i * width..(i + 1) * width]
+    }
+
+    /// Column `j`, one value per row.
+    pub fn column(&self, j: usize) -> Vec<f64> {
+        let width = self.header.len();
+        self.values.iter().skip(j).step_by(width).copied().collect()
+    }
+}
+
+/// Reads a CSV of named numeric columns, with errors giving file, line and
+/// column. Fields are trimmed; empty lines and lines starting with `#` are
+/// skipped.
+///
+/// Plain files (no quotes, no byte-order mark, lines ending in `\n` or
+/// `\r\n`) are parsed in blocks of lines, one per core. Anything the block
+/// parser does not take as it is (quotes, other line ends, a field that is
+/// not a number, a row of another width) is read again by the `csv` crate,
+/// which gives the results and the messages.
+pub fn read_numeric_table(file: &Path, text: &str) -> Result<NumericTable, GaitError> {
+    match read_plain_numeric_table(text) {
+        Some(table) => Ok(table),
+        None => read_numeric_table_with_csv(file, text),
+    }
+}
+
+/// The `csv` crate's reading of [`read_numeric_table`].
+fn read_numeric_table_with_csv(file: &Path, text: &str) -> Result<NumericTable, GaitError> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
@@ -261,11 +305,10 @@ pub fn read_numeric_csv(
         .iter()
         .map(str::to_owned)
         .collect();
-    let mut rows = Vec::new();
+    let (mut lines, mut values) = (Vec::new(), Vec::new());
     for record in reader.records() {
         let record = record.map_err(|e| csv_error(file, e))?;
         let line = record.position().map_or(0, |p| p.line());
-        let mut values = Vec::with_capacity(record.len());
         for (col, field) in record.iter().enumerate() {
             let v: f64 = field.parse().map_err(|_| {
                 parse_error(
@@ -277,9 +320,151 @@ pub fn read_numeric_csv(
             })?;
             values.push(v);
         }
-        rows.push((line, values));
+        lines.push(line);
     }
-    Ok((header, rows))
+    Ok(NumericTable {
+        header,
+        lines,
+        values,
+    })
+}
+
+/// [`read_numeric_table`] of a plain file, or None for the `csv` crate.
+fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
+    if text.starts_with('\u{feff}') || text.contains('"') {
+        return None;
+    }
+    // Only \r\n: a lone \r also ends a record for the csv crate.
+    if text.contains('\r')
+        && text
+            .match_indices('\r')
+            .any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n'))
+    {
+        return None;
+    }
+    // The header: the first line that is neither empty nor a comment.
+    let mut offset = 0;
+    let mut line = 0u64;
+    let header = loop {
+        let end = text[offset..]
+            .find('\n')
+            .map_or(text.len(), |i| offset + i + 1);
+        if offset == end {
+            return None; // no header: the csv crate says what it says
+        }
+        let content = text[offset..end].trim_end_matches(['\n', '\r']);
+        line += 1;
+        offset = end;
+        if !content.is_empty() && !content.starts_with('#') {
+            break content
+                .split(',')
+                .map(|h| h.trim().to_owned())
+                .collect::<Vec<_>>();
+        }
+    };
+    let body = &text[offset..];
+    // Blocks of whole lines, one per core (small files in one).
+    let n_blocks = crate::table::blocks(body.len(), 1 << 20);
+    let mut starts = vec![0];
+    for k in 1..n_blocks {
+        let at = (body.len() * k / n_blocks).max(*starts.last().expect("one start"));
+        let start = body[at..].find('\n').map_or(body.len(), |i| at + i + 1);
+        starts.push(start);
+    }
+    starts.push(body.len());
+    let width = header.len();
+    let parsed: Vec<Option<Block>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = starts
+            .windows(2)
+            .map(|w| &body[w[0]..w[1]])
+            .map(|block| scope.spawn(move || parse_plain_block(block, width)))
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().expect("parsing does not panic"))
+            .collect()
+    });
+    let (mut lines, mut values) = (Vec::new(), Vec::new());
+    for block in parsed {
+        let (block_lines, block_values, line_count) = block?;
+        lines.extend(block_lines.iter().map(|l| l + line));
+        if values.is_empty() {
+            values = block_values;
+        } else {
+            values.extend_from_slice(&block_values);
+        }
+        line += line_count;
+    }
+    Some(NumericTable {
+        header,
+        lines,
+        values,
+    })
+}
+
+/// One block of rows: lines relative to the block's start, the values, the
+/// number of lines.
+type Block = (Vec<u64>, Vec<f64>, u64);
+
+/// The rows of one block of whole lines: lines relative to the block's
+/// start, the values, and the number of lines; None where the `csv` crate
+/// must decide. Lines are found with `memchr`, fields by a loop over the
+/// line's bytes (a search per field costs more than the field).
+fn parse_plain_block(block: &str, width: usize) -> Option<Block> {
+    let mut lines = Vec::with_capacity(block.len() / (20 * width.max(1)) + 1);
+    let mut values = Vec::with_capacity(block.len() / 16 + 1);
+    let mut count = 0u64;
+    let bytes = block.as_bytes();
+    let mut start = 0;
+    while start < bytes.len() {
+        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+        count += 1;
+        let mut line_end = end;
+        if line_end > start && bytes[line_end - 1] == b'\r' {
+            line_end -= 1;
+        }
+        let line_start = start;
+        start = end + 1;
+        if line_end == line_start {
+            continue;
+        }
+        if bytes[line_start] == b'#' {
+            // The csv crate reads a comment without a line end after it as
+            // a record: it decides.
+            if end == bytes.len() {
+                return None;
+            }
+            continue;
+        }
+        // Fields between commas; slicing the text at ASCII commas keeps it UTF-8.
+        let line = &block[line_start..line_end];
+        let mut fields = 0;
+        let mut field_start = 0;
+        for (i, byte) in line.bytes().enumerate() {
+            if byte == b',' {
+                values.push(parse_plain_number(&line[field_start..i])?);
+                fields += 1;
+                field_start = i + 1;
+            }
+        }
+        values.push(parse_plain_number(&line[field_start..])?);
+        fields += 1;
+        if fields != width {
+            return None;
+        }
+        lines.push(count);
+    }
+    Some((lines, values, count))
+}
+
+/// A field of ASCII characters: a number with optional spaces or tabs around it.
+#[inline]
+fn parse_plain_number(field: &str) -> Option<f64> {
+    let field = field.trim_ascii();
+    if !field.is_ascii() {
+        return None;
+    }
+    field.parse().ok()
 }
 
 fn csv_error(file: &Path, e: csv::Error) -> GaitError {
@@ -339,28 +524,29 @@ pub fn uniform_grid(file: &Path, lines: &[u64], time: &[f64]) -> Result<(f64, f6
 }
 
 fn parse_marker_csv(file: &Path, text: &str) -> Result<Markers, GaitError> {
-    let (header, rows) = read_numeric_csv(file, text)?;
-    let lines: Vec<u64> = rows.iter().map(|(l, _)| *l).collect();
+    let table = read_numeric_table(file, text)?;
+    let header = &table.header;
+    let lines = &table.lines;
     let need = |name: &str| -> Result<Vec<f64>, GaitError> {
-        let i = column(file, &header, name)?.ok_or_else(|| GaitError::MissingMarker {
+        let i = column(file, header, name)?.ok_or_else(|| GaitError::MissingMarker {
             file: file.to_owned(),
             marker: name.to_owned(),
             needed: "columns time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y",
         })?;
-        Ok(rows.iter().map(|(_, r)| r[i]).collect())
+        Ok(table.column(i))
     };
     let optional = |marker: &str| -> Result<Option<Trajectory>, GaitError> {
         let (x, y) = (format!("{marker}_x"), format!("{marker}_y"));
-        match (column(file, &header, &x)?, column(file, &header, &y)?) {
+        match (column(file, header, &x)?, column(file, header, &y)?) {
             (Some(ix), Some(iy)) => Ok(Some(Trajectory {
-                x: rows.iter().map(|(_, r)| r[ix]).collect(),
-                y: rows.iter().map(|(_, r)| r[iy]).collect(),
+                x: table.column(ix),
+                y: table.column(iy),
             })),
             _ => Ok(None),
         }
     };
     let time = need("time")?;
-    let (t0, dt) = uniform_grid(file, &lines, &time)?;
+    let (t0, dt) = uniform_grid(file, lines, &time)?;
     let markers = Markers {
         dt,
         t0,
@@ -379,11 +565,11 @@ fn parse_marker_csv(file: &Path, text: &str) -> Result<Markers, GaitError> {
         heel: optional("heel")?,
         toe: optional("toe")?,
     };
-    for (row, (line, values)) in rows.iter().enumerate() {
-        if let Some(col) = values.iter().position(|v| !v.is_finite()) {
+    for (row, &line) in lines.iter().enumerate() {
+        if let Some(col) = table.row(row).iter().position(|v| !v.is_finite()) {
             return Err(parse_error(
                 file,
-                *line,
+                line,
                 col + 1,
                 format!("row {}: column {} is not finite", row + 1, header[col]),
             ));
@@ -651,20 +837,16 @@ impl Kinematics {
         Ok(())
     }
 
-    /// The kinematics columns of a table read by [`read_numeric_csv`].
-    pub fn from_table(
-        path: &Path,
-        header: &[String],
-        rows: &[(u64, Vec<f64>)],
-    ) -> Result<Self, GaitError> {
+    /// The kinematics columns of a table read by [`read_numeric_table`].
+    pub fn from_table(path: &Path, table: &NumericTable) -> Result<Self, GaitError> {
         let mut columns: Vec<Vec<f64>> = Vec::new();
         for name in KINEMATICS_COLUMNS {
-            let i = column(path, header, name)?.ok_or_else(|| GaitError::MissingMarker {
+            let i = column(path, &table.header, name)?.ok_or_else(|| GaitError::MissingMarker {
                 file: path.to_owned(),
                 marker: name.to_owned(),
                 needed: "the kinematics columns time, theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay",
             })?;
-            columns.push(rows.iter().map(|(_, r)| r[i]).collect());
+            columns.push(table.column(i));
         }
         let mut it = columns.into_iter();
         let mut next = || it.next().expect("nine columns");
@@ -805,5 +987,92 @@ impl GaitEvents {
                 if stance { 1.0 } else { 0.0 }
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+
+    /// A small CSV with the irregularities files have: spaces and tabs
+    /// around fields, CRLF or lone CR line ends, comments, empty lines,
+    /// quotes, fields that are not numbers, rows of another width, a
+    /// byte-order mark, no final line end.
+    fn random_csv(rng: &mut StdRng) -> String {
+        let width = rng.random_range(1..5);
+        let newline = ["\n", "\n", "\r\n", "\r"][rng.random_range(0..4)];
+        let mut text = String::new();
+        if rng.random_range(0..20) == 0 {
+            text.push('\u{feff}');
+        }
+        let names: Vec<String> = (0..width).map(|j| format!(" c{j}\t")).collect();
+        text += &names.join(",");
+        text += newline;
+        for _ in 0..rng.random_range(0..6) {
+            match rng.random_range(0..12) {
+                0 => text += "# a comment, with a comma",
+                1 => {}
+                _ => {
+                    let n = if rng.random_range(0..10) == 0 {
+                        width + 1
+                    } else {
+                        width
+                    };
+                    let fields: Vec<String> = (0..n)
+                        .map(|_| match rng.random_range(0..30) {
+                            0 => "x".into(),
+                            1 => "\"1.5\"".into(),
+                            2 => " ".into(),
+                            3 => "inf".into(),
+                            4 => "\u{a0}2".into(),
+                            _ => format!(" {:?} ", rng.random_range(-1e3..1e3)),
+                        })
+                        .collect();
+                    text += &fields.join(",");
+                }
+            }
+            text += newline;
+        }
+        if rng.random_range(0..4) == 0 {
+            text.truncate(text.trim_end_matches(['\r', '\n']).len());
+        }
+        text
+    }
+
+    /// The block reader gives what the `csv` crate gives: the same table,
+    /// or the same error; and each row's own line, where the `csv` crate
+    /// numbers a record after a comment or a CRLF line end from an earlier
+    /// line (its line count skips comments and is taken between CR and LF).
+    #[test]
+    fn the_block_reader_reads_as_the_csv_crate() {
+        let mut rng = StdRng::seed_from_u64(11);
+        let file = Path::new("t.csv");
+        for _ in 0..5_000 {
+            let text = random_csv(&mut rng);
+            let got = read_numeric_table(file, &text).map_err(|e| e.to_string());
+            let mut expected = read_numeric_table_with_csv(file, &text).map_err(|e| e.to_string());
+            if let (Ok(got), Ok(expected)) = (&got, &mut expected)
+                && read_plain_numeric_table(&text).is_some()
+            {
+                // The true line of each row: count the lines up to it.
+                let line_of_row: Vec<u64> = text
+                    .split_inclusive('\n')
+                    .enumerate()
+                    .filter(|(i, l)| *i > 0 && !l.trim_end().is_empty() && !l.starts_with('#'))
+                    .map(|(i, _)| i as u64 + 1)
+                    .collect();
+                assert_eq!(got.lines, line_of_row, "{text:?}");
+                expected.lines = got.lines.clone();
+            }
+            assert_eq!(got, expected, "{text:?}");
+        }
+        // A large plain file goes through the block reader, in blocks.
+        let mut text = String::from("a,b\n");
+        for i in 0..120_000 {
+            text += &format!("{:?},{:?}\n", i as f64 * 0.1, -(i as f64));
+        }
+        let plain = read_plain_numeric_table(&text).expect("a plain file");
+        assert_eq!(plain, read_numeric_table_with_csv(file, &text).unwrap());
     }
 }

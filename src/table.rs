@@ -1,7 +1,14 @@
 //! Reading kinematics tables and writing output tables, shared by the `knee`
-//! command and the benchmarks.
+//! command and the benchmarks: at file speed, on every core.
+//!
+//! Reading: a plain numeric CSV (no quotes, `\n` or `\r\n` line ends) is
+//! split into one block of lines per core and parsed in parallel
+//! ([`gait::read_numeric_table`]); anything else goes through the `csv`
+//! crate, whose results and messages are the reference. Writing: each value
+//! in the shortest form that reads back to the same number, exactly as
+//! Rust's `{:?}` writes it, formatted with `ryu` in parallel blocks of rows.
 
-use crate::gait::{self, GaitError, Kinematics, NumericRow};
+use crate::gait::{self, GaitError, Kinematics, NumericTable};
 use crate::model::Outputs;
 use std::io::Write;
 use std::path::Path;
@@ -9,8 +16,7 @@ use std::path::Path;
 /// A kinematics CSV with its optional per-row β2, F1 and F2 columns.
 pub struct KinematicsTable {
     pub kinematics: Kinematics,
-    pub header: Vec<String>,
-    pub rows: Vec<NumericRow>,
+    pub table: NumericTable,
 }
 
 impl KinematicsTable {
@@ -23,56 +29,272 @@ impl KinematicsTable {
 
     /// Parses CSV text (`path` names it in errors).
     pub fn parse(path: &Path, text: &str) -> Result<Self, GaitError> {
-        let (header, rows) = gait::read_numeric_csv(path, text)?;
-        let kinematics = Kinematics::from_table(path, &header, &rows)?;
-        Ok(KinematicsTable {
-            kinematics,
-            header,
-            rows,
-        })
+        let table = gait::read_numeric_table(path, text)?;
+        let kinematics = Kinematics::from_table(path, &table)?;
+        Ok(KinematicsTable { kinematics, table })
+    }
+
+    /// Number of data rows.
+    pub fn len(&self) -> usize {
+        self.table.len()
+    }
+
+    /// Whether there are no data rows.
+    pub fn is_empty(&self) -> bool {
+        self.table.is_empty()
+    }
+
+    /// The file's line of data row `i`.
+    pub fn line(&self, i: usize) -> u64 {
+        self.table.lines[i]
     }
 
     /// A column by name, if present.
     pub fn column(&self, path: &Path, name: &str) -> Result<Option<Vec<f64>>, GaitError> {
-        Ok(gait::column(path, &self.header, name)?
-            .map(|i| self.rows.iter().map(|(_, r)| r[i]).collect()))
+        Ok(gait::column(path, &self.table.header, name)?.map(|i| self.table.column(i)))
     }
+}
+
+/// How many blocks a job of `n` items is split into: one per core, and
+/// none smaller than `min_block` items.
+pub fn blocks(n: usize, min_block: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    cores.min(n / min_block.max(1)).max(1)
 }
 
 /// Writes `time` and every output per row, each value in the shortest form
-/// that reads back to the same number.
+/// that reads back to the same number (as `{:?}` writes it), comma
+/// separated with a header line.
 pub fn write_outputs<W: Write>(
-    out: W,
+    mut out: W,
     time: &[f64],
     outputs: &[Outputs],
-) -> Result<(), csv::Error> {
-    let mut w = csv::Writer::from_writer(out);
-    w.write_record(std::iter::once("time").chain(Outputs::NAMES))?;
-    let mut buffer = shortest::Buffer::new();
-    for (t, o) in time.iter().zip(outputs) {
-        for v in std::iter::once(*t).chain(o.to_array()) {
-            w.write_field(buffer.format(v))?;
-        }
-        w.write_record(None::<&[u8]>)?;
+) -> std::io::Result<()> {
+    let mut header = String::from("time");
+    for name in Outputs::NAMES {
+        header.push(',');
+        header.push_str(name);
     }
-    w.flush()?;
-    Ok(())
+    header.push('\n');
+    out.write_all(header.as_bytes())?;
+    let n = time.len().min(outputs.len());
+    // Rounds of one block of rows per core, each block formatted by its
+    // own thread into a buffer that the next round reuses.
+    let cores = blocks(n, ROWS_PER_BLOCK);
+    let mut buffers: Vec<Vec<u8>> = vec![Vec::new(); cores];
+    for (time, outputs) in time[..n]
+        .chunks(cores * ROWS_PER_BLOCK)
+        .zip(outputs[..n].chunks(cores * ROWS_PER_BLOCK))
+    {
+        std::thread::scope(|scope| {
+            for ((buffer, time), outputs) in buffers
+                .iter_mut()
+                .zip(time.chunks(ROWS_PER_BLOCK))
+                .zip(outputs.chunks(ROWS_PER_BLOCK))
+            {
+                scope.spawn(move || format_rows(buffer, time, outputs));
+            }
+        });
+        for buffer in &mut buffers {
+            out.write_all(buffer)?;
+            buffer.clear();
+        }
+    }
+    out.flush()
 }
 
-/// Shortest round-trip formatting into a reused buffer.
-mod shortest {
-    use std::fmt::Write;
+/// Rows formatted per thread and round by [`write_outputs`].
+const ROWS_PER_BLOCK: usize = 1 << 15;
 
-    pub struct Buffer(String);
+/// Appends the rows of [`write_outputs`] to `text`.
+fn format_rows(text: &mut Vec<u8>, time: &[f64], outputs: &[Outputs]) {
+    // About 20 bytes per value.
+    text.reserve(time.len() * (Outputs::COUNT + 1) * 20);
+    for (t, o) in time.iter().zip(outputs) {
+        shortest::write(text, *t);
+        for v in o.to_array() {
+            text.push(b',');
+            shortest::write(text, v);
+        }
+        text.push(b'\n');
+    }
+}
 
-    impl Buffer {
-        pub fn new() -> Self {
-            Buffer(String::with_capacity(32))
+/// Shortest round-trip formatting, exactly as Rust's `{:?}` for `f64`.
+pub mod shortest {
+    /// Appends `v` as `format!("{v:?}")` would write it.
+    #[inline]
+    pub fn write(out: &mut Vec<u8>, v: f64) {
+        if !v.is_finite() || may_tie(v) {
+            out.extend_from_slice(format!("{v:?}").as_bytes());
+            return;
         }
-        pub fn format(&mut self, v: f64) -> &str {
-            self.0.clear();
-            write!(self.0, "{v:?}").expect("writing to a String");
-            &self.0
+        let mut buffer = ryu::Buffer::new();
+        let text = buffer.format_finite(v).as_bytes();
+        // Both write the same shortest digits, in decimal notation for
+        // 1e-4 <= |v| < 1e16 (and 0) and in exponential notation outside;
+        // ryu's decimal range goes down to 1e-5: there, rewrite
+        // "0.0000ddd" as "d.dde-5".
+        let abs = v.abs();
+        if abs < 1e-4 && abs != 0.0 && text.contains(&b'.') && !text.contains(&b'e') {
+            let (sign, unsigned) = match text.split_first() {
+                Some((b'-', rest)) => (&b"-"[..], rest),
+                _ => (&b""[..], text),
+            };
+            let digits = unsigned
+                .strip_prefix(b"0.0000")
+                .expect("ryu writes |v| in [1e-5, 1e-4) as 0.0000ddd");
+            out.extend_from_slice(sign);
+            out.push(digits[0]);
+            if digits.len() > 1 {
+                out.push(b'.');
+                out.extend_from_slice(&digits[1..]);
+            }
+            out.extend_from_slice(b"e-5");
+        } else {
+            out.extend_from_slice(text);
         }
+    }
+
+    /// Whether two shortest forms of `v` may be equally close to it, where
+    /// `ryu` and the standard library choose differently (ryu the even last
+    /// digit, the standard library the larger): only when the exact decimal
+    /// expansion of `v` is one digit longer than the shortest form, so at
+    /// most 18 significant digits. v = m 2^q with m odd: for q < 0 the
+    /// expansion has the digits of m 5^-q, fewer than 19 only if
+    /// m 5^-q < 2^62; for q >= 0, v is an integer, whose shortest form is
+    /// itself below 2^53. Those rare values take the standard library's path.
+    #[inline]
+    fn may_tie(v: f64) -> bool {
+        let bits = v.to_bits();
+        let biased = ((bits >> 52) & 0x7ff) as i32;
+        let fraction = bits & ((1 << 52) - 1);
+        let (m, q) = if biased == 0 {
+            (fraction, -1074)
+        } else {
+            (fraction | (1 << 52), biased - 1075)
+        };
+        if m == 0 {
+            return false;
+        }
+        let (m, q) = (m >> m.trailing_zeros(), q + m.trailing_zeros() as i32);
+        if q >= 0 {
+            return v.abs() >= 9007199254740992.0;
+        }
+        let bits_of_expansion = f64::from(64 - m.leading_zeros()) + f64::from(-q) * 5f64.log2();
+        bits_of_expansion <= 62.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+
+    fn shortest(v: f64) -> String {
+        let mut out = Vec::new();
+        shortest::write(&mut out, v);
+        String::from_utf8(out).unwrap()
+    }
+
+    /// The formatter against the standard library's `{:?}`: every kind of
+    /// bit pattern, the notation boundaries and the special values.
+    #[test]
+    fn shortest_is_debug_formatting() {
+        let mut rng = StdRng::seed_from_u64(7);
+        let mut values = vec![
+            // Two shortest forms equally close: ryu and {:?} choose differently.
+            f64::from_bits(0x4308ded3a5818a92),
+            0.125,
+            -2.5,
+            1.0625,
+            1e23,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-4,
+            -1e-4,
+            1e-5,
+            9.999999999999999e-5,
+            1.5e-5,
+            -2.5e-5,
+            1e-6,
+            1e15,
+            1e16,
+            9999999999999998.0,
+            1e17,
+            123456789.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for _ in 0..200_000 {
+            values.push(f64::from_bits(rng.random()));
+            // Gait-like magnitudes, and each decade from 1e-7 to 1e17.
+            values.push(rng.random_range(-500.0..500.0));
+            values.push(rng.random_range(1.0..10.0) * 10f64.powi(rng.random_range(-7..17)));
+        }
+        for v in values {
+            assert_eq!(shortest(v), format!("{v:?}"), "{:#x}", v.to_bits());
+        }
+    }
+
+    /// The table as the `csv` crate writes it with `{:?}` values (the
+    /// writer `knee evaluate` used before), byte for byte, over several
+    /// blocks of rows.
+    #[test]
+    fn outputs_are_written_as_the_csv_crate_writes_them() {
+        let mut rng = StdRng::seed_from_u64(9);
+        let n = 3 * ROWS_PER_BLOCK + 17;
+        let time: Vec<f64> = (0..n).map(|i| i as f64 * 0.001).collect();
+        let outputs: Vec<Outputs> = (0..n)
+            .map(|_| {
+                let mut a = [0.0; Outputs::COUNT];
+                for v in &mut a {
+                    *v = match rng.random_range(0..10) {
+                        0 => 0.125,
+                        1 => -0.0,
+                        2 => rng.random_range(-1e-4..1e-4),
+                        _ => rng.random_range(-300.0..300.0),
+                    };
+                }
+                Outputs {
+                    tau1: a[0],
+                    tau2: a[1],
+                    tau_hip: a[2],
+                    knee_angle: a[3],
+                    knee_power: a[4],
+                    tau2_components: crate::model::Tau2Components {
+                        inertial: a[5],
+                        centripetal: a[6],
+                        hip_acceleration: a[7],
+                        gravity: a[8],
+                        friction: a[9],
+                        grf: a[10],
+                    },
+                }
+            })
+            .collect();
+        let mut ours = Vec::new();
+        write_outputs(&mut ours, &time, &outputs).unwrap();
+        let mut reference = csv::Writer::from_writer(Vec::new());
+        reference
+            .write_record(std::iter::once("time").chain(Outputs::NAMES))
+            .unwrap();
+        for (t, o) in time.iter().zip(&outputs) {
+            let row: Vec<String> = std::iter::once(*t)
+                .chain(o.to_array())
+                .map(|v| format!("{v:?}"))
+                .collect();
+            reference.write_record(&row).unwrap();
+        }
+        assert!(ours == reference.into_inner().unwrap());
     }
 }

@@ -564,7 +564,7 @@ fn evaluate(
     params: &Params,
 ) -> Result<()> {
     let table = KinematicsTable::read(path)?;
-    let n = table.rows.len();
+    let n = table.len();
     // Per-row β2, F1, F2 from optional columns, overridden by flags.
     let per_row = |name: &str, flag: Option<f64>, default: f64| -> Result<Vec<f64>> {
         Ok(match flag {
@@ -590,22 +590,21 @@ fn evaluate(
     };
     let (cop_dx, cop_dy) = (cop("cop_dx")?, cop("cop_dy")?);
     let samples = table.kinematics.inputs(0.0, 0.0, 0.0, None);
-    let mut outputs = Vec::with_capacity(n);
-    for (i, sample) in samples.iter().enumerate() {
-        let x = Inputs {
+    let inputs: Vec<Inputs> = samples
+        .iter()
+        .enumerate()
+        .map(|(i, sample)| Inputs {
             beta2: beta2[i],
             f1: f1[i],
             f2: f2[i],
             cop_dx: cop_dx[i],
             cop_dy: cop_dy[i],
             ..*sample
-        };
-        outputs.push(
-            params
-                .evaluate(&x)
-                .with_context(|| format!("{}:{}", path.display(), table.rows[i].0))?,
-        );
-    }
+        })
+        .collect();
+    let outputs = params.evaluate_all(&inputs).map_err(|(i, e)| {
+        anyhow::Error::new(e).context(format!("{}:{}", path.display(), table.line(i)))
+    })?;
     if output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto")) {
         // OpenSim's storage format, for OpenSim users
         let storage = opensim::Storage {

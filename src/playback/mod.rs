@@ -13,7 +13,7 @@
 pub mod fmu;
 pub mod variables;
 
-use crate::gait::{read_numeric_csv, read_text};
+use crate::gait::{read_numeric_table, read_text};
 use std::path::Path;
 
 /// How values between samples are made.
@@ -64,7 +64,8 @@ impl Record {
     /// Reads a record file: `time` and the signals it has.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = read_text(path).map_err(|e| e.to_string())?;
-        let (header, rows) = read_numeric_csv(path, &text).map_err(|e| e.to_string())?;
+        let table = read_numeric_table(path, &text).map_err(|e| e.to_string())?;
+        let header = &table.header;
         let time_col = header.iter().position(|h| h == "time").ok_or_else(|| {
             format!(
                 "{}: no column time (the columns are {})",
@@ -72,12 +73,12 @@ impl Record {
                 header.join(", ")
             )
         })?;
-        let time: Vec<f64> = rows.iter().map(|(_, r)| r[time_col]).collect();
+        let time: Vec<f64> = table.column(time_col);
         let columns = variables::SIGNALS
             .iter()
             .map(|s| match header.iter().position(|h| h == s.name) {
-                Some(j) => rows.iter().map(|(_, r)| r[j]).collect(),
-                None => vec![0.0; rows.len()],
+                Some(j) => table.column(j),
+                None => vec![0.0; table.len()],
             })
             .collect();
         let found = variables::SIGNALS
