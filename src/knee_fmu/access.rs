@@ -1,7 +1,9 @@
 //! fmi2Get/Set of the knee's variables through the variable table
-//! ([`crate::variables`]): compile-time tables for the reals, a fast path
-//! for the master's usual call (all inputs in their order), and a message
-//! naming the variable, the value and the reason for every refusal.
+//! ([`crate::variables`]): compile-time tables for the reals, one copy for
+//! the master's usual call (all inputs in their order), the master's last
+//! call remembered for the next ([`CallShape`]), two branch-free passes for
+//! any other, and a message naming the variable, the value and the reason
+//! for every refusal.
 
 use super::{Knee, derivative_source};
 use crate::fmi::instance::{CallResult, Failure, Function, InterfaceType, Status};
@@ -46,7 +48,15 @@ pub(super) struct CallShape {
     min: [f64; SHAPE_CAPACITY],
     max: [f64; SHAPE_CAPACITY],
     slot: [u8; SHAPE_CAPACITY],
+    /// The call as runs of consecutive inputs (input, first value, length),
+    /// each stored with one copy, when it has at most [`RUNS_CAPACITY`].
+    runs: [(u8, u8, u8); RUNS_CAPACITY],
+    run_count: usize,
 }
+
+/// How many runs of consecutive inputs a remembered call is stored in; a
+/// call with more is stored value by value.
+const RUNS_CAPACITY: usize = 3;
 
 impl CallShape {
     pub(super) const EMPTY: CallShape = CallShape {
@@ -55,6 +65,8 @@ impl CallShape {
         min: [f64::NAN; SHAPE_CAPACITY],
         max: [f64::NAN; SHAPE_CAPACITY],
         slot: [0; SHAPE_CAPACITY],
+        runs: [(0, 0, 0); RUNS_CAPACITY],
+        run_count: usize::MAX,
     };
 
     /// Remembers an accepted call of inputs (after initialization) of two
@@ -72,6 +84,19 @@ impl CallShape {
             self.slot[j] = setters.slot[row];
         }
         self.len = vrs.len();
+        self.run_count = 0;
+        for j in 0..self.len {
+            let continues = j > 0 && self.slot[j] == self.slot[j - 1] + 1;
+            if continues {
+                self.runs[self.run_count - 1].2 += 1;
+            } else if self.run_count == RUNS_CAPACITY {
+                self.run_count = usize::MAX;
+                break;
+            } else {
+                self.runs[self.run_count] = (self.slot[j], j as u8, 1);
+                self.run_count += 1;
+            }
+        }
     }
 }
 
@@ -294,10 +319,10 @@ impl Knee {
         }
         let shape = &self.call_shape;
         if vrs.len() == shape.len && !ctx.state.before_initialized() {
-            // (Only calls of two or more values are remembered: a one-value
-            // call costs no more on the general path.)
             // The call made last time: its value references compared and
             // its values checked against contiguous ranges, then stored.
+            // (Only calls of two or more values are remembered: a one-value
+            // call costs no more on the general path.)
             let n = shape.len;
             let differs = (vrs.iter().zip(&shape.value_references[..n]))
                 .fold(0, |differs, (vr, remembered)| differs | (vr ^ remembered));
@@ -307,8 +332,15 @@ impl Knee {
                 });
             if accepted & (differs == 0) {
                 let replaced = self.theta();
-                for (&slot, &value) in shape.slot[..n].iter().zip(values) {
-                    self.inputs[slot as usize] = value;
+                if shape.run_count <= RUNS_CAPACITY {
+                    for &(slot, first, len) in &shape.runs[..shape.run_count] {
+                        let (slot, first, len) = (slot as usize, first as usize, len as usize);
+                        self.inputs[slot..slot + len].copy_from_slice(&values[first..first + len]);
+                    }
+                } else {
+                    for (&slot, &value) in shape.slot[..n].iter().zip(values) {
+                        self.inputs[slot as usize] = value;
+                    }
                 }
                 if n > 0 {
                     self.outputs = None;
