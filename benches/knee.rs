@@ -2,7 +2,8 @@
 //! step through the C ABI of the built shared library (dlopen), (c)
 //! instantiate + initialize + free, (d) batch evaluation, (e) the three
 //! phases of `knee evaluate` on a 1-million-row CSV; beside (b), the same
-//! call shape in Model Exchange (fmi2SetTime instead of fmi2DoStep).
+//! call shape in Model Exchange (fmi2SetTime instead of fmi2DoStep), and
+//! every call shape of docs/performance.md (b_call_shapes).
 //!
 //! Run: `cargo bench -p build-fmu --bench knee`, then `python3 benches/report.py` for the
 //! ratios of docs/performance.md.
@@ -18,6 +19,7 @@ use std::hint::black_box;
 use std::path::Path;
 use transfemoral_knee::model::{Inputs, Outputs, Params};
 use transfemoral_knee::table::{KinematicsTable, write_outputs};
+use transfemoral_knee::variables;
 
 fn model(c: &mut Criterion) {
     let params = Params::default();
@@ -77,6 +79,7 @@ fn c_abi(c: &mut Criterion) {
     });
     // SAFETY: freed once.
     unsafe { (fmu.free)(comp) };
+    call_shapes(c, &fmu, &xs);
     c.bench_function("c_instantiate_initialize_free", |b| {
         b.iter(|| {
             let comp = fmu.initialized_instance();
@@ -84,6 +87,91 @@ fn c_abi(c: &mut Criterion) {
             unsafe { (fmu.free)(black_box(comp)) };
         })
     });
+}
+
+/// The call shapes of docs/performance.md (the C host of
+/// benches/call_shapes.py measures the same against the bare equations):
+/// which inputs are set, in what order, in one fmi2SetReal call or one per
+/// value, and how many outputs are read; Co-Simulation (fmi2DoStep) or
+/// Model Exchange (fmi2SetTime).
+fn call_shapes(c: &mut Criterion, fmu: &FmuLibrary, xs: &[[f64; Inputs::COUNT]]) {
+    let vr = |name: &str| variables::by_name(name).unwrap().value_reference();
+    let all: Vec<usize> = (0..Inputs::COUNT).collect();
+    let eleven: Vec<usize> = (0..Inputs::COUNT)
+        .filter(|&i| !Inputs::NAMES[i].starts_with("cop_"))
+        .collect();
+    let without_beta2: Vec<usize> = eleven
+        .iter()
+        .copied()
+        .filter(|&i| Inputs::NAMES[i] != "beta2")
+        .collect();
+    let outputs: Vec<u32> = Outputs::NAMES.iter().map(|n| vr(n)).collect();
+    let shapes: [(&str, bool, Vec<usize>, bool, usize); 9] = [
+        ("cs_13_in_order", false, all.clone(), true, 2),
+        ("cs_11_in_order", false, eleven.clone(), true, 2),
+        ("cs_10_without_beta2", false, without_beta2, true, 2),
+        ("cs_8_kinematic", false, eleven[..8].to_vec(), true, 2),
+        (
+            "cs_13_reversed",
+            false,
+            all.iter().rev().copied().collect(),
+            true,
+            2,
+        ),
+        ("cs_11_single_calls", false, eleven.clone(), false, 2),
+        (
+            "cs_13_get_all_outputs",
+            false,
+            all.clone(),
+            true,
+            outputs.len(),
+        ),
+        ("me_13_in_order", true, all.clone(), true, 2),
+        ("me_11_single_calls", true, eleven, false, 2),
+    ];
+    let mut group = c.benchmark_group("b_call_shapes");
+    for (name, model_exchange, shape, one_call, n_outputs) in shapes {
+        let vrs: Vec<u32> = shape.iter().map(|&i| vr(Inputs::NAMES[i])).collect();
+        let rows: Vec<Vec<f64>> = xs
+            .iter()
+            .map(|x| shape.iter().map(|&i| x[i]).collect())
+            .collect();
+        let comp = if model_exchange {
+            fmu.continuous_time_instance()
+        } else {
+            fmu.initialized_instance()
+        };
+        let (mut t, mut k, dt) = (0.0, 0usize, 1e-3);
+        let mut out = vec![0.0; n_outputs];
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let values = &rows[k & 1023];
+                // SAFETY: a live instance of this library, arrays of the stated lengths.
+                unsafe {
+                    if model_exchange {
+                        (fmu.set_time)(comp, t);
+                    }
+                    if one_call {
+                        (fmu.set_real)(comp, vrs.as_ptr(), vrs.len(), values.as_ptr());
+                    } else {
+                        for (vr, v) in vrs.iter().zip(values) {
+                            (fmu.set_real)(comp, vr, 1, v);
+                        }
+                    }
+                    if !model_exchange {
+                        (fmu.do_step)(comp, t, dt, 1);
+                    }
+                    (fmu.get_real)(comp, outputs.as_ptr(), n_outputs, out.as_mut_ptr());
+                }
+                t += dt;
+                k += 1;
+                black_box(&out);
+            })
+        });
+        // SAFETY: freed once.
+        unsafe { (fmu.free)(comp) };
+    }
+    group.finish();
 }
 
 fn knee_evaluate(c: &mut Criterion) {
