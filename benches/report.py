@@ -26,8 +26,8 @@ def fmt_ns(v):
 def main():
     rows = {
         "(a) one evaluation": median("a_evaluate"),
-        "(b) step: SetReal x11, DoStep, GetReal x2": median("b_step_set11_dostep_get2"),
-        "(b') Model Exchange: SetTime, SetReal x11, GetReal x2": median("b_me_settime_set11_get2"),
+        "(b) step: SetReal of all inputs, DoStep, GetReal x2": median("b_step_set11_dostep_get2"),
+        "(b') Model Exchange: SetTime, SetReal of all inputs, GetReal x2": median("b_me_settime_set11_get2"),
         "(c) instantiate + initialize + free": median("c_instantiate_initialize_free"),
         "(d) batch of 100 000 evaluations": median("d_batch", "evaluate_100k"),
         "(e) knee evaluate, 1M rows: parse": median("e_knee_evaluate_1M_rows", "parse"),
@@ -38,7 +38,7 @@ def main():
     for name, (m, lo, hi) in rows.items():
         print(f"| {name} | {fmt_ns(m)} | {fmt_ns(lo)} – {fmt_ns(hi)} |")
     a = rows["(a) one evaluation"][0]
-    b = rows["(b) step: SetReal x11, DoStep, GetReal x2"][0]
+    b = rows["(b) step: SetReal of all inputs, DoStep, GetReal x2"][0]
     d = rows["(d) batch of 100 000 evaluations"][0]
     parse, model, fmt = (rows[f"(e) knee evaluate, 1M rows: {p}"][0] for p in ("parse", "model", "format"))
     print()
@@ -47,6 +47,12 @@ def main():
     total = parse + model + fmt
     print(f"knee evaluate split: parse {100 * parse / total:.0f} %, model {100 * model / total:.0f} %, "
           f"format {100 * fmt / total:.0f} %")
+    shapes = CRITERION / "b_call_shapes"
+    if shapes.is_dir():
+        print("\n| call shape (b_call_shapes) | median | / (a) |\n|---|---|---|")
+        for shape in sorted(p.name for p in shapes.iterdir() if (p / "new").is_dir()):
+            m = median("b_call_shapes", shape)[0]
+            print(f"| {shape} | {fmt_ns(m)} | {m / a:.2f} |")
     return 0
 
 

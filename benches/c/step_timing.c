@@ -14,8 +14,6 @@
  *        outputs.csv receives the outputs of the first 1024 steps)
  * Prints the best of five runs in nanoseconds per step.
  */
-#include <math.h>
-
 #include "host.h"
 
 int main(int argc, char **argv) {

@@ -1,7 +1,11 @@
-"""The C step-timing host of the benchmarks (benches/c/step_timing.c) builds
-cleanly against the pinned FMI headers and measures the real thing: driven
-through it, the FMU's outputs equal `knee evaluate` on the same inputs."""
+"""The C hosts of the benchmarks build cleanly against the pinned FMI
+headers and measure the real thing: driven through the step-timing host
+(benches/c/step_timing.c), the FMU's outputs equal `knee evaluate` on the
+same inputs; the call-shape host (benches/c/call_shapes.c) compares the
+FMU's torques with its own C implementation of the equations for every
+shape, and refuses to report when they differ."""
 
+import subprocess
 import zipfile
 
 import numpy as np
@@ -15,7 +19,7 @@ ROWS = 1024
 
 
 def host_rows():
-    """The input rows step_timing.c generates (its formula, restated)."""
+    """The input rows the hosts generate (host_gait_rows in benches/c/host.h, restated)."""
     phase = 2 * np.pi * np.arange(ROWS) / ROWS
     return np.column_stack([0.3 * np.sin(phase), 0.5 * np.sin(phase - 0.6), 1.9 * np.cos(phase),
                             3.1 * np.cos(phase - 0.6), -11.9 * np.sin(phase), -15.5 * np.sin(phase - 0.6),
@@ -52,3 +56,35 @@ def test_step_timing_host_drives_the_fmu_correctly(fmu, knee, tmp_path):
     for column, name in enumerate(["tau1", "tau2"]):
         err = np.max(np.abs(got[:, column] - ref[name]) / np.maximum(1.0, np.abs(ref[name])))
         assert err <= 1e-10, (name, err)
+
+
+def test_call_shapes_host_checks_the_fmu_against_the_bare_equations(fmu, tmp_path):
+    host = tmp_path / "call_shapes"
+    result = compile_c(ROOT / "benches/c/call_shapes.c", host, [FMI_HEADERS], extra=["-O2"], libraries=["-lm"])
+    assert result.returncode == 0, result.stderr
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(tmp_path / "fmu")
+    description = read_model_description(str(tmp_path / "fmu"))
+    by_name = {v.name: v.valueReference for v in description.modelVariables}
+    library = tmp_path / "fmu" / "binaries" / "linux64" / "TransfemoralKnee.so"
+    inputs = INPUTS
+    parameters = ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2", "g", "beta1"]
+    outputs = ["tau1", "tau2", "knee_power"]
+    vrs = lambda names: ",".join(str(by_name[n]) for n in names)  # noqa: E731
+
+    def host_run(interface, shape, calls, parameter_names=parameters):
+        return subprocess.run([str(host), str(library), description.guid, interface, "3000", vrs(inputs),
+                               vrs(parameter_names), ",".join(map(str, shape)), calls, vrs(outputs)],
+                              capture_output=True, text=True)
+
+    for interface, shape, calls in [("cs", range(13), "one"), ("cs", [10, 9, 1, 0], "each"),
+                                    ("me", [12, 3, 8], "one"), ("me", range(11), "each")]:
+        done = host_run(interface, list(shape), calls)
+        assert done.returncode == 0, done.stderr
+        fields = dict(item.split("=") for item in done.stdout.split())
+        assert float(fields["floor_ns"]) > 0 and float(fields["ratio"]) > 0
+    # The check can fail: with the floor's parameters in the wrong order the
+    # two disagree, and the host reports nothing.
+    swapped = ["r1", "m1"] + parameters[2:]
+    done = host_run("cs", list(range(13)), "one", swapped)
+    assert done.returncode != 0 and "disagree" in done.stderr and not done.stdout
