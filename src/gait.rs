@@ -335,11 +335,7 @@ fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
         return None;
     }
     // Only \r\n: a lone \r also ends a record for the csv crate.
-    if text.contains('\r')
-        && text
-            .match_indices('\r')
-            .any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n'))
-    {
+    if (text.match_indices('\r')).any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n')) {
         return None;
     }
     // The header: the first line that is neither empty nor a comment.

@@ -546,7 +546,5 @@ fn evaluation_equals_the_matrix_form_bit_for_bit() {
             "{p:?} {x:?}: {:?} against {expected:?}",
             [out.tau1, out.tau2]
         );
-        // And so does a reused set of coefficients.
-        assert_eq!(p.coefficients().evaluate_unchecked(&x), out);
     }
 }

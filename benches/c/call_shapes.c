@@ -82,39 +82,24 @@ int main(int argc, char **argv) {
 
     void *library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!library) return fail(dlerror());
-    fmi2InstantiateTYPE *instantiate;
-    fmi2SetupExperimentTYPE *setup;
-    fmi2EnterInitializationModeTYPE *enter;
-    fmi2ExitInitializationModeTYPE *exit_init;
+    HostFmi fmi = host_load_fmi(library);
     fmi2EnterContinuousTimeModeTYPE *enter_continuous;
     fmi2SetTimeTYPE *set_time;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2DoStepTYPE *do_step;
-    fmi2FreeInstanceTYPE *free_instance;
-    HOST_LOAD(library, instantiate, "fmi2Instantiate");
-    HOST_LOAD(library, setup, "fmi2SetupExperiment");
-    HOST_LOAD(library, enter, "fmi2EnterInitializationMode");
-    HOST_LOAD(library, exit_init, "fmi2ExitInitializationMode");
     HOST_LOAD(library, enter_continuous, "fmi2EnterContinuousTimeMode");
     HOST_LOAD(library, set_time, "fmi2SetTime");
-    HOST_LOAD(library, set_real, "fmi2SetReal");
-    HOST_LOAD(library, get_real, "fmi2GetReal");
-    HOST_LOAD(library, do_step, "fmi2DoStep");
-    HOST_LOAD(library, free_instance, "fmi2FreeInstance");
 
     fmi2CallbackFunctions callbacks = {host_logger, calloc, free, NULL, NULL};
-    fmi2Component c = instantiate("call_shapes", model_exchange ? fmi2ModelExchange : fmi2CoSimulation, argv[2],
+    fmi2Component c = fmi.instantiate("call_shapes", model_exchange ? fmi2ModelExchange : fmi2CoSimulation, argv[2],
                                   NULL, &callbacks, fmi2False, fmi2False);
-    if (!c || setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK || enter(c) != fmi2OK ||
-        exit_init(c) != fmi2OK || (model_exchange && enter_continuous(c) != fmi2OK))
+    if (!c || fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK || fmi.enter(c) != fmi2OK ||
+        fmi.exit_init(c) != fmi2OK || (model_exchange && enter_continuous(c) != fmi2OK))
         return fail("instantiation failed");
 
     /* The floor sees what the FMU sees: its parameters, the shape's inputs
        from the rows and its start values for the others. */
     double p[10], start[HOST_INPUTS];
-    if (get_real(c, parameter_vrs, n_parameters, p) != fmi2OK ||
-        get_real(c, input_vrs, n_inputs, start) != fmi2OK)
+    if (fmi.get_real(c, parameter_vrs, n_parameters, p) != fmi2OK ||
+        fmi.get_real(c, input_vrs, n_inputs, start) != fmi2OK)
         return fail("reading the parameters and start values failed");
     KneeParams params = {p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9]};
     static double rows[HOST_ROWS][HOST_INPUTS], floor_rows[HOST_ROWS][HOST_INPUTS], shaped[HOST_ROWS][MAX_VARIABLES];
@@ -147,12 +132,12 @@ int main(int argc, char **argv) {
             const double *values = shaped[k % HOST_ROWS];
             fmi2Status status = model_exchange ? set_time(c, t) : fmi2OK;
             if (each) {
-                for (size_t j = 0; j < n_shape; j++) status |= set_real(c, &shape_vrs[j], 1, &values[j]);
+                for (size_t j = 0; j < n_shape; j++) status |= fmi.set_real(c, &shape_vrs[j], 1, &values[j]);
             } else {
-                status |= set_real(c, shape_vrs, n_shape, values);
+                status |= fmi.set_real(c, shape_vrs, n_shape, values);
             }
-            if (!model_exchange) status |= do_step(c, t, h, fmi2True);
-            status |= get_real(c, outputs, n_outputs, y);
+            if (!model_exchange) status |= fmi.do_step(c, t, h, fmi2True);
+            status |= fmi.get_real(c, outputs, n_outputs, y);
             if (status != fmi2OK) return fail("a call failed");
             t += h;
             if (run == 0) {
@@ -164,7 +149,7 @@ int main(int argc, char **argv) {
         if (run > 0 && floor_ns < best_floor) best_floor = floor_ns;
         if (run > 0 && call_ns < best_call) best_call = call_ns;
     }
-    free_instance(c);
+    fmi.free_instance(c);
     dlclose(library);
     if (loops != 3) return 0;
     /* Different operation orders round differently: equal to 1e-12 of the sum of magnitudes. */

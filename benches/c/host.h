@@ -54,6 +54,32 @@ static void *host_symbol(void *library, const char *name) {
 /* POSIX: a symbol's address converts to a function pointer. */
 #define HOST_LOAD(library, variable, name) (*(void **)&(variable) = host_symbol((library), (name)))
 
+/* The functions both hosts call (common and Co-Simulation ones: a
+   Co-Simulation-only FMU need not export the Model Exchange ones). */
+typedef struct {
+    fmi2InstantiateTYPE *instantiate;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2SetRealTYPE *set_real;
+    fmi2GetRealTYPE *get_real;
+    fmi2DoStepTYPE *do_step;
+    fmi2FreeInstanceTYPE *free_instance;
+} HostFmi;
+
+static HostFmi host_load_fmi(void *library) {
+    HostFmi fmi;
+    HOST_LOAD(library, fmi.instantiate, "fmi2Instantiate");
+    HOST_LOAD(library, fmi.setup, "fmi2SetupExperiment");
+    HOST_LOAD(library, fmi.enter, "fmi2EnterInitializationMode");
+    HOST_LOAD(library, fmi.exit_init, "fmi2ExitInitializationMode");
+    HOST_LOAD(library, fmi.set_real, "fmi2SetReal");
+    HOST_LOAD(library, fmi.get_real, "fmi2GetReal");
+    HOST_LOAD(library, fmi.do_step, "fmi2DoStep");
+    HOST_LOAD(library, fmi.free_instance, "fmi2FreeInstance");
+    return fmi;
+}
+
 static double host_now_ns(void) {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);

@@ -26,22 +26,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "%s\n", dlerror());
         return 2;
     }
-    fmi2InstantiateTYPE *instantiate;
-    fmi2SetupExperimentTYPE *setup;
-    fmi2EnterInitializationModeTYPE *enter;
-    fmi2ExitInitializationModeTYPE *exit_init;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2DoStepTYPE *do_step;
-    fmi2FreeInstanceTYPE *free_instance;
-    HOST_LOAD(library, instantiate, "fmi2Instantiate");
-    HOST_LOAD(library, setup, "fmi2SetupExperiment");
-    HOST_LOAD(library, enter, "fmi2EnterInitializationMode");
-    HOST_LOAD(library, exit_init, "fmi2ExitInitializationMode");
-    HOST_LOAD(library, set_real, "fmi2SetReal");
-    HOST_LOAD(library, get_real, "fmi2GetReal");
-    HOST_LOAD(library, do_step, "fmi2DoStep");
-    HOST_LOAD(library, free_instance, "fmi2FreeInstance");
+    HostFmi fmi = host_load_fmi(library);
 
     long steps = strtol(argv[4], NULL, 10);
     fmi2ValueReference inputs[MAX_VARIABLES], outputs[MAX_VARIABLES];
@@ -55,9 +40,9 @@ int main(int argc, char **argv) {
 
     fmi2CallbackFunctions callbacks = {host_logger, calloc, free, NULL, NULL};
     const char *resources = strcmp(argv[3], "-") == 0 ? NULL : argv[3];
-    fmi2Component c = instantiate("timing", fmi2CoSimulation, argv[2], resources, &callbacks,
+    fmi2Component c = fmi.instantiate("timing", fmi2CoSimulation, argv[2], resources, &callbacks,
                                   fmi2False, fmi2False);
-    if (!c || setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK || enter(c) != fmi2OK) {
+    if (!c || fmi.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK || fmi.enter(c) != fmi2OK) {
         fprintf(stderr, "instantiation failed\n");
         return 1;
     }
@@ -68,14 +53,14 @@ int main(int argc, char **argv) {
             if (!equals) continue;
             fmi2ValueReference vr = (fmi2ValueReference)strtoul(item, NULL, 10);
             fmi2Real value = strtod(equals + 1, NULL);
-            if (set_real(c, &vr, 1, &value) != fmi2OK) {
+            if (fmi.set_real(c, &vr, 1, &value) != fmi2OK) {
                 fprintf(stderr, "parameter %s refused\n", item);
                 return 1;
             }
         }
         free(copy);
     }
-    if (exit_init(c) != fmi2OK) {
+    if (fmi.exit_init(c) != fmi2OK) {
         fprintf(stderr, "initialization failed\n");
         return 1;
     }
@@ -86,9 +71,9 @@ int main(int argc, char **argv) {
     for (int run = 0; run < 6; run++) { /* run 0 warms up */
         double start = host_now_ns();
         for (long k = 0; k < steps; k++, step++) {
-            if (set_real(c, inputs, n_inputs, rows[step % HOST_ROWS]) != fmi2OK ||
-                do_step(c, t, h, fmi2True) != fmi2OK ||
-                get_real(c, outputs, n_outputs, y) != fmi2OK) {
+            if (fmi.set_real(c, inputs, n_inputs, rows[step % HOST_ROWS]) != fmi2OK ||
+                fmi.do_step(c, t, h, fmi2True) != fmi2OK ||
+                fmi.get_real(c, outputs, n_outputs, y) != fmi2OK) {
                 fprintf(stderr, "step %ld failed\n", step);
                 return 1;
             }
@@ -106,7 +91,7 @@ int main(int argc, char **argv) {
         double per_step = (host_now_ns() - start) / steps;
         if (run > 0 && per_step < best) best = per_step;
     }
-    free_instance(c);
+    fmi.free_instance(c);
     dlclose(library);
     printf("ns_per_step=%.1f checksum=%.17g\n", best, checksum);
     return 0;

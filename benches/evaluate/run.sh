@@ -4,11 +4,6 @@
 # virtual environment with pinned versions (.venv-evaluate).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-venv=.venv-evaluate
-requirements=benches/evaluate/requirements.txt
-[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-if ! cmp -s "$requirements" "$venv/.requirements"; then
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
-  cp "$requirements" "$venv/.requirements"
-fi
-exec "$venv/bin/python" benches/evaluate/compare.py "$@"
+source benches/venv.sh
+pinned_venv .venv-evaluate benches/evaluate/requirements.txt
+exec .venv-evaluate/bin/python benches/evaluate/compare.py "$@"

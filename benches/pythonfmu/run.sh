@@ -6,11 +6,6 @@
 # (PythonFMU embeds the interpreter) and a C compiler.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-venv=.venv-bench
-requirements=benches/pythonfmu/requirements.txt
-[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-if ! cmp -s "$requirements" "$venv/.requirements"; then
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
-  cp "$requirements" "$venv/.requirements"
-fi
-exec "$venv/bin/python" benches/pythonfmu/compare.py
+source benches/venv.sh
+pinned_venv .venv-bench benches/pythonfmu/requirements.txt
+exec .venv-bench/bin/python benches/pythonfmu/compare.py

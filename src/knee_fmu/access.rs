@@ -168,6 +168,16 @@ pub(super) fn no_variables_of_type(f: Function, vrs: &[u32]) -> CallResult {
     }
 }
 
+/// fmi2SetReal's tables for the instance's phase.
+#[inline(always)]
+fn setters(ctx: &Context) -> &'static RealSetters {
+    if ctx.state.before_initialized() {
+        &REAL_SETTERS[variables::BEFORE_INITIALIZED]
+    } else {
+        &REAL_SETTERS[variables::INITIALIZED]
+    }
+}
+
 impl Knee {
     /// Computes and caches the outputs of the current inputs (in
     /// Initialization Mode with the parameters as set so far). They may be
@@ -342,12 +352,7 @@ impl Knee {
                         self.inputs[slot as usize] = value;
                     }
                 }
-                if n > 0 {
-                    self.outputs = None;
-                }
-                if self.derivative_source == DerivativeSource::Differentiate {
-                    self.theta_written(ctx.time, vrs, replaced);
-                }
+                self.inputs_written(ctx, vrs, replaced);
                 return Ok(Status::Ok);
             }
         }
@@ -365,12 +370,7 @@ impl Knee {
     /// the instance is copied.
     #[inline(always)]
     fn write_any_reals(&mut self, ctx: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
-        let phase = if ctx.state.before_initialized() {
-            variables::BEFORE_INITIALIZED
-        } else {
-            variables::INITIALIZED
-        };
-        let setters = &REAL_SETTERS[phase];
+        let setters = setters(ctx);
         let accepted = (vrs.iter().zip(values))
             .fold(true, |ok, (&vr, &value)| ok & setters.accepts(vr, value));
         if !accepted {
@@ -384,13 +384,21 @@ impl Knee {
                 None => self.parameters[slot - Inputs::COUNT] = value,
             }
         }
+        self.inputs_written(ctx, vrs, replaced);
+        Ok(Status::Ok)
+    }
+
+    /// After an accepted fmi2SetReal of `vrs` (θ was `replaced`): the outputs
+    /// are stale, and in the `differentiate` mode a call that sets θ1 or θ2
+    /// makes a sample.
+    #[inline(always)]
+    fn inputs_written(&mut self, ctx: &Context, vrs: &[u32], replaced: [f64; 2]) {
         if !vrs.is_empty() {
             self.outputs = None;
         }
         if self.derivative_source == DerivativeSource::Differentiate {
             self.theta_written(ctx.time, vrs, replaced);
         }
-        Ok(Status::Ok)
     }
 
     /// In the `differentiate` mode, a call that sets θ1 or θ2 makes a sample.
@@ -410,12 +418,7 @@ impl Knee {
     #[cold]
     #[inline(never)]
     fn rejected_reals(&self, ctx: &Context, vrs: &[u32], values: &[f64]) -> Failure {
-        let phase = if ctx.state.before_initialized() {
-            variables::BEFORE_INITIALIZED
-        } else {
-            variables::INITIALIZED
-        };
-        let setters = &REAL_SETTERS[phase];
+        let setters = setters(ctx);
         let (&vr, &value) = vrs
             .iter()
             .zip(values)

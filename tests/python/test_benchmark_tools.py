@@ -28,15 +28,22 @@ def host_rows():
                             np.zeros(ROWS), np.zeros(ROWS)])  # cop_dx, cop_dy
 
 
-def test_step_timing_host_drives_the_fmu_correctly(fmu, knee, tmp_path):
-    host = tmp_path / "step_timing"
-    result = compile_c(ROOT / "benches/c/step_timing.c", host, [FMI_HEADERS], extra=["-O2"], libraries=["-lm"])
+def built_host(name, fmu, tmp_path):
+    """benches/c/<name>.c compiled (it must build cleanly), the FMU unpacked:
+    the host, the FMU's Linux library, its model description and value
+    references by name."""
+    host = tmp_path / name
+    result = compile_c(ROOT / f"benches/c/{name}.c", host, [FMI_HEADERS], extra=["-O2"], libraries=["-lm"])
     assert result.returncode == 0, result.stderr
     with zipfile.ZipFile(fmu) as z:
         z.extractall(tmp_path / "fmu")
     description = read_model_description(str(tmp_path / "fmu"))
     by_name = {v.name: v.valueReference for v in description.modelVariables}
-    library = tmp_path / "fmu" / "binaries" / "linux64" / "TransfemoralKnee.so"
+    return host, tmp_path / "fmu" / "binaries" / "linux64" / "TransfemoralKnee.so", description, by_name
+
+
+def test_step_timing_host_drives_the_fmu_correctly(fmu, knee, tmp_path):
+    host, library, description, by_name = built_host("step_timing", fmu, tmp_path)
     outputs = tmp_path / "outputs.csv"
     out = run(host, library, description.guid, "-", ROWS,
               ",".join(str(by_name[n]) for n in INPUTS), f"{by_name['tau1']},{by_name['tau2']}",
@@ -59,21 +66,13 @@ def test_step_timing_host_drives_the_fmu_correctly(fmu, knee, tmp_path):
 
 
 def test_call_shapes_host_checks_the_fmu_against_the_bare_equations(fmu, tmp_path):
-    host = tmp_path / "call_shapes"
-    result = compile_c(ROOT / "benches/c/call_shapes.c", host, [FMI_HEADERS], extra=["-O2"], libraries=["-lm"])
-    assert result.returncode == 0, result.stderr
-    with zipfile.ZipFile(fmu) as z:
-        z.extractall(tmp_path / "fmu")
-    description = read_model_description(str(tmp_path / "fmu"))
-    by_name = {v.name: v.valueReference for v in description.modelVariables}
-    library = tmp_path / "fmu" / "binaries" / "linux64" / "TransfemoralKnee.so"
-    inputs = INPUTS
+    host, library, description, by_name = built_host("call_shapes", fmu, tmp_path)
     parameters = ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2", "g", "beta1"]
     outputs = ["tau1", "tau2", "knee_power"]
     vrs = lambda names: ",".join(str(by_name[n]) for n in names)  # noqa: E731
 
     def host_run(interface, shape, calls, parameter_names=parameters):
-        return subprocess.run([str(host), str(library), description.guid, interface, "3000", vrs(inputs),
+        return subprocess.run([str(host), str(library), description.guid, interface, "3000", vrs(INPUTS),
                                vrs(parameter_names), ",".join(map(str, shape)), calls, vrs(outputs)],
                               capture_output=True, text=True)
 
