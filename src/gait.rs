@@ -329,51 +329,128 @@ fn read_numeric_table_with_csv(file: &Path, text: &str) -> Result<NumericTable, 
     })
 }
 
+/// A plain numeric CSV (no quotes, no byte-order mark, lines ending in `\n`
+/// or `\r\n`): its header and the text of its data lines, for reading in
+/// blocks of lines on every core. Its rows are what [`read_numeric_table`]
+/// reads, or the `csv` crate decides ([`PlainText::new`] and
+/// [`PlainText::visit_rows`] give None).
+#[derive(Debug, Clone)]
+pub struct PlainText<'a> {
+    /// Column names, trimmed.
+    pub header: Vec<String>,
+    /// The text after the header line.
+    body: &'a str,
+    /// The header's line (1-based).
+    header_line: u64,
+}
+
+impl<'a> PlainText<'a> {
+    /// The header and data lines of a plain file, or None for the `csv` crate.
+    pub fn new(text: &'a str) -> Option<Self> {
+        if text.starts_with('\u{feff}') || text.contains('"') {
+            return None;
+        }
+        // Only \r\n: a lone \r also ends a record for the csv crate.
+        if (text.match_indices('\r')).any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n')) {
+            return None;
+        }
+        // The header: the first line that is neither empty nor a comment.
+        let mut offset = 0;
+        let mut line = 0u64;
+        loop {
+            let end = text[offset..]
+                .find('\n')
+                .map_or(text.len(), |i| offset + i + 1);
+            if offset == end {
+                return None; // no header: the csv crate says what it says
+            }
+            let content = text[offset..end].trim_end_matches(['\n', '\r']);
+            line += 1;
+            offset = end;
+            if !content.is_empty() && !content.starts_with('#') {
+                return Some(PlainText {
+                    header: content.split(',').map(|h| h.trim().to_owned()).collect(),
+                    body: &text[offset..],
+                    header_line: line,
+                });
+            }
+        }
+    }
+
+    /// The data lines in blocks of whole lines: one per core, none smaller
+    /// than `min_bytes` (so a small file is one block).
+    pub fn blocks(&self, min_bytes: usize) -> Vec<&'a str> {
+        let body = self.body;
+        let n_blocks = crate::table::blocks(body.len(), min_bytes);
+        let mut starts = vec![0];
+        for k in 1..n_blocks {
+            let at = (body.len() * k / n_blocks).max(*starts.last().expect("one start"));
+            let start = body[at..].find('\n').map_or(body.len(), |i| at + i + 1);
+            starts.push(start);
+        }
+        starts.push(body.len());
+        starts.windows(2).map(|w| &body[w[0]..w[1]]).collect()
+    }
+
+    /// Calls `row` with each data row of `block` (one of [`PlainText::blocks`]),
+    /// with the row's line counted from the block's start (1-based). Returns
+    /// the block's number of lines; None where the `csv` crate must decide
+    /// (a field that is not a plain number, a row of another width, a final
+    /// comment without a line end) or where `row` returns false. Lines are
+    /// found with `memchr`, fields by a loop over the line's bytes (a search
+    /// per field costs more than the field).
+    pub fn visit_rows(&self, block: &str, mut row: impl FnMut(u64, &[f64]) -> bool) -> Option<u64> {
+        let width = self.header.len();
+        let mut fields = Vec::with_capacity(width);
+        let mut count = 0u64;
+        let bytes = block.as_bytes();
+        let mut start = 0;
+        while start < bytes.len() {
+            let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+            count += 1;
+            let mut line_end = end;
+            if line_end > start && bytes[line_end - 1] == b'\r' {
+                line_end -= 1;
+            }
+            let line_start = start;
+            start = end + 1;
+            if line_end == line_start {
+                continue;
+            }
+            if bytes[line_start] == b'#' {
+                // The csv crate reads a comment without a line end after it as
+                // a record: it decides.
+                if end == bytes.len() {
+                    return None;
+                }
+                continue;
+            }
+            // Fields between commas; slicing the text at ASCII commas keeps it UTF-8.
+            let line = &block[line_start..line_end];
+            fields.clear();
+            let mut field_start = 0;
+            for (i, byte) in line.bytes().enumerate() {
+                if byte == b',' {
+                    fields.push(parse_plain_number(&line[field_start..i])?);
+                    field_start = i + 1;
+                }
+            }
+            fields.push(parse_plain_number(&line[field_start..])?);
+            if fields.len() != width || !row(count, &fields) {
+                return None;
+            }
+        }
+        Some(count)
+    }
+}
+
 /// [`read_numeric_table`] of a plain file, or None for the `csv` crate.
 fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
-    if text.starts_with('\u{feff}') || text.contains('"') {
-        return None;
-    }
-    // Only \r\n: a lone \r also ends a record for the csv crate.
-    if (text.match_indices('\r')).any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n')) {
-        return None;
-    }
-    // The header: the first line that is neither empty nor a comment.
-    let mut offset = 0;
-    let mut line = 0u64;
-    let header = loop {
-        let end = text[offset..]
-            .find('\n')
-            .map_or(text.len(), |i| offset + i + 1);
-        if offset == end {
-            return None; // no header: the csv crate says what it says
-        }
-        let content = text[offset..end].trim_end_matches(['\n', '\r']);
-        line += 1;
-        offset = end;
-        if !content.is_empty() && !content.starts_with('#') {
-            break content
-                .split(',')
-                .map(|h| h.trim().to_owned())
-                .collect::<Vec<_>>();
-        }
-    };
-    let body = &text[offset..];
-    // Blocks of whole lines, one per core (small files in one).
-    let n_blocks = crate::table::blocks(body.len(), 1 << 20);
-    let mut starts = vec![0];
-    for k in 1..n_blocks {
-        let at = (body.len() * k / n_blocks).max(*starts.last().expect("one start"));
-        let start = body[at..].find('\n').map_or(body.len(), |i| at + i + 1);
-        starts.push(start);
-    }
-    starts.push(body.len());
-    let width = header.len();
+    let plain = PlainText::new(text)?;
     let parsed: Vec<Option<Block>> = std::thread::scope(|scope| {
-        let workers: Vec<_> = starts
-            .windows(2)
-            .map(|w| &body[w[0]..w[1]])
-            .map(|block| scope.spawn(move || parse_plain_block(block, width)))
+        let plain = &plain;
+        let workers: Vec<_> = (plain.blocks(1 << 20).into_iter())
+            .map(|block| scope.spawn(move || parse_plain_block(plain, block)))
             .collect();
         workers
             .into_iter()
@@ -381,6 +458,7 @@ fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
             .collect()
     });
     let (mut lines, mut values) = (Vec::new(), Vec::new());
+    let mut line = plain.header_line;
     for block in parsed {
         let (block_lines, block_values, line_count) = block?;
         lines.extend(block_lines.iter().map(|l| l + line));
@@ -392,7 +470,7 @@ fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
         line += line_count;
     }
     Some(NumericTable {
-        header,
+        header: plain.header,
         lines,
         values,
     })
@@ -402,54 +480,17 @@ fn read_plain_numeric_table(text: &str) -> Option<NumericTable> {
 /// number of lines.
 type Block = (Vec<u64>, Vec<f64>, u64);
 
-/// The rows of one block of whole lines: lines relative to the block's
-/// start, the values, and the number of lines; None where the `csv` crate
-/// must decide. Lines are found with `memchr`, fields by a loop over the
-/// line's bytes (a search per field costs more than the field).
-fn parse_plain_block(block: &str, width: usize) -> Option<Block> {
+/// The rows of one block of whole lines, or None where the `csv` crate
+/// must decide.
+fn parse_plain_block(plain: &PlainText, block: &str) -> Option<Block> {
+    let width = plain.header.len();
     let mut lines = Vec::with_capacity(block.len() / (20 * width.max(1)) + 1);
     let mut values = Vec::with_capacity(block.len() / 16 + 1);
-    let mut count = 0u64;
-    let bytes = block.as_bytes();
-    let mut start = 0;
-    while start < bytes.len() {
-        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
-        count += 1;
-        let mut line_end = end;
-        if line_end > start && bytes[line_end - 1] == b'\r' {
-            line_end -= 1;
-        }
-        let line_start = start;
-        start = end + 1;
-        if line_end == line_start {
-            continue;
-        }
-        if bytes[line_start] == b'#' {
-            // The csv crate reads a comment without a line end after it as
-            // a record: it decides.
-            if end == bytes.len() {
-                return None;
-            }
-            continue;
-        }
-        // Fields between commas; slicing the text at ASCII commas keeps it UTF-8.
-        let line = &block[line_start..line_end];
-        let mut fields = 0;
-        let mut field_start = 0;
-        for (i, byte) in line.bytes().enumerate() {
-            if byte == b',' {
-                values.push(parse_plain_number(&line[field_start..i])?);
-                fields += 1;
-                field_start = i + 1;
-            }
-        }
-        values.push(parse_plain_number(&line[field_start..])?);
-        fields += 1;
-        if fields != width {
-            return None;
-        }
-        lines.push(count);
-    }
+    let count = plain.visit_rows(block, |line, row| {
+        lines.push(line);
+        values.extend_from_slice(row);
+        true
+    })?;
     Some((lines, values, count))
 }
 
@@ -711,6 +752,23 @@ pub const KINEMATICS_COLUMNS: [&str; 9] = [
     "time", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay",
 ];
 
+/// The columns of [`KINEMATICS_COLUMNS`] in a header, in that order: the
+/// kinematics format's one check that they are there, once each.
+pub fn kinematics_columns(
+    path: &Path,
+    header: &[String],
+) -> Result<[usize; KINEMATICS_COLUMNS.len()], GaitError> {
+    let mut found = [0; KINEMATICS_COLUMNS.len()];
+    for (slot, name) in found.iter_mut().zip(KINEMATICS_COLUMNS) {
+        *slot = column(path, header, name)?.ok_or_else(|| GaitError::MissingMarker {
+            file: path.to_owned(),
+            marker: name.to_owned(),
+            needed: "the kinematics columns time, theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay",
+        })?;
+    }
+    Ok(found)
+}
+
 impl Kinematics {
     /// Angles, rates and hip accelerations from markers, low-passed first
     /// unless `filter` is false.
@@ -835,15 +893,9 @@ impl Kinematics {
 
     /// The kinematics columns of a table read by [`read_numeric_table`].
     pub fn from_table(path: &Path, table: &NumericTable) -> Result<Self, GaitError> {
-        let mut columns: Vec<Vec<f64>> = Vec::new();
-        for name in KINEMATICS_COLUMNS {
-            let i = column(path, &table.header, name)?.ok_or_else(|| GaitError::MissingMarker {
-                file: path.to_owned(),
-                marker: name.to_owned(),
-                needed: "the kinematics columns time, theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay",
-            })?;
-            columns.push(table.column(i));
-        }
+        let columns: Vec<Vec<f64>> = (kinematics_columns(path, &table.header)?.into_iter())
+            .map(|i| table.column(i))
+            .collect();
         let mut it = columns.into_iter();
         let mut next = || it.next().expect("nine columns");
         Ok(Kinematics {

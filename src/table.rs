@@ -8,8 +8,8 @@
 //! in the shortest form that reads back to the same number, exactly as
 //! Rust's `{:?}` writes it, formatted with `ryu` in parallel blocks of rows.
 
-use crate::gait::{self, GaitError, Kinematics, NumericTable};
-use crate::model::Outputs;
+use crate::gait::{self, GaitError, Kinematics, NumericTable, PlainText};
+use crate::model::{Coefficients, Inputs, Outputs};
 use std::io::Write;
 use std::path::Path;
 
@@ -62,6 +62,89 @@ pub fn blocks(n: usize, min_block: usize) -> usize {
     cores.min(n / min_block.max(1)).max(1)
 }
 
+/// Where one model input comes from in each row of a table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Source {
+    /// The value of this column (an index into the row).
+    Column(usize),
+    /// This value in every row.
+    Value(f64),
+}
+
+/// The columns of a table that give each row's time and model inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputColumns {
+    /// The time column.
+    pub time: usize,
+    /// Each input of [`Inputs::NAMES`], in that order.
+    pub inputs: [Source; Inputs::COUNT],
+}
+
+impl InputColumns {
+    /// The model inputs of one row.
+    #[inline]
+    pub fn inputs(&self, row: &[f64]) -> Inputs {
+        Inputs::from_array(std::array::from_fn(|k| match self.inputs[k] {
+            Source::Column(j) => row[j],
+            Source::Value(v) => v,
+        }))
+    }
+}
+
+/// The header line of [`write_outputs`] and [`evaluate_plain`]: `time` and
+/// every output's name.
+pub fn output_header() -> String {
+    let mut header = String::from("time");
+    for name in Outputs::NAMES {
+        header.push(',');
+        header.push_str(name);
+    }
+    header.push('\n');
+    header
+}
+
+/// The rows of [`write_outputs`] for every row of a plain table, after
+/// [`output_header`]: each block of lines read, evaluated and formatted in
+/// one pass on its own core, one output text per block, in file order.
+///
+/// None where the general reading must decide, which then gives the
+/// results or the error: a row the block reader leaves to the `csv` crate
+/// ([`PlainText::visit_rows`]) or a non-finite input or output (whose row
+/// [`crate::Params::evaluate_all`] names). The results are those of
+/// [`Coefficients::evaluate_unchecked`], as in `evaluate_all`.
+pub fn evaluate_plain(
+    plain: &PlainText,
+    columns: &InputColumns,
+    coefficients: &Coefficients,
+) -> Option<Vec<Vec<u8>>> {
+    let evaluate_block = |block: &str| {
+        // The output of a row is about as long as its input.
+        let mut text = Vec::with_capacity(block.len() + block.len() / 4);
+        plain.visit_rows(block, |_, row| {
+            let x = columns.inputs(row);
+            if !x.to_array().iter().all(|v| v.is_finite()) {
+                return false;
+            }
+            let out = coefficients.evaluate_unchecked(&x);
+            if !out.to_array().iter().all(|v| v.is_finite()) {
+                return false;
+            }
+            format_row(&mut text, row[columns.time], &out);
+            true
+        })?;
+        Some(text)
+    };
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (plain.blocks(1 << 20).into_iter())
+            .map(|block| scope.spawn(move || evaluate_block(block)))
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().expect("evaluating does not panic"))
+            .collect()
+    })
+}
+
 /// Writes `time` and every output per row, each value in the shortest form
 /// that reads back to the same number (as `{:?}` writes it), comma
 /// separated with a header line.
@@ -70,13 +153,7 @@ pub fn write_outputs<W: Write>(
     time: &[f64],
     outputs: &[Outputs],
 ) -> std::io::Result<()> {
-    let mut header = String::from("time");
-    for name in Outputs::NAMES {
-        header.push(',');
-        header.push_str(name);
-    }
-    header.push('\n');
-    out.write_all(header.as_bytes())?;
+    out.write_all(output_header().as_bytes())?;
     let n = time.len().min(outputs.len());
     // Rounds of one block of rows per core, each block formatted by its
     // own thread into a buffer that the next round reuses.
@@ -111,13 +188,19 @@ fn format_rows(text: &mut Vec<u8>, time: &[f64], outputs: &[Outputs]) {
     // About 20 bytes per value.
     text.reserve(time.len() * (Outputs::COUNT + 1) * 20);
     for (t, o) in time.iter().zip(outputs) {
-        shortest::write(text, *t);
-        for v in o.to_array() {
-            text.push(b',');
-            shortest::write(text, v);
-        }
-        text.push(b'\n');
+        format_row(text, *t, o);
     }
+}
+
+/// Appends one row of [`write_outputs`] to `text`.
+#[inline]
+fn format_row(text: &mut Vec<u8>, time: f64, outputs: &Outputs) {
+    shortest::write(text, time);
+    for v in outputs.to_array() {
+        text.push(b',');
+        shortest::write(text, v);
+    }
+    text.push(b'\n');
 }
 
 /// Shortest round-trip formatting, exactly as Rust's `{:?}` for `f64`.
@@ -296,5 +379,88 @@ mod tests {
             reference.write_record(&row).unwrap();
         }
         assert!(ours == reference.into_inner().unwrap());
+    }
+
+    /// A random kinematics table: the 13 input columns and time in a random
+    /// order with an extra column, spaces around some fields, comments and
+    /// empty lines; of `kind` 1 with a non-finite value somewhere, of kind 2
+    /// with a field that is not a number.
+    fn random_table(rng: &mut StdRng, rows: usize, kind: usize) -> (String, InputColumns) {
+        let mut names: Vec<&str> = std::iter::once("time").chain(Inputs::NAMES).collect();
+        names.push("extra");
+        for i in (1..names.len()).rev() {
+            names.swap(i, rng.random_range(0..=i));
+        }
+        let at = |name: &str| names.iter().position(|n| *n == name).unwrap();
+        let columns = InputColumns {
+            time: at("time"),
+            inputs: std::array::from_fn(|k| Source::Column(at(Inputs::NAMES[k]))),
+        };
+        let mut text = names.join(",") + "\n";
+        let bad = (kind, rng.random_range(0..rows.max(1) * names.len()));
+        for i in 0..rows {
+            match rng.random_range(0..200) {
+                0 => text += "# a comment\n",
+                1 => text += "\n",
+                _ => {}
+            }
+            let fields: Vec<String> = (0..names.len())
+                .map(|j| match (bad, rng.random_range(0..400)) {
+                    ((1, at), _) if at == i * names.len() + j => "inf".into(),
+                    ((2, at), _) if at == i * names.len() + j => "x".into(),
+                    (_, 0) => format!(" {:?}\t", rng.random_range(-1.0..1.0)),
+                    _ => format!("{:?}", rng.random_range(-3.0..3.0) * (i % 7 + 1) as f64),
+                })
+                .collect();
+            text += &fields.join(",");
+            text += if rng.random_range(0..2) == 0 {
+                "\n"
+            } else {
+                "\r\n"
+            };
+        }
+        (text, columns)
+    }
+
+    /// The one-pass evaluation of a plain table gives the general path's
+    /// text (read the table, take each row's inputs, evaluate_all,
+    /// write_outputs) byte for byte, over several blocks; and leaves to it
+    /// (None) every table with a non-finite value or a field that is not a
+    /// number, where the general path gives the error.
+    #[test]
+    fn one_pass_evaluation_is_the_general_path() {
+        let mut rng = StdRng::seed_from_u64(13);
+        let params = crate::Params::default();
+        let file = Path::new("t.csv");
+        for rows in [0, 1, 5, 40, 300, 2_000, 60_000] {
+            for kind in 0..3 {
+                let (text, columns) = random_table(&mut rng, rows, kind);
+                let table = gait::read_numeric_table(file, &text);
+                let general = table.as_ref().ok().and_then(|table| {
+                    let inputs: Vec<Inputs> = (0..table.len())
+                        .map(|i| columns.inputs(table.row(i)))
+                        .collect();
+                    let outputs = params.evaluate_all(&inputs).ok()?;
+                    let time: Vec<f64> = (0..table.len())
+                        .map(|i| table.row(i)[columns.time])
+                        .collect();
+                    let mut text = Vec::new();
+                    write_outputs(&mut text, &time, &outputs).unwrap();
+                    Some(text)
+                });
+                let plain = PlainText::new(&text).expect("a plain file");
+                let one_pass =
+                    evaluate_plain(&plain, &columns, &params.coefficients()).map(|blocks| {
+                        [vec![output_header().into_bytes()], blocks]
+                            .concat()
+                            .concat()
+                    });
+                assert!(one_pass == general, "{rows} rows of kind {kind}");
+                assert!(
+                    one_pass.is_some() == (kind == 0 || rows == 0),
+                    "{rows} rows of kind {kind}"
+                );
+            }
+        }
     }
 }

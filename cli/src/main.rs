@@ -9,11 +9,13 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::{Bound, Coefficients};
-use transfemoral_knee::gait::{GaitEvents, Kinematics, Markers};
+use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers, PlainText};
 use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Params};
 use transfemoral_knee::opensim;
 use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
-use transfemoral_knee::table::{KinematicsTable, write_outputs};
+use transfemoral_knee::table::{
+    InputColumns, KinematicsTable, Source, evaluate_plain, output_header, write_outputs,
+};
 
 #[derive(Parser)]
 #[command(
@@ -563,49 +565,33 @@ fn evaluate(
     f2: Option<f64>,
     params: &Params,
 ) -> Result<()> {
-    let table = KinematicsTable::read(path)?;
-    let n = table.len();
-    // Per-row β2, F1, F2 from optional columns, overridden by flags.
-    let per_row = |name: &str, flag: Option<f64>, default: f64| -> Result<Vec<f64>> {
-        Ok(match flag {
-            Some(v) => vec![v; n],
-            None => table
-                .column(path, name)?
-                .unwrap_or_else(|| vec![default; n]),
-        })
-    };
-    let beta2 = per_row("beta2", beta2, DEFAULT_BETA2)?;
-    let f1 = per_row("F1", f1, 0.0)?;
-    let f2 = per_row("F2", f2, 0.0)?;
-    // The point where F1, F2 act, from the knee: needed with --grf-point inputs.
-    let cop = |name: &str| -> Result<Vec<f64>> {
-        match table.column(path, name)? {
-            Some(column) => Ok(column),
-            None if params.grf_point == GrfPoint::Given => bail!(
-                "{}: --grf-point inputs needs the columns cop_dx and cop_dy (m, from the knee joint centre to where the force acts, lab axes); column {name} is missing",
-                path.display()
-            ),
-            None => Ok(vec![0.0; n]),
+    let text = gait::read_text(path)?;
+    let flags = InputFlags { beta2, f1, f2 };
+    let storage = output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto"));
+    // A plain CSV is read, evaluated and written in one pass per core; the
+    // general reading below decides everything else, errors included.
+    if !storage
+        && let Some(plain) = PlainText::new(&text)
+        && let Ok(columns) = input_columns(path, &plain.header, flags, params)
+        && let Some(blocks) = evaluate_plain(&plain, &columns, &params.coefficients())
+    {
+        let mut out = open_output(output)?;
+        out.write_all(output_header().as_bytes())?;
+        for block in &blocks {
+            out.write_all(block)?;
         }
-    };
-    let (cop_dx, cop_dy) = (cop("cop_dx")?, cop("cop_dy")?);
-    let samples = table.kinematics.inputs(0.0, 0.0, 0.0, None);
-    let inputs: Vec<Inputs> = samples
-        .iter()
-        .enumerate()
-        .map(|(i, sample)| Inputs {
-            beta2: beta2[i],
-            f1: f1[i],
-            f2: f2[i],
-            cop_dx: cop_dx[i],
-            cop_dy: cop_dy[i],
-            ..*sample
-        })
+        out.flush()?;
+        return Ok(());
+    }
+    let table = KinematicsTable::parse(path, &text)?;
+    let columns = input_columns(path, &table.table.header, flags, params)?;
+    let inputs: Vec<Inputs> = (0..table.len())
+        .map(|i| columns.inputs(table.table.row(i)))
         .collect();
     let outputs = params.evaluate_all(&inputs).map_err(|(i, e)| {
         anyhow::Error::new(e).context(format!("{}:{}", path.display(), table.line(i)))
     })?;
-    if output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto")) {
+    if storage {
         // OpenSim's storage format, for OpenSim users
         let storage = opensim::Storage {
             name: "knee evaluate".into(),
@@ -627,6 +613,68 @@ fn evaluate(
     }
     write_outputs(open_output(output)?, &table.kinematics.time, &outputs)?;
     Ok(())
+}
+
+/// `knee evaluate`'s flags that set an input for every row.
+#[derive(Clone, Copy)]
+struct InputFlags {
+    beta2: Option<f64>,
+    f1: Option<f64>,
+    f2: Option<f64>,
+}
+
+/// Where `knee evaluate` takes each input from: the kinematics columns,
+/// β2, F1 and F2 from their flags, else their optional columns, else their
+/// defaults; cop_dx and cop_dy from their columns, needed with
+/// `--grf-point inputs`.
+fn input_columns(
+    path: &Path,
+    header: &[String],
+    flags: InputFlags,
+    params: &Params,
+) -> Result<InputColumns> {
+    let [time, kinematic @ ..] = gait::kinematics_columns(path, header)?;
+    let optional = |name: &str, flag: Option<f64>, default: f64| -> Result<Source> {
+        Ok(match flag {
+            Some(v) => Source::Value(v),
+            None => {
+                gait::column(path, header, name)?.map_or(Source::Value(default), Source::Column)
+            }
+        })
+    };
+    let beta2 = optional("beta2", flags.beta2, DEFAULT_BETA2)?;
+    let f1 = optional("F1", flags.f1, 0.0)?;
+    let f2 = optional("F2", flags.f2, 0.0)?;
+    // The point where F1, F2 act, from the knee: needed with --grf-point inputs.
+    let cop = |name: &str| -> Result<Source> {
+        match gait::column(path, header, name)? {
+            Some(column) => Ok(Source::Column(column)),
+            None if params.grf_point == GrfPoint::Given => bail!(
+                "{}: --grf-point inputs needs the columns cop_dx and cop_dy (m, from the knee joint centre to where the force acts, lab axes); column {name} is missing",
+                path.display()
+            ),
+            None => Ok(Source::Value(0.0)),
+        }
+    };
+    let (cop_dx, cop_dy) = (cop("cop_dx")?, cop("cop_dy")?);
+    let [
+        theta1,
+        theta2,
+        omega1,
+        omega2,
+        alpha1,
+        alpha2,
+        hip_ax,
+        hip_ay,
+    ] = kinematic.map(Source::Column);
+    Ok(InputColumns {
+        time,
+        // In the order of Inputs::NAMES.
+        inputs: [
+            theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay, beta2, f1, f2, cop_dx,
+            cop_dy,
+        ],
+    })
 }
 
 fn main() -> Result<()> {
