@@ -347,11 +347,7 @@ pub struct PlainText<'a> {
 impl<'a> PlainText<'a> {
     /// The header and data lines of a plain file, or None for the `csv` crate.
     pub fn new(text: &'a str) -> Option<Self> {
-        if text.starts_with('\u{feff}') || text.contains('"') {
-            return None;
-        }
-        // Only \r\n: a lone \r also ends a record for the csv crate.
-        if (text.match_indices('\r')).any(|(i, _)| text.as_bytes().get(i + 1) != Some(&b'\n')) {
+        if text.starts_with('\u{feff}') || Self::lines(text.as_bytes()).is_none() {
             return None;
         }
         // The header: the first line that is neither empty nor a comment.
@@ -377,6 +373,20 @@ impl<'a> PlainText<'a> {
         }
     }
 
+    /// Whole lines of a plain file as text (valid UTF-8, no quotes, lines
+    /// ending in `\n` or `\r\n`: a lone `\r` also ends a record for the
+    /// csv crate), or None for the `csv` crate.
+    pub fn lines(bytes: &[u8]) -> Option<&str> {
+        let text = std::str::from_utf8(bytes).ok()?;
+        let lone_cr = memchr::memchr_iter(b'\r', bytes).any(|i| bytes.get(i + 1) != Some(&b'\n'));
+        (memchr::memchr(b'"', bytes).is_none() && !lone_cr).then_some(text)
+    }
+
+    /// The text after the header line.
+    pub fn body(&self) -> &'a str {
+        self.body
+    }
+
     /// The data lines in blocks of whole lines: one per core, none smaller
     /// than `min_bytes` (so a small file is one block).
     pub fn blocks(&self, min_bytes: usize) -> Vec<&'a str> {
@@ -392,13 +402,13 @@ impl<'a> PlainText<'a> {
         starts.windows(2).map(|w| &body[w[0]..w[1]]).collect()
     }
 
-    /// Calls `row` with each data row of `block` (one of [`PlainText::blocks`]),
+    /// Calls `row` with each data row of `block` (whole lines of the file,
+    /// as of [`PlainText::blocks`] or [`PlainText::lines`]),
     /// with the row's line counted from the block's start (1-based). Returns
     /// the block's number of lines; None where the `csv` crate must decide
     /// (a field that is not a plain number, a row of another width, a final
     /// comment without a line end) or where `row` returns false. Lines are
-    /// found with `memchr`, fields by a loop over the line's bytes (a search
-    /// per field costs more than the field).
+    /// found with `memchr`, fields where their numbers end.
     pub fn visit_rows(&self, block: &str, mut row: impl FnMut(u64, &[f64]) -> bool) -> Option<u64> {
         let width = self.header.len();
         let mut fields = Vec::with_capacity(width);
@@ -425,17 +435,18 @@ impl<'a> PlainText<'a> {
                 }
                 continue;
             }
-            // Fields between commas; slicing the text at ASCII commas keeps it UTF-8.
-            let line = &block[line_start..line_end];
+            let line = &bytes[line_start..line_end];
             fields.clear();
-            let mut field_start = 0;
-            for (i, byte) in line.bytes().enumerate() {
-                if byte == b',' {
-                    fields.push(parse_plain_number(&line[field_start..i])?);
-                    field_start = i + 1;
+            let mut at = 0;
+            loop {
+                let (value, end) = parse_plain_number(line, at)?;
+                fields.push(value);
+                match line.get(end) {
+                    None => break,
+                    Some(b',') => at = end + 1,
+                    Some(_) => return None,
                 }
             }
-            fields.push(parse_plain_number(&line[field_start..])?);
             if fields.len() != width || !row(count, &fields) {
                 return None;
             }
@@ -494,14 +505,30 @@ fn parse_plain_block(plain: &PlainText, block: &str) -> Option<Block> {
     Some((lines, values, count))
 }
 
-/// A field of ASCII characters: a number with optional spaces or tabs around it.
+/// The number of the field that starts at `line[at]`, with optional ASCII
+/// whitespace around it (what `str::trim_ascii` takes away), and where the
+/// field ends (at a comma or the line's end); None where the field is not
+/// one number, which Rust's `f64::from_str` takes exactly: `fast-float2`
+/// accepts what it accepts and gives the same value (a differential test),
+/// and it finds the number's end itself, so the line is read once.
 #[inline]
-fn parse_plain_number(field: &str) -> Option<f64> {
-    let field = field.trim_ascii();
-    if !field.is_ascii() {
-        return None;
-    }
-    field.parse().ok()
+fn parse_plain_number(line: &[u8], mut at: usize) -> Option<(f64, usize)> {
+    let skip_blanks = |mut at: usize| {
+        while line.get(at).is_some_and(u8::is_ascii_whitespace) {
+            at += 1;
+        }
+        at
+    };
+    at = skip_blanks(at);
+    let (value, used) = fast_float2::parse_partial::<f64, _>(&line[at..]).ok()?;
+    let number = &line[at..at + used];
+    // A NaN's sign bit as the standard library gives it.
+    let value = if value.is_nan() {
+        std::str::from_utf8(number).ok()?.parse().ok()?
+    } else {
+        value
+    };
+    Some((value, skip_blanks(at + used)))
 }
 
 fn csv_error(file: &Path, e: csv::Error) -> GaitError {
@@ -1074,6 +1101,7 @@ mod tests {
                             2 => " ".into(),
                             3 => "inf".into(),
                             4 => "\u{a0}2".into(),
+                            5 => float_like(rng),
                             _ => format!(" {:?} ", rng.random_range(-1e3..1e3)),
                         })
                         .collect();
@@ -1086,6 +1114,39 @@ mod tests {
             text.truncate(text.trim_end_matches(['\r', '\n']).len());
         }
         text
+    }
+
+    /// Up to 9 characters of those numbers are written with, spaces among them.
+    fn float_like(rng: &mut StdRng) -> String {
+        let alphabet = b"0123456789.-+eEinfatyINFATY \t";
+        (0..rng.random_range(0..10))
+            .map(|_| alphabet[rng.random_range(0..alphabet.len())] as char)
+            .collect()
+    }
+
+    /// A field's number is what the standard library's `f64::from_str`
+    /// reads in it, spaces around it trimmed, or None where it reads none.
+    #[test]
+    fn fields_are_read_as_the_standard_library_reads_them() {
+        let mut rng = StdRng::seed_from_u64(12);
+        let mut read = 0;
+        for _ in 0..300_000 {
+            let field = float_like(&mut rng);
+            let expected: Option<f64> = field.trim_ascii().parse().ok();
+            // The field alone, and before another field.
+            for line in [field.clone(), field.clone() + ",1"] {
+                let got = parse_plain_number(line.as_bytes(), 0)
+                    .filter(|&(_, end)| end == field.len())
+                    .map(|(v, _)| v);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    expected.map(f64::to_bits),
+                    "{line:?}"
+                );
+            }
+            read += usize::from(expected.is_some());
+        }
+        assert!(read > 15_000, "{read} numbers");
     }
 
     /// The block reader gives what the `csv` crate gives: the same table,

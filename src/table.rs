@@ -6,11 +6,11 @@
 //! ([`gait::read_numeric_table`]); anything else goes through the `csv`
 //! crate, whose results and messages are the reference. Writing: each value
 //! in the shortest form that reads back to the same number, exactly as
-//! Rust's `{:?}` writes it, formatted with `ryu` in parallel blocks of rows.
+//! Rust's `{:?}` writes it, formatted with `zmij`.
 
 use crate::gait::{self, GaitError, Kinematics, NumericTable, PlainText};
 use crate::model::{Coefficients, Inputs, Outputs};
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::Path;
 
 /// A kinematics CSV with its optional per-row β2, F1 and F2 columns.
@@ -103,24 +103,48 @@ pub fn output_header() -> String {
     header
 }
 
-/// The rows of [`write_outputs`] for every row of a plain table, after
-/// [`output_header`]: each block of lines read, evaluated and formatted in
-/// one pass on its own core, one output text per block, in file order.
+/// The rows of [`write_outputs`] for every row of a plain table read from
+/// `input`, after [`output_header`]: the file is read in chunks of whole
+/// lines while the chunks read before are parsed, evaluated and formatted
+/// in one pass, one chunk per core; one output text per chunk, in file
+/// order. `columns` says where the inputs are, from the header.
 ///
 /// None where the general reading must decide, which then gives the
-/// results or the error: a row the block reader leaves to the `csv` crate
-/// ([`PlainText::visit_rows`]) or a non-finite input or output (whose row
-/// [`crate::Params::evaluate_all`] names). The results are those of
-/// [`Coefficients::evaluate_unchecked`], as in `evaluate_all`.
-pub fn evaluate_plain(
-    plain: &PlainText,
-    columns: &InputColumns,
+/// results or the error: a file or a row the block reader leaves to the
+/// `csv` crate ([`PlainText`]), no `columns` for its header, or a
+/// non-finite input or output (whose row [`crate::Params::evaluate_all`]
+/// names). The results are those of [`Coefficients::evaluate_unchecked`],
+/// as in `evaluate_all`.
+pub fn evaluate_plain<R: Read>(
+    input: R,
+    columns: impl FnOnce(&[String]) -> Option<InputColumns>,
     coefficients: &Coefficients,
-) -> Option<Vec<Vec<u8>>> {
-    let evaluate_block = |block: &str| {
+) -> std::io::Result<Option<Vec<Vec<u8>>>> {
+    evaluate_plain_in_chunks(input, columns, coefficients, CHUNK_BYTES)
+}
+
+/// The size of the chunks that [`evaluate_plain`] reads.
+const CHUNK_BYTES: usize = 1 << 22;
+
+fn evaluate_plain_in_chunks<R: Read>(
+    input: R,
+    columns: impl FnOnce(&[String]) -> Option<InputColumns>,
+    coefficients: &Coefficients,
+    chunk_bytes: usize,
+) -> std::io::Result<Option<Vec<Vec<u8>>>> {
+    let mut reader = LineChunks::new(input, chunk_bytes);
+    let first = reader.next_chunk(Vec::new())?;
+    let Some(plain) = PlainText::lines(&first).and_then(PlainText::new) else {
+        return Ok(None);
+    };
+    let Some(columns) = columns(&plain.header) else {
+        return Ok(None);
+    };
+    let evaluate_chunk = |chunk: &[u8]| {
+        let lines = PlainText::lines(chunk)?;
         // The output of a row is about as long as its input.
-        let mut text = Vec::with_capacity(block.len() + block.len() / 4);
-        plain.visit_rows(block, |_, row| {
+        let mut text = Vec::with_capacity(chunk.len() + chunk.len() / 4);
+        plain.visit_rows(lines, |_, row| {
             let x = columns.inputs(row);
             if !x.to_array().iter().all(|v| v.is_finite()) {
                 return false;
@@ -134,15 +158,93 @@ pub fn evaluate_plain(
         })?;
         Some(text)
     };
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = (plain.blocks(1 << 20).into_iter())
-            .map(|block| scope.spawn(move || evaluate_block(block)))
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().expect("evaluating does not panic"))
-            .collect()
-    })
+    let cores = blocks(usize::MAX, 1);
+    let mut outputs = Vec::new();
+    // Rounds of one chunk per core, the next round read meanwhile into the
+    // buffers of the one before; the first round starts with the first
+    // chunk's lines after the header.
+    let mut spare: Vec<Vec<u8>> = Vec::new();
+    let mut round = vec![plain.body().as_bytes().to_vec()];
+    round.append(&mut reader.next_round(cores - 1, &mut spare)?);
+    while !round.is_empty() && outputs.iter().all(Option::is_some) {
+        let (texts, next) = std::thread::scope(|scope| {
+            let workers: Vec<_> = (round.iter())
+                .map(|chunk| scope.spawn(|| evaluate_chunk(chunk)))
+                .collect();
+            let next = reader.next_round(cores, &mut spare);
+            let texts: Vec<Option<Vec<u8>>> = (workers.into_iter())
+                .map(|w| w.join().expect("evaluating does not panic"))
+                .collect();
+            (texts, next)
+        });
+        outputs.extend(texts);
+        spare.append(&mut round);
+        round = next?;
+    }
+    Ok(outputs.into_iter().collect())
+}
+
+/// A reader of whole lines, in chunks of about the same size.
+struct LineChunks<R> {
+    input: R,
+    chunk_bytes: usize,
+    /// The start of a line read past the last chunk's end.
+    carry: Vec<u8>,
+    done: bool,
+}
+
+impl<R: Read> LineChunks<R> {
+    fn new(input: R, chunk_bytes: usize) -> Self {
+        LineChunks {
+            input,
+            chunk_bytes,
+            carry: Vec::new(),
+            done: false,
+        }
+    }
+
+    /// The next chunk of whole lines (the last one may lack its line end),
+    /// in `buffer`; empty at the end.
+    fn next_chunk(&mut self, mut buffer: Vec<u8>) -> std::io::Result<Vec<u8>> {
+        buffer.clear();
+        buffer.append(&mut self.carry);
+        loop {
+            // Read until the chunk is full and holds a line end.
+            if buffer.len() >= self.chunk_bytes
+                && let Some(end) = memchr::memrchr(b'\n', &buffer)
+            {
+                self.carry.extend_from_slice(&buffer[end + 1..]);
+                buffer.truncate(end + 1);
+                return Ok(buffer);
+            }
+            if self.done {
+                return Ok(buffer);
+            }
+            // Up to the chunk's size, or half a chunk more for a long line.
+            let room = (self.chunk_bytes.saturating_sub(buffer.len()))
+                .max(self.chunk_bytes / 2)
+                .max(1);
+            match (&mut self.input).take(room as u64).read_to_end(&mut buffer) {
+                Ok(0) => self.done = true,
+                Ok(_) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    /// Up to `n` chunks, in buffers taken from `spare`; none at the end.
+    fn next_round(&mut self, n: usize, spare: &mut Vec<Vec<u8>>) -> std::io::Result<Vec<Vec<u8>>> {
+        let mut round = Vec::with_capacity(n);
+        for _ in 0..n {
+            let chunk = self.next_chunk(spare.pop().unwrap_or_default())?;
+            if chunk.is_empty() {
+                break;
+            }
+            round.push(chunk);
+        }
+        Ok(round)
+    }
 }
 
 /// Writes `time` and every output per row, each value in the shortest form
@@ -212,21 +314,24 @@ pub mod shortest {
             out.extend_from_slice(format!("{v:?}").as_bytes());
             return;
         }
-        let mut buffer = ryu::Buffer::new();
+        let mut buffer = zmij::Buffer::new();
         let text = buffer.format_finite(v).as_bytes();
         // Both write the same shortest digits, in decimal notation for
         // 1e-4 <= |v| < 1e16 (and 0) and in exponential notation outside;
-        // ryu's decimal range goes down to 1e-5: there, rewrite
-        // "0.0000ddd" as "d.dde-5".
+        // zmij writes a positive exponent with its sign ("1e+16"), and its
+        // decimal range goes down to 1e-5: there, rewrite "0.0000ddd" as
+        // "d.dde-5".
         let abs = v.abs();
-        if abs < 1e-4 && abs != 0.0 && text.contains(&b'.') && !text.contains(&b'e') {
+        if abs >= 1e16 {
+            out.extend(text.iter().filter(|&&b| b != b'+'));
+        } else if abs < 1e-4 && abs != 0.0 && !text.contains(&b'e') {
             let (sign, unsigned) = match text.split_first() {
                 Some((b'-', rest)) => (&b"-"[..], rest),
                 _ => (&b""[..], text),
             };
             let digits = unsigned
                 .strip_prefix(b"0.0000")
-                .expect("ryu writes |v| in [1e-5, 1e-4) as 0.0000ddd");
+                .expect("zmij writes |v| in [1e-5, 1e-4) as 0.0000ddd");
             out.extend_from_slice(sign);
             out.push(digits[0]);
             if digits.len() > 1 {
@@ -240,7 +345,7 @@ pub mod shortest {
     }
 
     /// Whether two shortest forms of `v` may be equally close to it, where
-    /// `ryu` and the standard library choose differently (ryu the even last
+    /// `zmij` and the standard library choose differently (zmij the even last
     /// digit, the standard library the larger): only when the exact decimal
     /// expansion of `v` is one digit longer than the shortest form, so at
     /// most 18 significant digits. v = m 2^q with m odd: for q < 0 the
@@ -286,7 +391,7 @@ mod tests {
     fn shortest_is_debug_formatting() {
         let mut rng = StdRng::seed_from_u64(7);
         let mut values = vec![
-            // Two shortest forms equally close: ryu and {:?} choose differently.
+            // Two shortest forms equally close: zmij and {:?} choose differently.
             f64::from_bits(0x4308ded3a5818a92),
             0.125,
             -2.5,
@@ -397,7 +502,12 @@ mod tests {
             inputs: std::array::from_fn(|k| Source::Column(at(Inputs::NAMES[k]))),
         };
         let mut text = names.join(",") + "\n";
-        let bad = (kind, rng.random_range(0..rows.max(1) * names.len()));
+        // In an input's column: time and the extra column are not checked.
+        let input = Inputs::NAMES[rng.random_range(0..Inputs::COUNT)];
+        let bad = (
+            kind,
+            rng.random_range(0..rows.max(1)) * names.len() + at(input),
+        );
         for i in 0..rows {
             match rng.random_range(0..200) {
                 0 => text += "# a comment\n",
@@ -435,6 +545,7 @@ mod tests {
         for rows in [0, 1, 5, 40, 300, 2_000, 60_000] {
             for kind in 0..3 {
                 let (text, columns) = random_table(&mut rng, rows, kind);
+                let names = Inputs::COUNT + 2;
                 let table = gait::read_numeric_table(file, &text);
                 let general = table.as_ref().ok().and_then(|table| {
                     let inputs: Vec<Inputs> = (0..table.len())
@@ -448,14 +559,24 @@ mod tests {
                     write_outputs(&mut text, &time, &outputs).unwrap();
                     Some(text)
                 });
-                let plain = PlainText::new(&text).expect("a plain file");
-                let one_pass =
-                    evaluate_plain(&plain, &columns, &params.coefficients()).map(|blocks| {
-                        [vec![output_header().into_bytes()], blocks]
-                            .concat()
-                            .concat()
-                    });
-                assert!(one_pass == general, "{rows} rows of kind {kind}");
+                // Chunks of a few lines, of a line, of a part of a line, and the default.
+                let chunk_bytes = [1 << 10, 100, 1, CHUNK_BYTES][rng.random_range(0..4)];
+                let one_pass = evaluate_plain_in_chunks(
+                    text.as_bytes(),
+                    |header| (header.len() == names).then_some(columns.clone()),
+                    &params.coefficients(),
+                    chunk_bytes,
+                )
+                .unwrap()
+                .map(|blocks| {
+                    [vec![output_header().into_bytes()], blocks]
+                        .concat()
+                        .concat()
+                });
+                assert!(
+                    one_pass == general,
+                    "{rows} rows of kind {kind} in chunks of {chunk_bytes}"
+                );
                 assert!(
                     one_pass.is_some() == (kind == 0 || rows == 0),
                     "{rows} rows of kind {kind}"

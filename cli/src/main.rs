@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::{Bound, Coefficients};
-use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers, PlainText};
+use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers};
 use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Params};
 use transfemoral_knee::opensim;
 use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
@@ -565,15 +565,17 @@ fn evaluate(
     f2: Option<f64>,
     params: &Params,
 ) -> Result<()> {
-    let text = gait::read_text(path)?;
     let flags = InputFlags { beta2, f1, f2 };
     let storage = output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto"));
     // A plain CSV is read, evaluated and written in one pass per core; the
     // general reading below decides everything else, errors included.
     if !storage
-        && let Some(plain) = PlainText::new(&text)
-        && let Ok(columns) = input_columns(path, &plain.header, flags, params)
-        && let Some(blocks) = evaluate_plain(&plain, &columns, &params.coefficients())
+        && let Ok(file) = std::fs::File::open(path)
+        && let Ok(Some(blocks)) = evaluate_plain(
+            file,
+            |header| input_columns(path, header, flags, params).ok(),
+            &params.coefficients(),
+        )
     {
         let mut out = open_output(output)?;
         out.write_all(output_header().as_bytes())?;
@@ -583,6 +585,7 @@ fn evaluate(
         out.flush()?;
         return Ok(());
     }
+    let text = gait::read_text(path)?;
     let table = KinematicsTable::parse(path, &text)?;
     let columns = input_columns(path, &table.table.header, flags, params)?;
     let inputs: Vec<Inputs> = (0..table.len())
