@@ -18,7 +18,9 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use std::hint::black_box;
 use std::path::Path;
 use transfemoral_knee::model::{Inputs, Outputs, Params};
-use transfemoral_knee::table::{KinematicsTable, write_outputs};
+use transfemoral_knee::table::{
+    InputColumns, KinematicsTable, Source, evaluate_plain, write_outputs,
+};
 use transfemoral_knee::variables;
 
 fn model(c: &mut Criterion) {
@@ -213,6 +215,31 @@ fn knee_evaluate(c: &mut Criterion) {
             },
             BatchSize::LargeInput,
         )
+    });
+    // What `knee evaluate` does with a plain file, from its bytes in memory
+    // (time in column 0, the inputs after it): read in chunks, parse,
+    // evaluate and format in one pass per core.
+    let columns = InputColumns {
+        time: 0,
+        inputs: std::array::from_fn(|k| Source::Column(k + 1)),
+    };
+    let coefficients = params.coefficients();
+    group.bench_function("one_pass", |b| {
+        b.iter(|| {
+            let mut bytes = 0;
+            let count = |text: &mut Vec<u8>| {
+                bytes += black_box(text).len();
+                Ok(())
+            };
+            let plain = evaluate_plain(
+                text.as_bytes(),
+                |_| Some(columns.clone()),
+                &coefficients,
+                count,
+            );
+            assert!(plain.unwrap(), "a plain table");
+            bytes
+        })
     });
     group.finish();
 }

@@ -33,6 +33,8 @@ def main():
         "(e) knee evaluate, 1M rows: parse": median("e_knee_evaluate_1M_rows", "parse"),
         "(e) knee evaluate, 1M rows: model": median("e_knee_evaluate_1M_rows", "model"),
         "(e) knee evaluate, 1M rows: format": median("e_knee_evaluate_1M_rows", "format"),
+        "(e) knee evaluate, 1M rows: one pass (read, parse, evaluate, format)":
+            median("e_knee_evaluate_1M_rows", "one_pass"),
     }
     print("| benchmark | median | 95 % interval |\n|---|---|---|")
     for name, (m, lo, hi) in rows.items():
@@ -47,6 +49,8 @@ def main():
     total = parse + model + fmt
     print(f"knee evaluate split: parse {100 * parse / total:.0f} %, model {100 * model / total:.0f} %, "
           f"format {100 * fmt / total:.0f} %")
+    one_pass = rows["(e) knee evaluate, 1M rows: one pass (read, parse, evaluate, format)"][0]
+    print(f"knee evaluate in one pass: {1e9 / one_pass:.2f} M rows/s without the file system (target >= 2)")
     shapes = CRITERION / "b_call_shapes"
     if shapes.is_dir():
         print("\n| call shape (b_call_shapes) | median | / (a) |\n|---|---|---|")

@@ -103,24 +103,27 @@ pub fn output_header() -> String {
     header
 }
 
-/// The rows of [`write_outputs`] for every row of a plain table read from
-/// `input`, after [`output_header`]: the file is read in chunks of whole
-/// lines while the chunks read before are parsed, evaluated and formatted
-/// in one pass, one chunk per core; one output text per chunk, in file
-/// order. `columns` says where the inputs are, from the header.
+/// The text of [`write_outputs`] for every row of a plain table read from
+/// `input`, handed to `out` piece by piece in file order ([`output_header`]
+/// first): the file is read in chunks of whole lines while the chunks read
+/// before are parsed, evaluated and formatted in one pass, one chunk per
+/// core, and the texts of the chunks before those are handed out. `columns`
+/// says where the inputs are, from the header. `out` may take the text
+/// (`std::mem::take`) or leave it, to be reused.
 ///
-/// None where the general reading must decide, which then gives the
-/// results or the error: a file or a row the block reader leaves to the
-/// `csv` crate ([`PlainText`]), no `columns` for its header, or a
-/// non-finite input or output (whose row [`crate::Params::evaluate_all`]
-/// names). The results are those of [`Coefficients::evaluate_unchecked`],
-/// as in `evaluate_all`.
+/// Ok(false) where the general reading must decide, which then gives the
+/// results or the error, and what `out` was given is to be discarded: a
+/// file or a row the block reader leaves to the `csv` crate
+/// ([`PlainText`]), no `columns` for its header, or a non-finite input or
+/// output (whose row [`crate::Params::evaluate_all`] names). The results
+/// are those of [`Coefficients::evaluate_unchecked`], as in `evaluate_all`.
 pub fn evaluate_plain<R: Read>(
     input: R,
     columns: impl FnOnce(&[String]) -> Option<InputColumns>,
     coefficients: &Coefficients,
-) -> std::io::Result<Option<Vec<Vec<u8>>>> {
-    evaluate_plain_in_chunks(input, columns, coefficients, CHUNK_BYTES)
+    out: impl FnMut(&mut Vec<u8>) -> std::io::Result<()>,
+) -> std::io::Result<bool> {
+    evaluate_plain_in_chunks(input, columns, coefficients, out, CHUNK_BYTES)
 }
 
 /// The size of the chunks that [`evaluate_plain`] reads.
@@ -130,20 +133,22 @@ fn evaluate_plain_in_chunks<R: Read>(
     input: R,
     columns: impl FnOnce(&[String]) -> Option<InputColumns>,
     coefficients: &Coefficients,
+    mut out: impl FnMut(&mut Vec<u8>) -> std::io::Result<()>,
     chunk_bytes: usize,
-) -> std::io::Result<Option<Vec<Vec<u8>>>> {
+) -> std::io::Result<bool> {
     let mut reader = LineChunks::new(input, chunk_bytes);
     let first = reader.next_chunk(Vec::new())?;
     let Some(plain) = PlainText::lines(&first).and_then(PlainText::new) else {
-        return Ok(None);
+        return Ok(false);
     };
     let Some(columns) = columns(&plain.header) else {
-        return Ok(None);
+        return Ok(false);
     };
-    let evaluate_chunk = |chunk: &[u8]| {
+    let evaluate_chunk = |chunk: &[u8], mut text: Vec<u8>| {
         let lines = PlainText::lines(chunk)?;
         // The output of a row is about as long as its input.
-        let mut text = Vec::with_capacity(chunk.len() + chunk.len() / 4);
+        text.clear();
+        text.reserve(chunk.len() + chunk.len() / 4);
         plain.visit_rows(lines, |_, row| {
             let x = columns.inputs(row);
             if !x.to_array().iter().all(|v| v.is_finite()) {
@@ -159,29 +164,40 @@ fn evaluate_plain_in_chunks<R: Read>(
         Some(text)
     };
     let cores = blocks(usize::MAX, 1);
-    let mut outputs = Vec::new();
-    // Rounds of one chunk per core, the next round read meanwhile into the
-    // buffers of the one before; the first round starts with the first
-    // chunk's lines after the header.
-    let mut spare: Vec<Vec<u8>> = Vec::new();
+    out(&mut output_header().into_bytes())?;
+    // Rounds of one chunk per core. While a round is evaluated, the texts
+    // of the round before are handed out and the next round is read, into
+    // the buffers of the rounds before.
+    let (mut spare_chunks, mut spare_texts) = (Vec::new(), Vec::new());
     let mut round = vec![plain.body().as_bytes().to_vec()];
-    round.append(&mut reader.next_round(cores - 1, &mut spare)?);
-    while !round.is_empty() && outputs.iter().all(Option::is_some) {
-        let (texts, next) = std::thread::scope(|scope| {
+    round.append(&mut reader.next_round(cores - 1, &mut spare_chunks)?);
+    let mut texts: Vec<Vec<u8>> = Vec::new();
+    while !round.is_empty() {
+        let (evaluated, handed_out, next) = std::thread::scope(|scope| {
             let workers: Vec<_> = (round.iter())
-                .map(|chunk| scope.spawn(|| evaluate_chunk(chunk)))
+                .map(|chunk| {
+                    let text = spare_texts.pop().unwrap_or_default();
+                    scope.spawn(|| evaluate_chunk(chunk, text))
+                })
                 .collect();
-            let next = reader.next_round(cores, &mut spare);
-            let texts: Vec<Option<Vec<u8>>> = (workers.into_iter())
+            let handed_out = texts.iter_mut().try_for_each(&mut out);
+            let next = reader.next_round(cores, &mut spare_chunks);
+            let evaluated: Option<Vec<Vec<u8>>> = (workers.into_iter())
                 .map(|w| w.join().expect("evaluating does not panic"))
                 .collect();
-            (texts, next)
+            (evaluated, handed_out, next)
         });
-        outputs.extend(texts);
-        spare.append(&mut round);
+        handed_out?;
+        spare_texts.append(&mut texts);
+        let Some(evaluated) = evaluated else {
+            return Ok(false);
+        };
+        texts = evaluated;
+        spare_chunks.append(&mut round);
         round = next?;
     }
-    Ok(outputs.into_iter().collect())
+    texts.iter_mut().try_for_each(&mut out)?;
+    Ok(true)
 }
 
 /// A reader of whole lines, in chunks of about the same size.
@@ -560,19 +576,23 @@ mod tests {
                     Some(text)
                 });
                 // Chunks of a few lines, of a line, of a part of a line, and the default.
-                let chunk_bytes = [1 << 10, 100, 1, CHUNK_BYTES][rng.random_range(0..4)];
+                let chunk_bytes = match rows {
+                    0..=300 => [1 << 10, 100, 1, CHUNK_BYTES][rng.random_range(0..4)],
+                    _ => [1 << 12, 1 << 16, CHUNK_BYTES][rng.random_range(0..3)],
+                };
+                let mut written = Vec::new();
                 let one_pass = evaluate_plain_in_chunks(
                     text.as_bytes(),
                     |header| (header.len() == names).then_some(columns.clone()),
                     &params.coefficients(),
+                    |text: &mut Vec<u8>| {
+                        written.extend_from_slice(text);
+                        Ok(())
+                    },
                     chunk_bytes,
                 )
                 .unwrap()
-                .map(|blocks| {
-                    [vec![output_header().into_bytes()], blocks]
-                        .concat()
-                        .concat()
-                });
+                .then_some(written);
                 assert!(
                     one_pass == general,
                     "{rows} rows of kind {kind} in chunks of {chunk_bytes}"

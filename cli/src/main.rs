@@ -14,7 +14,7 @@ use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, P
 use transfemoral_knee::opensim;
 use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
 use transfemoral_knee::table::{
-    InputColumns, KinematicsTable, Source, evaluate_plain, output_header, write_outputs,
+    InputColumns, KinematicsTable, Source, evaluate_plain, write_outputs,
 };
 
 #[derive(Parser)]
@@ -569,21 +569,19 @@ fn evaluate(
     let storage = output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto"));
     // A plain CSV is read, evaluated and written in one pass per core; the
     // general reading below decides everything else, errors included.
-    if !storage
-        && let Ok(file) = std::fs::File::open(path)
-        && let Ok(Some(blocks)) = evaluate_plain(
+    if !storage && let Ok(file) = std::fs::File::open(path) {
+        let mut held = HeldOutput::new(output);
+        let plain = evaluate_plain(
             file,
             |header| input_columns(path, header, flags, params).ok(),
             &params.coefficients(),
-        )
-    {
-        let mut out = open_output(output)?;
-        out.write_all(output_header().as_bytes())?;
-        for block in &blocks {
-            out.write_all(block)?;
+            |text| held.take(text),
+        );
+        if let Ok(true) = plain {
+            return held.finish();
         }
-        out.flush()?;
-        return Ok(());
+        // Anything else, an I/O error too: what was held is dropped, and the
+        // general reading decides.
     }
     let text = gait::read_text(path)?;
     let table = KinematicsTable::parse(path, &text)?;
@@ -616,6 +614,89 @@ fn evaluate(
     }
     write_outputs(open_output(output)?, &table.kinematics.time, &outputs)?;
     Ok(())
+}
+
+/// Where `knee evaluate`'s one pass keeps its text until every row is
+/// evaluated, so that an error leaves the output as it was: beside a
+/// regular output file (or where it is to be), in a temporary file that
+/// then replaces it, with its permissions; otherwise (standard output, a
+/// device, a link) in memory, written at the end.
+enum HeldOutput {
+    Beside {
+        file: tempfile::NamedTempFile,
+        target: PathBuf,
+    },
+    Memory {
+        texts: Vec<Vec<u8>>,
+        target: Option<PathBuf>,
+    },
+}
+
+impl HeldOutput {
+    fn new(output: Option<&Path>) -> Self {
+        let in_memory = HeldOutput::Memory {
+            texts: Vec::new(),
+            target: output.map(Path::to_owned),
+        };
+        let Some(target) = output else {
+            return in_memory;
+        };
+        let existing = match std::fs::symlink_metadata(target) {
+            Ok(meta) if meta.file_type().is_file() => Some(meta.permissions()),
+            Ok(_) => return in_memory,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(_) => return in_memory,
+        };
+        let dir = match target.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir,
+            _ => Path::new("."),
+        };
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".knee-evaluate-").suffix(".tmp");
+        // As File::create makes it: read and write for all, less the umask.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let Ok(file) = builder.tempfile_in(dir) else {
+            return in_memory; // the general path's error says why, at the end
+        };
+        if let Some(permissions) = existing
+            && std::fs::set_permissions(file.path(), permissions).is_err()
+        {
+            return in_memory;
+        }
+        HeldOutput::Beside {
+            file,
+            target: target.to_owned(),
+        }
+    }
+
+    fn take(&mut self, text: &mut Vec<u8>) -> std::io::Result<()> {
+        match self {
+            HeldOutput::Beside { file, .. } => file.write_all(text),
+            HeldOutput::Memory { texts, .. } => {
+                texts.push(std::mem::take(text));
+                Ok(())
+            }
+        }
+    }
+
+    fn finish(self) -> Result<()> {
+        match self {
+            HeldOutput::Beside { mut file, target } => {
+                file.flush()?;
+                file.persist(&target)
+                    .with_context(|| format!("cannot write {}", target.display()))?;
+            }
+            HeldOutput::Memory { texts, target } => {
+                let mut out = open_output(target.as_deref())?;
+                for text in &texts {
+                    out.write_all(text)?;
+                }
+                out.flush()?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// `knee evaluate`'s flags that set an input for every row.

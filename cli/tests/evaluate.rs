@@ -1,7 +1,7 @@
 //! `knee evaluate` end to end: the one-pass reading of plain files against
 //! the general reading that irregular files take, and what an error leaves.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn knee(args: &[&Path]) -> std::process::Output {
@@ -12,17 +12,20 @@ fn knee(args: &[&Path]) -> std::process::Output {
         .expect("knee runs")
 }
 
-fn work_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("knee-evaluate-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// The files in a directory.
+fn files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = (std::fs::read_dir(dir).unwrap())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
 }
 
 /// Winter's gait cycle as a kinematics CSV with β2, F1 and F2 columns,
 /// repeated to several chunks of the one-pass reader (over 4 MiB).
 fn kinematics_text() -> String {
-    let dir = work_dir("inputs");
-    let inputs = dir.join("winter.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = dir.path().join("winter.csv");
     let winter = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/WinterTableA1.txt");
     let status = Command::new(env!("CARGO_BIN_EXE_knee"))
         .arg("inputs")
@@ -53,7 +56,8 @@ fn kinematics_text() -> String {
 /// pass (plain) or by the csv crate (one field quoted).
 #[test]
 fn plain_and_irregular_files_give_the_same_output() {
-    let dir = work_dir("same");
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
     let text = kinematics_text();
     assert!(text.len() > 5 << 20, "{} bytes", text.len());
     let plain = dir.join("plain.csv");
@@ -82,10 +86,12 @@ fn plain_and_irregular_files_give_the_same_output() {
 }
 
 /// A non-finite input far into the file is reported with its file and
-/// line, and the output file that was there is left as it was.
+/// line, and the output file that was there is left as it was, with no
+/// temporary file beside it.
 #[test]
 fn an_error_names_its_line_and_leaves_the_output_alone() {
-    let dir = work_dir("error");
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
     let text = kinematics_text();
     let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
     let bad = lines.len() - 10;
@@ -111,4 +117,41 @@ fn an_error_names_its_line_and_leaves_the_output_alone() {
         std::fs::read_to_string(&output).unwrap(),
         "what was there\n"
     );
+    assert_eq!(files(dir), ["bad.csv", "out.csv"]);
+}
+
+/// An output file that was there is replaced with the results and keeps
+/// its permissions; a new one is made as `File::create` makes it; the same
+/// bytes go to standard output.
+#[test]
+fn the_output_replaces_the_file_that_was_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let input = dir.join("in.csv");
+    std::fs::write(&input, kinematics_text()).unwrap();
+    let (existing, new) = (dir.join("existing.csv"), dir.join("new.csv"));
+    std::fs::write(&existing, "what was there\n").unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&existing, std::fs::Permissions::from_mode(0o640)).unwrap();
+    }
+    assert!(knee(&[&input, Path::new("-o"), &existing]).status.success());
+    assert!(knee(&[&input, Path::new("-o"), &new]).status.success());
+    let stdout = knee(&[&input]);
+    assert!(stdout.status.success());
+    let results = std::fs::read(&new).unwrap();
+    assert!(results.starts_with(b"time,tau1,"));
+    assert!(std::fs::read(&existing).unwrap() == results);
+    assert!(stdout.stdout == results);
+    assert_eq!(files(dir), ["existing.csv", "in.csv", "new.csv"]);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&existing), 0o640);
+        let plain_file = dir.join("made by File::create");
+        std::fs::File::create(&plain_file).unwrap();
+        assert_eq!(mode(&new), mode(&plain_file));
+    }
 }
