@@ -6,7 +6,9 @@
 //! ([`gait::read_numeric_table`]); anything else goes through the `csv`
 //! crate, whose results and messages are the reference. Writing: each value
 //! in the shortest form that reads back to the same number, exactly as
-//! Rust's `{:?}` writes it, formatted with `zmij`.
+//! Rust's `{:?}` writes it, formatted with `zmij`. `knee evaluate` of a
+//! plain file does all of it in one pass per row ([`evaluate_plain`]),
+//! with the general path for everything else.
 
 use crate::gait::{self, GaitError, Kinematics, NumericTable, PlainText};
 use crate::model::{Coefficients, Inputs, Outputs};
