@@ -387,6 +387,10 @@ pub mod shortest {
         if q >= 0 {
             return v.abs() >= 9007199254740992.0;
         }
+        // 5^27 > 2^62: most values end here.
+        if q < -26 {
+            return false;
+        }
         let bits_of_expansion = f64::from(64 - m.leading_zeros()) + f64::from(-q) * 5f64.log2();
         bits_of_expansion <= 62.0
     }
