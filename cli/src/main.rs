@@ -10,7 +10,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::{Bound, Coefficients};
 use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers};
-use transfemoral_knee::model::{DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Params};
+use transfemoral_knee::model::{
+    DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Params, input_index,
+};
 use transfemoral_knee::opensim;
 use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
 use transfemoral_knee::table::{
@@ -741,24 +743,17 @@ fn input_columns(
         }
     };
     let (cop_dx, cop_dy) = (cop("cop_dx")?, cop("cop_dy")?);
-    let [
-        theta1,
-        theta2,
-        omega1,
-        omega2,
-        alpha1,
-        alpha2,
-        hip_ax,
-        hip_ay,
-    ] = kinematic.map(Source::Column);
-    Ok(InputColumns {
-        time,
-        // In the order of Inputs::NAMES.
-        inputs: [
-            theta1, theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay, beta2, f1, f2, cop_dx,
-            cop_dy,
-        ],
-    })
+    // The kinematics columns first, in the order of Inputs::NAMES.
+    let mut inputs = [Source::Value(0.0); Inputs::COUNT];
+    for (input, column) in inputs.iter_mut().zip(kinematic) {
+        *input = Source::Column(column);
+    }
+    inputs[input_index::BETA2] = beta2;
+    inputs[input_index::F1] = f1;
+    inputs[input_index::F2] = f2;
+    inputs[input_index::COP_DX] = cop_dx;
+    inputs[input_index::COP_DY] = cop_dy;
+    Ok(InputColumns { time, inputs })
 }
 
 fn main() -> Result<()> {
