@@ -347,7 +347,7 @@ pub struct PlainText<'a> {
 impl<'a> PlainText<'a> {
     /// The header and data lines of a plain file, or None for the `csv` crate.
     pub fn new(text: &'a str) -> Option<Self> {
-        if text.starts_with('\u{feff}') || Self::lines(text.as_bytes()).is_none() {
+        if text.starts_with('\u{feff}') || !Self::is_plain(text) {
             return None;
         }
         // The header: the first line that is neither empty nor a comment.
@@ -377,9 +377,16 @@ impl<'a> PlainText<'a> {
     /// ending in `\n` or `\r\n`: a lone `\r` also ends a record for the
     /// csv crate), or None for the `csv` crate.
     pub fn lines(bytes: &[u8]) -> Option<&str> {
-        let text = std::str::from_utf8(bytes).ok()?;
+        std::str::from_utf8(bytes)
+            .ok()
+            .filter(|text| Self::is_plain(text))
+    }
+
+    /// No quotes, and every `\r` before a `\n`.
+    fn is_plain(text: &str) -> bool {
+        let bytes = text.as_bytes();
         let lone_cr = memchr::memchr_iter(b'\r', bytes).any(|i| bytes.get(i + 1) != Some(&b'\n'));
-        (memchr::memchr(b'"', bytes).is_none() && !lone_cr).then_some(text)
+        memchr::memchr(b'"', bytes).is_none() && !lone_cr
     }
 
     /// The text after the header line.
@@ -920,21 +927,27 @@ impl Kinematics {
 
     /// The kinematics columns of a table read by [`read_numeric_table`].
     pub fn from_table(path: &Path, table: &NumericTable) -> Result<Self, GaitError> {
-        let columns: Vec<Vec<f64>> = (kinematics_columns(path, &table.header)?.into_iter())
-            .map(|i| table.column(i))
-            .collect();
-        let mut it = columns.into_iter();
-        let mut next = || it.next().expect("nine columns");
+        let [
+            time,
+            theta1,
+            theta2,
+            omega1,
+            omega2,
+            alpha1,
+            alpha2,
+            hip_ax,
+            hip_ay,
+        ] = kinematics_columns(path, &table.header)?.map(|i| table.column(i));
         Ok(Kinematics {
-            time: next(),
-            theta1: next(),
-            theta2: next(),
-            omega1: next(),
-            omega2: next(),
-            alpha1: next(),
-            alpha2: next(),
-            hip_ax: next(),
-            hip_ay: next(),
+            time,
+            theta1,
+            theta2,
+            omega1,
+            omega2,
+            alpha1,
+            alpha2,
+            hip_ax,
+            hip_ay,
         })
     }
 }

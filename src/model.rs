@@ -279,10 +279,7 @@ impl Params {
     /// Evaluates the model at one sample. Non-finite inputs, and non-finite
     /// results of finite inputs, are errors naming the quantity.
     pub fn evaluate(&self, x: &Inputs) -> Result<Outputs, ModelError> {
-        x.check_finite()?;
-        let out = self.evaluate_unchecked(x);
-        out.check_finite()?;
-        Ok(out)
+        self.coefficients().evaluate(x)
     }
 
     /// [`Params::evaluate`] at many samples; an error gives the index of
@@ -290,12 +287,7 @@ impl Params {
     pub fn evaluate_all(&self, xs: &[Inputs]) -> Result<Vec<Outputs>, (usize, ModelError)> {
         let coefficients = self.coefficients();
         (xs.iter().enumerate())
-            .map(|(i, x)| {
-                x.check_finite().map_err(|e| (i, e))?;
-                let out = coefficients.evaluate_unchecked(x);
-                out.check_finite().map_err(|e| (i, e))?;
-                Ok(out)
-            })
+            .map(|(i, x)| coefficients.evaluate(x).map_err(|e| (i, e)))
             .collect()
     }
 
@@ -611,6 +603,16 @@ pub struct Coefficients {
 }
 
 impl Coefficients {
+    /// [`Params::evaluate`] with these products: non-finite inputs, and
+    /// non-finite results of finite inputs, are errors naming the quantity.
+    #[inline]
+    pub fn evaluate(&self, x: &Inputs) -> Result<Outputs, ModelError> {
+        x.check_finite()?;
+        let out = self.evaluate_unchecked(x);
+        out.check_finite()?;
+        Ok(out)
+    }
+
     /// The model at one sample, without checking for non-finite values.
     #[inline]
     pub fn evaluate_unchecked(&self, x: &Inputs) -> Outputs {

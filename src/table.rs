@@ -23,7 +23,7 @@ pub struct KinematicsTable {
 
 impl KinematicsTable {
     /// Reads a kinematics CSV file (columns by name, in any order; extra
-    /// columns are kept for [`KinematicsTable::column`]): the one reader of
+    /// columns are kept in `table`, for per-row inputs): the one reader of
     /// the kinematics format.
     pub fn read(path: &Path) -> Result<Self, GaitError> {
         Self::parse(path, &gait::read_text(path)?)
@@ -50,18 +50,17 @@ impl KinematicsTable {
     pub fn line(&self, i: usize) -> u64 {
         self.table.lines[i]
     }
+}
 
-    /// A column by name, if present.
-    pub fn column(&self, path: &Path, name: &str) -> Result<Option<Vec<f64>>, GaitError> {
-        Ok(gait::column(path, &self.table.header, name)?.map(|i| self.table.column(i)))
-    }
+/// The number of cores this process may use.
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |c| c.get())
 }
 
 /// How many blocks a job of `n` items is split into: one per core, and
 /// none smaller than `min_block` items.
 pub fn blocks(n: usize, min_block: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    cores.min(n / min_block.max(1)).max(1)
+    cores().min(n / min_block.max(1)).max(1)
 }
 
 /// Where one model input comes from in each row of a table.
@@ -118,7 +117,7 @@ pub fn output_header() -> String {
 /// file or a row the block reader leaves to the `csv` crate
 /// ([`PlainText`]), no `columns` for its header, or a non-finite input or
 /// output (whose row [`crate::Params::evaluate_all`] names). The results
-/// are those of [`Coefficients::evaluate_unchecked`], as in `evaluate_all`.
+/// are those of [`Coefficients::evaluate`], as in `evaluate_all`.
 pub fn evaluate_plain<R: Read>(
     input: R,
     columns: impl FnOnce(&[String]) -> Option<InputColumns>,
@@ -140,7 +139,7 @@ fn evaluate_plain_in_chunks<R: Read>(
 ) -> std::io::Result<bool> {
     let mut reader = LineChunks::new(input, chunk_bytes);
     let first = reader.next_chunk(Vec::new())?;
-    let Some(plain) = PlainText::lines(&first).and_then(PlainText::new) else {
+    let Some(plain) = std::str::from_utf8(&first).ok().and_then(PlainText::new) else {
         return Ok(false);
     };
     let Some(columns) = columns(&plain.header) else {
@@ -152,20 +151,15 @@ fn evaluate_plain_in_chunks<R: Read>(
         text.clear();
         text.reserve(chunk.len() + chunk.len() / 4);
         plain.visit_rows(lines, |_, row| {
-            let x = columns.inputs(row);
-            if !x.to_array().iter().all(|v| v.is_finite()) {
+            let Ok(out) = coefficients.evaluate(&columns.inputs(row)) else {
                 return false;
-            }
-            let out = coefficients.evaluate_unchecked(&x);
-            if !out.to_array().iter().all(|v| v.is_finite()) {
-                return false;
-            }
+            };
             format_row(&mut text, row[columns.time], &out);
             true
         })?;
         Some(text)
     };
-    let cores = blocks(usize::MAX, 1);
+    let cores = cores();
     out(&mut output_header().into_bytes())?;
     // Rounds of one chunk per core. While a round is evaluated, the texts
     // of the round before are handed out and the next round is read, into
