@@ -927,27 +927,19 @@ impl Kinematics {
 
     /// The kinematics columns of a table read by [`read_numeric_table`].
     pub fn from_table(path: &Path, table: &NumericTable) -> Result<Self, GaitError> {
-        let [
-            time,
-            theta1,
-            theta2,
-            omega1,
-            omega2,
-            alpha1,
-            alpha2,
-            hip_ax,
-            hip_ay,
-        ] = kinematics_columns(path, &table.header)?.map(|i| table.column(i));
+        let mut columns =
+            (kinematics_columns(path, &table.header)?.into_iter()).map(|i| table.column(i));
+        let mut next = || columns.next().expect("nine columns");
         Ok(Kinematics {
-            time,
-            theta1,
-            theta2,
-            omega1,
-            omega2,
-            alpha1,
-            alpha2,
-            hip_ax,
-            hip_ay,
+            time: next(),
+            theta1: next(),
+            theta2: next(),
+            omega1: next(),
+            omega2: next(),
+            alpha1: next(),
+            alpha2: next(),
+            hip_ax: next(),
+            hip_ay: next(),
         })
     }
 }
