@@ -5,6 +5,9 @@
 //! not change the state; OK outputs are finite; the state machine follows
 //! the FMI 2.0 tables (restated here, independently of `src/instance.rs`).
 //!
+//! A second property: every state such a sequence reaches serializes and
+//! reads back to the same bytes (30 000 sequences).
+//!
 //! `PROPTEST_CASES` sets the number of sequences (default 100 000 here);
 //! the seed is fixed unless `PROPTEST_RNG_SEED` is given (`random`: soak).
 
@@ -235,9 +238,11 @@ impl Harness {
         );
         if status == 1 {
             // a read of a non-finite output in Co-Simulation (where the
-            // standard leaves fmi2Discard to fmi2DoStep): values written, a warning
+            // standard leaves fmi2Discard to fmi2DoStep), or a non-finite
+            // directional derivative in either interface (FMI 2.0.4 section
+            // 2.1.3 allows it no fmi2Discard): values written, a warning
             prop_assert!(
-                self.cs && matches!(op, Op::GetReal(_) | Op::Derivative(..)),
+                (self.cs && matches!(op, Op::GetReal(_))) || matches!(op, Op::Derivative(..)),
                 "{op:?} warned"
             );
             return Ok(());
@@ -255,8 +260,7 @@ impl Harness {
         if status == 2 {
             // only a step, or in Model Exchange an output evaluation, may be discarded
             prop_assert!(
-                matches!(op, Op::DoStep(..))
-                    || (!self.cs && matches!(op, Op::GetReal(_) | Op::Derivative(..))),
+                matches!(op, Op::DoStep(..)) || (!self.cs && matches!(op, Op::GetReal(_))),
                 "{op:?} discarded"
             );
             if matches!(op, Op::DoStep(..)) {
@@ -284,6 +288,51 @@ impl Harness {
     }
 }
 
+impl Harness {
+    /// The instance's state serialized, read back into a fresh instance of
+    /// the same interface, and serialized again from there (as read, and
+    /// once more after fmi2SetFMUstate and fmi2GetFMUstate): the same bytes.
+    fn state_round_trips_exactly(&self) -> Result<(), TestCaseError> {
+        // SAFETY: live instances; every buffer has the stated length; each
+        // state is freed once by the instance that made it.
+        unsafe {
+            let serialized =
+                |c: fmi2Component, s: fmi2FMUstate| -> Result<Vec<u8>, TestCaseError> {
+                    let mut size = 0usize;
+                    prop_assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), 0);
+                    let mut bytes = vec![0 as fmi2Byte; size];
+                    prop_assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), 0);
+                    Ok(bytes.iter().map(|&b| b as u8).collect())
+                };
+            let mut state = null_mut();
+            prop_assert_eq!(fmi2GetFMUstate(self.c, &mut state), 0, "in {:?}", self.st);
+            let bytes = serialized(self.c, state);
+            fmi2FreeFMUstate(self.c, &mut state);
+            let bytes = bytes?;
+            let fresh = common::instantiate("fresh", self.cs as i32);
+            let mut back = null_mut();
+            let status =
+                fmi2DeSerializeFMUstate(fresh, bytes.as_ptr().cast(), bytes.len(), &mut back);
+            let outcome = (|| {
+                prop_assert_eq!(status, 0, "a state in {:?} was not read back", self.st);
+                prop_assert_eq!(&serialized(fresh, back)?, &bytes);
+                prop_assert_eq!(fmi2SetFMUstate(fresh, back), 0);
+                let mut again = null_mut();
+                prop_assert_eq!(fmi2GetFMUstate(fresh, &mut again), 0);
+                let again_bytes = serialized(fresh, again);
+                fmi2FreeFMUstate(fresh, &mut again);
+                prop_assert_eq!(&again_bytes?, &bytes);
+                Ok(())
+            })();
+            if !back.is_null() {
+                fmi2FreeFMUstate(fresh, &mut back);
+            }
+            fmi2FreeInstance(fresh);
+            outcome
+        }
+    }
+}
+
 impl Drop for Harness {
     fn drop(&mut self) {
         // SAFETY: the state and the instance are freed once.
@@ -304,6 +353,43 @@ proptest! {
         let mut h = Harness::new(cs);
         for op in &ops {
             h.apply(op)?;
+        }
+    }
+}
+
+/// Operations that lead to the states that are hard to serialize: the
+/// `differentiate` mode (θ samples with their times), input derivatives of
+/// β2 that a step would extrapolate below 0, start times moved back and
+/// forth, Model Exchange's time past the stop time.
+fn state_making_op() -> impl Strategy<Value = Op> {
+    let derivative_source = common::vr("derivative_source");
+    let theta = common::vr("theta1");
+    let beta2 = common::vr("beta2");
+    prop_oneof![
+        6 => any_op(),
+        2 => (1i32..4).prop_map(move |code| Op::SetInteger(derivative_source, code)),
+        2 => (-3.0..3.0f64).prop_map(move |x| Op::SetReal(vec![theta], vec![x])),
+        1 => (0.0..1.0f64).prop_map(move |x| Op::SetReal(vec![beta2], vec![x])),
+        2 => (prop_oneof![Just(-1.0), Just(5.0), Just(1.0), -2.0..2.0f64]).prop_map(Op::Setup),
+        1 => (1i32..3, -5.0..5.0f64).prop_map(move |(order, x)| Op::InputDerivative(beta2, order, x)),
+        1 => (1i32..3, -5.0..5.0f64).prop_map(move |(order, x)| Op::InputDerivative(theta, order, x)),
+        2 => (Just(0.0), prop_oneof![0.001..0.5f64, 0.5..2.0f64]).prop_map(|(dt, h)| Op::DoStep(dt, h)),
+        1 => (0.0..3.0f64).prop_map(Op::SetTime),
+    ]
+}
+
+proptest! {
+    #![proptest_config(common::proptest_config(30_000))]
+
+    /// Every state a legal or illegal call sequence reaches serializes, reads
+    /// back into a fresh instance and serializes to the same bytes.
+    #[test]
+    fn every_reachable_state_reads_back_to_the_same_bytes(cs in any::<bool>(), ops in prop::collection::vec(state_making_op(), 1..16)) {
+        let mut h = Harness::new(cs);
+        h.state_round_trips_exactly()?;
+        for op in &ops {
+            h.apply(op)?;
+            h.state_round_trips_exactly()?;
         }
     }
 }

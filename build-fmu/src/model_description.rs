@@ -365,7 +365,9 @@ pub fn model_description() -> String {
         "completedIntegratorStepNotNeeded",
         flag(c.completed_integrator_step_not_needed),
     ));
-    empty(&mut w, "ModelExchange", &me);
+    if c.model_exchange {
+        empty(&mut w, "ModelExchange", &me);
+    }
     let mut cs = common.to_vec();
     cs.extend([
         (

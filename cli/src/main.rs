@@ -8,6 +8,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use transfemoral_knee::analysis::{Bound, Coefficients};
 use transfemoral_knee::gait::{self, GaitEvents, Kinematics, Markers};
 use transfemoral_knee::model::{
@@ -756,8 +757,28 @@ fn input_columns(
     Ok(InputColumns { time, inputs })
 }
 
-fn main() -> Result<()> {
-    match run(Cli::parse()) {
+/// A user's error is the message and exit code 1: anyhow's report would add
+/// a backtrace whenever `RUST_BACKTRACE` is set, which reads as a crash.
+/// (A panic, which must not happen, still prints its own.)
+fn main() -> ExitCode {
+    match outcome(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            let mut causes = e.chain().skip(1).peekable();
+            if causes.peek().is_some() {
+                eprintln!("\nCaused by:");
+                for (i, cause) in causes.enumerate() {
+                    eprintln!("    {i}: {cause}");
+                }
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn outcome(cli: Cli) -> Result<()> {
+    match run(cli) {
         // A closed pipe (`knee ... | head`) is not an error.
         Err(e)
             if e.chain().any(|c| {

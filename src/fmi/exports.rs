@@ -389,6 +389,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "fmi2Instantiate: fmuGUID {guid} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds"
             ));
         }
+        if let Some(why) = super::instance::interface_refusal::<Exported>(interface) {
+            return fail(why);
+        }
         // The resources folder (None when the importer gives no file URI;
         // a model that needs it says so).
         let resources = if fmuResourceLocation.is_null() {

@@ -24,6 +24,10 @@ pub struct Context {
 /// the documentation and the code read them here.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Capabilities {
+    /// Whether the model can be instantiated as Model Exchange (every model
+    /// here is Co-Simulation; one without a continuous-time form, such as a
+    /// played record, is Co-Simulation only).
+    pub model_exchange: bool,
     /// Highest order of fmi2GetRealOutputDerivatives (0: none).
     pub max_output_derivative_order: u32,
     /// Highest order fmi2SetRealInputDerivatives accepts (0: none).
@@ -55,6 +59,10 @@ pub trait Model: Clone + Sized + 'static {
     fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String>;
     /// fmi2Reset: back to the start values, keeping what `instantiate` loaded.
     fn reset(&mut self);
+    /// fmi2SetupExperiment moved the time to the start time `ctx.time`
+    /// (before initialization): what the model recorded against the time
+    /// before is not of this run. Nothing by default.
+    fn experiment_set_up(&mut self, _ctx: &Context) {}
     /// fmi2EnterInitializationMode: the run starts at `ctx.time`.
     fn enter_initialization(&mut self, ctx: &Context);
     /// fmi2ExitInitializationMode: the parameters are checked and fixed.

@@ -7,9 +7,11 @@ use std::path::PathBuf;
 
 /// The folder a resource URI names, or None when it is not a `file` URI.
 pub fn resource_path(uri: &str) -> Option<PathBuf> {
+    // Schemes are case-insensitive (RFC 3986 section 3.1): `File:` too.
     let rest = uri
-        .strip_prefix("file:")
-        .or_else(|| uri.strip_prefix("FILE:"))?;
+        .get(..5)
+        .filter(|scheme| scheme.eq_ignore_ascii_case("file:"))
+        .map(|_| &uri[5..])?;
     // file://host/path: only the local host is a folder here.
     let path = match rest.strip_prefix("//") {
         Some(after) => {
@@ -74,6 +76,14 @@ mod tests {
             p("file:///C:/Users/x/resources").as_deref(),
             Some("C:/Users/x/resources")
         );
+        for scheme in ["File", "FILE", "fiLE"] {
+            assert_eq!(
+                p(&format!("{scheme}:///tmp/fmu/resources")).as_deref(),
+                Some("/tmp/fmu/resources")
+            );
+        }
+        assert_eq!(p("fil"), None);
+        assert_eq!(p("filé:///x"), None);
         assert_eq!(p("file://server/share"), None);
         assert_eq!(p("http://example/x"), None);
         assert_eq!(p("file:///bad%zz"), None);

@@ -231,9 +231,12 @@ impl Knee {
 
     /// A read whose values include a non-finite output: every value is
     /// written; the status says the inputs are outside the model's domain.
-    /// Model Exchange returns fmi2Discard (the standard's case of a function
-    /// outside its domain); Co-Simulation returns fmi2Warning, since there
-    /// the standard leaves fmi2Discard to fmi2DoStep, which discards the step.
+    /// fmi2GetReal in Model Exchange returns fmi2Discard (the standard's case
+    /// of a function outside its domain: the integrator retries with a
+    /// smaller step). Everything else returns fmi2Warning: FMI 2.0.4 section
+    /// 2.1.3 lists the functions that may return fmi2Discard, and
+    /// fmi2GetDirectionalDerivative is not among them; in Co-Simulation it
+    /// leaves fmi2Discard to fmi2DoStep, which discards the step.
     #[cold]
     #[inline(never)]
     pub(super) fn non_finite_read(
@@ -255,9 +258,9 @@ impl Knee {
             describe(vr),
             describe_inputs(&self.effective_inputs())
         );
-        match ctx.interface {
-            InterfaceType::ModelExchange => Failure::discard(message),
-            InterfaceType::CoSimulation => Failure::warning(message),
+        match (ctx.interface, f) {
+            (InterfaceType::ModelExchange, Function::GetReal) => Failure::discard(message),
+            _ => Failure::warning(message),
         }
     }
 

@@ -152,4 +152,40 @@ mod tests {
         // tau2_grf = −L2 (F1 cos θ2 + F2 sin θ2) with F1 = F2 = 0
         assert_eq!(out[0], 0.0);
     }
+
+    /// An overflowing derivative is a Warning in both interfaces: FMI 2.0.4
+    /// section 2.1.3 does not list fmi2GetDirectionalDerivative among the
+    /// functions that may return fmi2Discard. fmi2GetReal in Model Exchange
+    /// may, and does.
+    #[test]
+    fn an_overflowing_derivative_is_a_warning_in_either_interface() {
+        for interface in [InterfaceType::ModelExchange, InterfaceType::CoSimulation] {
+            let ctx = Context {
+                interface,
+                state: ModelState::EventMode,
+                time: 0.0,
+            };
+            let mut knee = Knee::new();
+            knee.exit_initialization(&ctx).unwrap();
+            knee.inputs[crate::model::input_index::THETA1] = 0.5;
+            knee.inputs[crate::model::input_index::OMEGA1] = 1e200;
+            let mut out = [0.0];
+            let failure = knee
+                .derivative(&ctx, &[vr("tau2")], &[vr("omega1")], &[1e300], &mut out)
+                .unwrap_err();
+            assert_eq!(failure.status, Status::Warning, "{interface:?}");
+            assert!(
+                failure.message.contains("not finite"),
+                "{}",
+                failure.message
+            );
+            let mut value = [0.0];
+            let read = knee.get_real(&ctx, &[vr("tau2")], &mut value).unwrap_err();
+            let expected = match interface {
+                InterfaceType::ModelExchange => Status::Discard,
+                InterfaceType::CoSimulation => Status::Warning,
+            };
+            assert_eq!(read.status, expected);
+        }
+    }
 }

@@ -32,6 +32,7 @@ use crate::variables::{self, DerivativeSource, Kind, Storage, VARIABLES};
 /// The knee FMU's capabilities (modelDescription.xml, the documentation and
 /// the code read them here).
 pub const CAPABILITIES: Capabilities = Capabilities {
+    model_exchange: true,
     max_output_derivative_order: 0,
     max_input_derivative_order: 2,
     can_interpolate_inputs: true,
@@ -190,6 +191,12 @@ impl Model for Knee {
 
     fn reset(&mut self) {
         *self = Knee::new();
+    }
+
+    /// θ samples set before the start time moved are not of the run: the
+    /// newest θ is the one sample, at the start time.
+    fn experiment_set_up(&mut self, ctx: &Context) {
+        self.history = History::starting_at(ctx.time);
     }
 
     fn enter_initialization(&mut self, ctx: &Context) {

@@ -8,7 +8,7 @@ use super::{CAPABILITIES, Knee, derivative_source};
 use crate::fmi::instance::{CallResult, Failure, Function, Status};
 use crate::model::Inputs;
 use crate::model::input_index::{THETA1, THETA2};
-use crate::variables::{DerivativeSource, Storage, VARIABLES};
+use crate::variables::{DerivativeSource, INPUT_BLOCK, Storage, VARIABLES};
 
 /// True when every value is finite; branch-free, so it vectorizes.
 #[inline]
@@ -29,6 +29,36 @@ pub(super) fn no_output_derivatives(vrs: &[u32], orders: &[i32]) -> CallResult {
             CAPABILITIES.max_output_derivative_order
         ))),
     }
+}
+
+/// An input that the step would take outside its declared range (β2 below
+/// 0, extrapolated by its derivatives): a Discard of the step, which
+/// changes nothing. The FMU refuses such a value from fmi2SetReal, so it
+/// cannot compute with it either; clamping would compute with another
+/// input than the master's without the master asking. fmi2Discard is the
+/// standard's answer for a step the slave could not complete: the master
+/// may roll back (fmi2SetFMUstate) and take a shorter step, over which the
+/// extrapolation stays in range. docs/reliability.md, "Inputs that leave
+/// their range over a step".
+#[cold]
+#[inline(never)]
+fn out_of_range(x: &Inputs, h: f64, end: f64) -> Option<Failure> {
+    let values = x.to_array();
+    let i = (0..Inputs::COUNT)
+        .find(|&i| !(INPUT_BLOCK.min[i] <= values[i] && values[i] <= INPUT_BLOCK.max[i]))?;
+    let bound = |b: f64| match b {
+        f64::MIN => "-inf".to_string(),
+        f64::MAX => "inf".to_string(),
+        b => format!("{b:?}"),
+    };
+    Some(Failure::discard(format!(
+        "{}: {} would be {:?} at the step's end t = {end:?} (extrapolated by its input derivatives over h = {h:?}), outside its range [{}, {}]: the step is discarded and nothing changed; roll back and take a shorter step, or set input derivatives that keep it in range",
+        Function::DoStep.name(),
+        Inputs::NAMES[i],
+        values[i],
+        bound(INPUT_BLOCK.min[i]),
+        bound(INPUT_BLOCK.max[i]),
+    )))
 }
 
 impl Knee {
@@ -83,6 +113,9 @@ impl Knee {
             &derivatives,
             &history,
         );
+        if let Some(failure) = out_of_range(&x, h, end) {
+            return Err(failure);
+        }
         let out = self.evaluate(&x).to_array();
         if !all_finite(&out) {
             return Err(self.non_finite_step(&x));
@@ -201,6 +234,29 @@ mod tests {
             failure.message
         );
         assert_eq!(knee, before);
+    }
+
+    #[test]
+    fn an_input_extrapolated_out_of_its_range_discards_the_step() {
+        use crate::model::input_index::BETA2;
+        let mut knee = stepping();
+        knee.inputs[BETA2] = 0.3;
+        let beta2 = crate::variables::input_value_reference(BETA2);
+        knee.write_input_derivatives(&[beta2], &[1], &[-1.0])
+            .unwrap();
+        let before = knee;
+        let failure = knee.step(1.0, 1.0).unwrap_err();
+        assert_eq!(failure.status, Status::Discard);
+        assert!(
+            failure.message.contains("beta2 would be -0.7")
+                && failure.message.contains("[0.0, inf]"),
+            "{}",
+            failure.message
+        );
+        assert_eq!(knee, before);
+        // A step short enough stays in range: to 0.0 exactly.
+        knee.step(0.3, 0.3).unwrap();
+        assert!(knee.inputs[BETA2].abs() < 1e-15);
     }
 
     #[test]

@@ -21,6 +21,7 @@ pub struct GaitPlayback {
 }
 
 const CAPABILITIES: Capabilities = Capabilities {
+    model_exchange: false,
     max_output_derivative_order: 2,
     max_input_derivative_order: 0,
     can_interpolate_inputs: false,

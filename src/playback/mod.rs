@@ -13,6 +13,7 @@
 pub mod fmu;
 pub mod variables;
 
+use crate::fmi::instance::time_tolerance;
 use crate::gait::{read_numeric_table, read_text};
 use std::path::Path;
 
@@ -142,10 +143,23 @@ impl Record {
     }
 
     /// Column `c` at time `t`: value and its first two derivatives.
+    ///
+    /// A time within [`time_tolerance`] of a sample is that sample's time: a
+    /// master's time grid adds up steps and lands an ulp or a few below the
+    /// sample it means, which `hold` would turn into the previous row. At a
+    /// sample the derivatives are those of the interval after it (from the
+    /// right), the first sample included; before the first and from the
+    /// last sample on the record is held, derivatives 0.
     pub fn at(&self, c: usize, t: f64, how: Interpolation) -> Sample {
         let (time, y) = (&self.time, &self.columns[c]);
         let n = time.len();
-        if t <= time[0] {
+        // The first sample after t, and t moved onto it when it is that instant.
+        let next = time.partition_point(|&s| s <= t);
+        let t = match time.get(next) {
+            Some(&s) if s - t <= time_tolerance(s, t) => s,
+            _ => t,
+        };
+        if t < time[0] {
             return [y[0], 0.0, 0.0];
         }
         if t >= time[n - 1] {
@@ -231,6 +245,36 @@ mod tests {
     /// The spline against a hand solution: through (0, 0), (1, 1), (2, 0)
     /// with zero end curvature, the middle curvature M1 solves
     /// (h0 + h1)/3 M1 = (y2 − y1)/h1 − (y1 − y0)/h0, i.e. 2/3 M1 = −2.
+    /// A master's time an ulp or a few below a sample's is that sample; the
+    /// first sample's slope is its interval's, as every other sample's.
+    #[test]
+    fn a_time_at_a_sample_to_rounding_is_the_sample() {
+        let dt = 0.0143;
+        let t: Vec<f64> = (0..106).map(|k| k as f64 * dt).collect();
+        let y: Vec<f64> = (0..106).map(|k| k as f64).collect();
+        let r = record(t.clone(), y);
+        let mut accumulated = 0.0;
+        for (k, &sample) in t.iter().enumerate() {
+            for time in [
+                sample,
+                f64::from_bits(sample.to_bits().saturating_sub(3)),
+                accumulated,
+            ] {
+                assert_eq!(r.at(0, time, Interpolation::Hold)[0], k as f64, "{time:?}");
+            }
+            accumulated += dt;
+        }
+        // Halfway between samples is not a sample.
+        assert_eq!(r.at(0, 0.5 * dt, Interpolation::Hold)[0], 0.0);
+        let first = r.at(0, 0.0, Interpolation::Linear);
+        let later = r.at(0, dt, Interpolation::Linear);
+        assert_eq!(first[1], later[1]);
+        assert!((first[1] - 1.0 / dt).abs() < 1e-9);
+        // Before the record and from its last sample on: held.
+        assert_eq!(r.at(0, -1.0, Interpolation::Linear), [0.0, 0.0, 0.0]);
+        assert_eq!(r.at(0, t[105], Interpolation::Linear), [105.0, 0.0, 0.0]);
+    }
+
     #[test]
     fn the_natural_spline_by_hand() {
         let r = record(vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 0.0]);

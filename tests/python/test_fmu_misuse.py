@@ -345,7 +345,7 @@ def test_empty_instance_names_are_refused(fmu):
             opened.fmu.freeLibrary()
 
 
-def test_the_stop_time_tolerance_is_relative_to_the_time_scale(fmu):
+def test_the_stop_time_tolerance_is_relative_to_the_time_scale_in_co_simulation(fmu):
     for kind in ("CoSimulation", "ModelExchange"):
         opened = Opened(fmu, kind=kind)
         try:
@@ -359,10 +359,11 @@ def test_the_stop_time_tolerance_is_relative_to_the_time_scale(fmu):
                 # rounding of the grid (an ulp) is accepted
                 opened.fmu.doStep(0.0, 0.001 * (1 + 2e-16))
             else:
+                # Model Exchange goes past the stop time: integrators step
+                # past the end and interpolate back (docs/reliability.md)
                 set_time = opened.raw("fmi2SetTime")
                 set_time.argtypes = [c_void_p, c_double]
-                assert set_time(opened.fmu.component, 0.002) == ERROR
-                assert "stopTime" in opened.last_message()
+                assert set_time(opened.fmu.component, 0.002) == OK
                 assert set_time(opened.fmu.component, 0.001) == OK
         finally:
             opened.close()

@@ -1,11 +1,19 @@
 """A gait lab's trial through `knee analyze`, against OpenSim 4.6's inverse
-dynamics (the pinned `opensim` package) on subject01_walk1: OpenSim's IK and
-ID run here with the trial's own setups over the whole trial (through
-examples/opensim_joint_centres.py, which places OpenSim's model in each IK
-frame for the joint centres); the knee model gets those joint centres, the
-right foot's measured force at its centre of pressure and the scaled model's
-segments. The gait events, the stride windows and the RMSE are computed here
-with numpy from the files, not taken from `knee analyze`.
+dynamics (the pinned `opensim` package) on subject01_walk1. OpenSim's IK and
+ID are run with the trial's own setups over the whole trial by
+examples/opensim_joint_centres.py (which places OpenSim's model in each IK
+frame for the joint centres); its outputs are committed in
+data/opensim-subject01/derived/. The knee model gets those joint centres,
+the right foot's measured force at its centre of pressure and the scaled
+model's segments. The gait events, the stride windows and the RMSE are
+computed here with numpy from the files, not taken from `knee analyze`.
+
+Two paths, so that the tests hold on any CPU: the figures (and
+docs/real-data.md's table) come from the committed files, a deterministic
+path through this project's code; a fresh OpenSim run here is compared with
+the committed files within tolerances that mean something physically (an
+optimizer's last digits depend on the CPU and its math kernels: OpenSim 4.6
+on two x86_64 machines differed by 0.035 deg in pelvis_tilt).
 
 OpenSim's knee_angle_r_moment is the torque on the tibia about the knee's
 +z axis (lateral for the right leg; the lab's z points right), positive in
@@ -25,8 +33,19 @@ import pytest
 from conftest import ROOT, read_csv, run
 
 TRIAL = ROOT / "data" / "opensim-subject01"
+DERIVED = TRIAL / "derived"  # the example's outputs, committed
 EXAMPLE = ROOT / "examples" / "opensim_joint_centres.py"
 THRESHOLD = 20.0  # N, the vertical force of heel strike and toe-off
+
+
+# A fresh OpenSim run against the committed one: IK angles within 0.1 deg
+# and translations within 0.1 mm (the marker noise is millimetres), joint
+# centres within 0.5 mm, and the torque errors of `knee analyze` within
+# 0.05 N.m of the committed run's.
+ANGLE_DEG = 0.1
+TRANSLATION_M = 1e-4
+JOINT_CENTRE_M = 5e-4
+RMSE_NM = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -83,12 +102,14 @@ def rmse(time, model, ref_time, ref, start, end):
     return float(np.sqrt(np.mean((model[keep] - reference) ** 2)))
 
 
-def errors(knee, opensim_results, tmp_path, leg, *extra):
-    out = tmp_path / f"{leg}{'-'.join(extra)}"
-    analyze(knee, opensim_results / "joint_centres.trc", out, "--leg", leg,
-            "--compare", opensim_results / "inverse_dynamics.sto", *extra)
+def errors(knee, results, tmp_path, leg, *extra):
+    """`knee analyze` on the joint centres in `results` (a folder the
+    example wrote) against its OpenSim ID, per joint and phase."""
+    out = tmp_path / f"{results.name}-{leg}{'-'.join(extra)}"
+    analyze(knee, results / "joint_centres.trc", out, "--leg", leg,
+            "--compare", results / "inverse_dynamics.sto", *extra)
     torques = read_csv(out / "torques.csv")
-    ident = storage(opensim_results / "inverse_dynamics.sto")
+    ident = storage(results / "inverse_dynamics.sto")
     side = leg[0]
     hs, to, hs2 = stride_windows(leg, torques["time"])
     table = {}
@@ -100,26 +121,50 @@ def errors(knee, opensim_results, tmp_path, leg, *extra):
     return table, json.loads((out / "summary.json").read_text()), out, (hs, to, hs2)
 
 
-def test_the_examples_outputs_in_the_repository_are_current(opensim_results):
-    # data/opensim-subject01/derived/ is what the example writes here.
-    for name in ["ik.mot", "inverse_dynamics.sto"]:
-        fresh, kept = storage(opensim_results / name), storage(TRIAL / "derived" / name)
-        assert fresh.keys() == kept.keys()
-        for label in fresh:
-            np.testing.assert_allclose(fresh[label], kept[label], rtol=1e-7, atol=1e-7, err_msg=label)
-    fresh = opensim.TimeSeriesTableVec3(str(opensim_results / "joint_centres.trc"))
-    kept = opensim.TimeSeriesTableVec3(str(TRIAL / "derived" / "joint_centres.trc"))
-    assert list(fresh.getColumnLabels()) == list(kept.getColumnLabels())
-    for label in fresh.getColumnLabels():
-        a, b = fresh.getDependentColumn(label), kept.getDependentColumn(label)
-        for i in range(fresh.getNumRows()):
-            np.testing.assert_allclose([a[i][k] for k in range(3)], [b[i][k] for k in range(3)],
-                                       atol=1e-9, err_msg=label)
+def vec3_columns(path):
+    table = opensim.TimeSeriesTableVec3(str(path))
+    columns = {}
+    for label in table.getColumnLabels():
+        column = table.getDependentColumn(label)
+        columns[label] = np.array([[column[i][k] for k in range(3)] for i in range(table.getNumRows())])
+    return list(table.getIndependentColumn()), columns
+
+
+def test_a_fresh_opensim_run_agrees_with_the_committed_files(opensim_results):
+    # data/opensim-subject01/derived/ is what the example writes, to within
+    # what an optimizer's last digits can move on another CPU.
+    fresh, kept = storage(opensim_results / "ik.mot"), storage(DERIVED / "ik.mot")
+    assert fresh.keys() == kept.keys()
+    np.testing.assert_array_equal(fresh["time"], kept["time"])
+    for label in fresh:
+        if label == "time":
+            continue
+        tolerance = TRANSLATION_M if label.endswith(("_tx", "_ty", "_tz")) else ANGLE_DEG
+        np.testing.assert_allclose(fresh[label], kept[label], rtol=0, atol=tolerance, err_msg=label)
+    fresh_time, fresh_centres = vec3_columns(opensim_results / "joint_centres.trc")
+    kept_time, kept_centres = vec3_columns(DERIVED / "joint_centres.trc")
+    np.testing.assert_array_equal(fresh_time, kept_time)
+    assert list(fresh_centres) == list(kept_centres)
+    for label, centres in fresh_centres.items():
+        distance = np.linalg.norm(centres - kept_centres[label], axis=1)
+        assert distance.max() <= JOINT_CENTRE_M, f"{label}: {distance.max() * 1000:.3f} mm"
+    assert storage(opensim_results / "inverse_dynamics.sto").keys() == storage(
+        DERIVED / "inverse_dynamics.sto").keys()
 
 
 @pytest.mark.parametrize("leg", ["right", "left"])
-def test_knee_and_hip_torques_match_opensim_inverse_dynamics(knee, opensim_results, tmp_path, leg):
-    table, summary, _, (hs, to, hs2) = errors(knee, opensim_results, tmp_path, leg)
+def test_a_fresh_opensim_run_gives_the_committed_errors(knee, opensim_results, tmp_path, leg):
+    fresh, _, _, _ = errors(knee, opensim_results, tmp_path, leg)
+    kept, _, _, _ = errors(knee, DERIVED, tmp_path, leg)
+    for joint in ["knee", "hip"]:
+        for phase in ["stride", "stance", "swing"]:
+            assert abs(fresh[joint][phase] - kept[joint][phase]) <= RMSE_NM, (
+                joint, phase, fresh[joint][phase], kept[joint][phase])
+
+
+@pytest.mark.parametrize("leg", ["right", "left"])
+def test_knee_and_hip_torques_match_opensim_inverse_dynamics(knee, tmp_path, leg):
+    table, summary, _, (hs, to, hs2) = errors(knee, DERIVED, tmp_path, leg)
     print(leg, {j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
     # The issue's bounds, in N·m (right stride: knee 2.43 stance, 1.62 swing;
     # hip 2.19 stance, with OpenSim 4.6 on this machine).
@@ -146,18 +191,18 @@ def doc_row(table, label, joint):
     assert row in (ROOT / "docs" / "real-data.md").read_text(), f"docs/real-data.md is stale: {row}"
 
 
-def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, opensim_results, tmp_path):
+def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, tmp_path):
     # The GRF at L2 along the shank (the ankle) loses its moment about the
     # ankle: about 77 N·m in stance, while swing, without force, agrees.
-    table, _, _, _ = errors(knee, opensim_results, tmp_path, "right", "--grf-point", "foot-point")
+    table, _, _, _ = errors(knee, DERIVED, tmp_path, "right", "--grf-point", "foot-point")
     print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
     assert 70.0 <= table["knee"]["stance"] <= 85.0
     assert table["knee"]["swing"] <= 2.0
     doc_row(table, "knee, the paper's foot point (`--grf-point foot-point`)", "knee")
 
 
-def test_the_stride_table_is_the_frames_at_101_points(knee, opensim_results, tmp_path):
-    _, summary, out, (hs, to, hs2) = errors(knee, opensim_results, tmp_path, "right")
+def test_the_stride_table_is_the_frames_at_101_points(knee, tmp_path):
+    _, summary, out, (hs, to, hs2) = errors(knee, DERIVED, tmp_path, "right")
     torques = read_csv(out / "torques.csv")
     with open(out / "stride.csv", newline="") as f:
         rows = list(csv.DictReader(f))
@@ -165,7 +210,7 @@ def test_the_stride_table_is_the_frames_at_101_points(knee, opensim_results, tmp
     times = hs + np.arange(101) / 100 * (hs2 - hs)
     np.testing.assert_allclose([float(r["knee_torque"]) for r in rows],
                                np.interp(times, torques["time"], torques["tau2"]), rtol=1e-12, atol=1e-12)
-    ident = storage(opensim_results / "inverse_dynamics.sto")
+    ident = storage(DERIVED / "inverse_dynamics.sto")
     # OpenSim's moment at the frames, then at the stride's points, both linear.
     at_frames = np.interp(torques["time"], ident["time"], ident["knee_angle_r_moment"])
     np.testing.assert_allclose([float(r["opensim_knee_moment"]) for r in rows],
@@ -174,8 +219,8 @@ def test_the_stride_table_is_the_frames_at_101_points(knee, opensim_results, tmp
     assert (out / "knee_stride.svg").read_text().startswith("<svg")
 
 
-def test_inputs_csv_through_knee_evaluate_gives_the_same_torques(knee, opensim_results, tmp_path):
-    _, _, out, _ = errors(knee, opensim_results, tmp_path, "right")
+def test_inputs_csv_through_knee_evaluate_gives_the_same_torques(knee, tmp_path):
+    _, _, out, _ = errors(knee, DERIVED, tmp_path, "right")
     summary = json.loads((out / "summary.json").read_text())
     p = summary["parameters"]
     flags = ["--m1", p["m1"], "--r1", p["r1"], "--I1", p["I1"], "--L1", p["L1"],
@@ -184,8 +229,8 @@ def test_inputs_csv_through_knee_evaluate_gives_the_same_torques(knee, opensim_r
     assert (tmp_path / "e.csv").read_text() == (out / "torques.csv").read_text()
 
 
-def test_body_mass_per_kg_and_winter_fractions(knee, opensim_results, tmp_path):
-    table, summary, out, _ = errors(knee, opensim_results, tmp_path, "right", "--mass", "72.6", "--per-kg")
+def test_body_mass_per_kg_and_winter_fractions(knee, tmp_path):
+    table, summary, out, _ = errors(knee, DERIVED, tmp_path, "right", "--mass", "72.6", "--per-kg")
     print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
     assert summary["parameters"]["m2"] == pytest.approx(0.061 * 72.6)
     assert summary["parameters"]["r2"] == pytest.approx(0.606 * summary["measured_shank_length"])
@@ -220,12 +265,12 @@ def test_bad_trials_are_refused_with_file_column_and_what_to_pass(knee, tmp_path
     assert ok.returncode == 0, ok.stderr
 
 
-def test_the_fmu_gives_the_same_torques_on_the_trial(fmu, knee, opensim_results, tmp_path):
+def test_the_fmu_gives_the_same_torques_on_the_trial(fmu, knee, tmp_path):
     """TransfemoralKnee.fmu (FMPy, Model Exchange) fed the trial's inputs.csv
     with grf_point = 2 and the subject's segments equals `knee analyze`."""
     from fmpy import simulate_fmu
 
-    _, summary, out, _ = errors(knee, opensim_results, tmp_path, "right")
+    _, summary, out, _ = errors(knee, DERIVED, tmp_path, "right")
     columns = read_csv(out / "inputs.csv")
     names = [n for n in columns if n != "time"]
     signals = np.zeros(len(columns["time"]), dtype=[("time", float)] + [(n, float) for n in names])

@@ -153,14 +153,16 @@ fn validated_envelope<M: Model>(
     if !raw.time.is_finite() {
         return Err(format!("time = {:?} must be finite", raw.time));
     }
+    // Model Exchange's time may pass the stop time (fmi2SetTime accepts
+    // it); a Co-Simulation step may not.
+    let time_within_stop = interface == InterfaceType::ModelExchange
+        || raw.time <= raw.stop + time_tolerance(raw.time, raw.stop);
     let stop_time = match raw.has_stop {
         0 if raw.stop.to_bits() == 0 => None,
-        1 if raw.stop.is_finite() && raw.time <= raw.stop + time_tolerance(raw.time, raw.stop) => {
-            Some(raw.stop)
-        }
+        1 if raw.stop.is_finite() && time_within_stop => Some(raw.stop),
         0 | 1 => {
             return Err(format!(
-                "stopTime = {:?} (defined: {}) with time = {:?}: a defined stop time must be finite and not before the time, an undefined one 0",
+                "stopTime = {:?} (defined: {}) with time = {:?}: a defined stop time must be finite (in Co-Simulation not before the time), an undefined one 0",
                 raw.stop, raw.has_stop, raw.time
             ));
         }

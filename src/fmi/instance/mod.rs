@@ -49,6 +49,15 @@ pub fn time_tolerance(a: f64, b: f64) -> f64 {
     TIME_TOLERANCE * a.abs().max(b.abs())
 }
 
+/// Why `M` cannot be instantiated as `interface`, if it cannot: the
+/// interfaces are those its modelDescription.xml declares
+/// ([`crate::fmi::model::Capabilities::model_exchange`]).
+pub fn interface_refusal<M: Model>(interface: InterfaceType) -> Option<String> {
+    (interface == InterfaceType::ModelExchange && !M::CAPABILITIES.model_exchange).then(|| {
+        "fmi2Instantiate: fmuType = fmi2ModelExchange, but this FMU is Co-Simulation only (its modelDescription.xml has no <ModelExchange> element): instantiate it as fmi2CoSimulation".to_string()
+    })
+}
+
 /// One FMU instance.
 pub struct Instance<M: Model> {
     pub name: String,
@@ -140,6 +149,7 @@ impl<M: Model> Instance<M> {
         }
         self.ctx.time = start;
         self.stop_time = stop;
+        self.model.experiment_set_up(&self.ctx);
         Ok(Status::Ok)
     }
 
@@ -206,6 +216,18 @@ mod tests {
         assert!(i.setup_experiment(None, 1.0, Some(0.5)).is_err());
         assert!(i.setup_experiment(Some(0.0), 0.0, None).is_err());
         assert_eq!(i.time(), 0.0);
+    }
+
+    #[test]
+    fn an_interface_the_model_does_not_declare_is_refused() {
+        assert_eq!(
+            interface_refusal::<Doubler>(InterfaceType::ModelExchange),
+            None
+        );
+        assert_eq!(
+            interface_refusal::<Doubler>(InterfaceType::CoSimulation),
+            None
+        );
     }
 
     #[test]

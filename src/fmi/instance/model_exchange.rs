@@ -2,21 +2,20 @@
 //! continuous-time modes. The FMI layer supports models without continuous
 //! states and event indicators: their arrays must be empty.
 
-use super::{CallResult, Failure, Function, Instance, ModelState, Status, time_tolerance};
+use super::{CallResult, Failure, Function, Instance, ModelState, Status};
 use crate::fmi::model::Model;
 
 impl<M: Model> Instance<M> {
+    /// Any finite time is accepted, also past the stop time: integrators
+    /// step past the end and interpolate back (CVode in FMPy's default run
+    /// does), and the FMI community reads the stop time as a promise of the
+    /// master, not a limit the FMU enforces on the time
+    /// (modelica/fmi-standard#575, modelica/fmi-cross-check#64). A
+    /// Co-Simulation step past it stays an error (`co_simulation.rs`).
     pub fn set_time(&mut self, time: f64) -> CallResult {
         if !time.is_finite() {
             return Err(Failure::error(format!(
                 "fmi2SetTime: time = {time} must be finite"
-            )));
-        }
-        if let Some(stop) = self.stop_time
-            && time > stop + time_tolerance(time, stop)
-        {
-            return Err(Failure::error(format!(
-                "fmi2SetTime: time = {time:?} is past stopTime = {stop:?} set in fmi2SetupExperiment"
             )));
         }
         self.ctx.time = time;
@@ -52,19 +51,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn set_time_refuses_non_finite_times_and_times_past_the_stop_time() {
+    fn set_time_refuses_non_finite_times_only_and_goes_past_the_stop_time() {
         let (mut i, _) = instance(InterfaceType::ModelExchange);
         i.setup_experiment(None, 0.0, Some(1.0)).unwrap();
         i.enter_initialization_mode().unwrap();
         i.exit_initialization_mode().unwrap();
         i.set_time(0.5).unwrap();
         assert!(i.set_time(f64::NAN).is_err());
-        assert!(
-            i.set_time(1.0 + 1e-6)
-                .unwrap_err()
-                .message
-                .contains("stopTime")
-        );
+        assert!(i.set_time(f64::INFINITY).is_err());
+        assert_eq!(i.time(), 0.5);
+        // CVode's last internal step ends past the stop time.
+        i.set_time(1.0 + 2e-3).unwrap();
+        assert_eq!(i.time(), 1.0 + 2e-3);
+        // ... and that state serializes and reads back.
+        let saved = i.get_fmu_state();
+        assert_eq!(i.deserialize(&i.serialize(&saved)).unwrap(), saved);
         i.set_time(1.0).unwrap();
         assert_eq!(i.time(), 1.0);
         i.enter_continuous_time_mode().unwrap();

@@ -20,6 +20,7 @@ impl Model for Doubler {
     const STATE_MAGIC: [u8; 8] = *b"DOUBLER!";
     const STATE_FORMAT_VERSION: u32 = 1;
     const CAPABILITIES: Capabilities = Capabilities {
+        model_exchange: true,
         max_output_derivative_order: 0,
         max_input_derivative_order: 0,
         can_interpolate_inputs: false,
