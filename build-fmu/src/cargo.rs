@@ -2,70 +2,91 @@
 //! the packaging (`build-fmu`) and the benchmarks, so that both measure and
 //! ship the same binary.
 
-use crate::toolchain::CrossToolchain;
+use crate::toolchain::{self, Linker, Platform, ZigTools};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The cargo profile of the FMU's libraries (see the workspace Cargo.toml).
 pub const FMU_PROFILE: &str = "fmu-release";
 
-/// The command that builds the FMU's shared library, for `cross` or (None)
-/// the host: the knee's, or with `features` (e.g. `gait-playback`) another
-/// model's.
-pub fn library_command(root: &Path, cross: Option<&CrossToolchain>) -> Command {
-    model_library_command(root, cross, None)
-}
-
-/// [`library_command`] with the crate features that choose the model.
+/// The command that builds the FMU's shared library for `platform`: the
+/// knee's, or with `features` (e.g. `gait-playback`) another model's.
+/// `zig` is the zig toolchain of a zig-linked platform
+/// ([`toolchain::ensure_platform_toolchain`]).
 pub fn model_library_command(
     root: &Path,
-    cross: Option<&CrossToolchain>,
+    platform: &Platform,
     features: Option<&str>,
+    zig: Option<&ZigTools>,
 ) -> Command {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut cmd = Command::new(cargo);
+    let target = platform.target;
+    let mut cmd = match (&platform.linker, zig) {
+        (Linker::Zig { glibc }, Some(zig)) => {
+            let mut cmd = Command::new(zig.cargo_zigbuild());
+            cmd.env("PATH", zig.path_variable());
+            // cargo-zigbuild reads the glibc version off the target's suffix
+            // and hands cargo the plain target.
+            cmd.arg("rustc")
+                .args(["--target", &format!("{target}.{glibc}")]);
+            cmd
+        }
+        (Linker::Zig { .. }, None) => panic!("{target} is linked by zig: pass its tools"),
+        (Linker::Gcc(cross), _) => {
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let mut cmd = Command::new(cargo);
+            let variable = |what: &str| {
+                format!(
+                    "CARGO_TARGET_{}_{what}",
+                    cross.target.to_uppercase().replace('-', "_")
+                )
+            };
+            cmd.arg("rustc")
+                .args(["--target", target])
+                .env(variable("LINKER"), cross.linker);
+            // A PE file carries its link time unless told not to: without it
+            // two builds of the same sources differ (the FMU must be
+            // reproducible).
+            if target.contains("windows") {
+                cmd.env(
+                    variable("RUSTFLAGS"),
+                    "-C link-arg=-Wl,--no-insert-timestamp",
+                );
+            }
+            cmd
+        }
+    };
     // Only the cdylib (not the rlib beside it): then LTO can make every
     // Rust function internal to the library and inline it into the exports.
-    cmd.args([
-        "rustc",
-        "--profile",
-        FMU_PROFILE,
-        "--lib",
-        "-p",
-        "transfemoral-knee",
-    ])
-    .args(["--crate-type", "cdylib"])
-    .current_dir(root);
+    cmd.args(["--profile", FMU_PROFILE, "--lib", "-p", "transfemoral-knee"])
+        .args(["--crate-type", "cdylib"])
+        .current_dir(root);
     if let Some(features) = features {
         cmd.args(["--features", features]);
-    }
-    if let Some(cross) = cross {
-        let variable = format!(
-            "CARGO_TARGET_{}_LINKER",
-            cross.target.to_uppercase().replace('-', "_")
-        );
-        cmd.args(["--target", cross.target])
-            .env(variable, cross.linker);
-        // A PE file carries its link time unless told not to: without it two
-        // builds of the same sources differ (the FMU must be reproducible).
-        if cross.target.contains("windows") {
-            let flags = format!(
-                "CARGO_TARGET_{}_RUSTFLAGS",
-                cross.target.to_uppercase().replace('-', "_")
-            );
-            cmd.env(flags, "-C link-arg=-Wl,--no-insert-timestamp");
-        }
     }
     cmd
 }
 
-/// Where [`library_command`] writes the library file `built`.
-pub fn library_path(root: &Path, cross: Option<&CrossToolchain>, built: &str) -> PathBuf {
-    let mut dir = target_dir(root);
-    if let Some(cross) = cross {
-        dir = dir.join(cross.target);
+/// Builds the knee's library for this machine with the packaging's
+/// toolchain and invocation; returns its path (the benchmarks load it).
+pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
+    let platform = toolchain::host_platform();
+    let zig =
+        toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
+    let status = model_library_command(root, platform, None, zig.as_ref())
+        .status()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err("cargo build of the shared library failed".into());
     }
-    dir.join(FMU_PROFILE).join(built)
+    Ok(library_path(root, platform))
+}
+
+/// Where [`model_library_command`] writes the library of `platform`.
+pub fn library_path(root: &Path, platform: &Platform) -> PathBuf {
+    target_dir(root)
+        .join(platform.target)
+        .join(FMU_PROFILE)
+        .join(platform.built)
 }
 
 /// Cargo's target directory.

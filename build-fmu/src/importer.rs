@@ -108,11 +108,7 @@ impl FmuLibrary {
     /// ([`crate::cargo`]) and loads it (for the benchmarks; panics on failure).
     pub fn build_and_load() -> FmuLibrary {
         let root = crate::repository_root();
-        let status = crate::cargo::library_command(&root, None)
-            .status()
-            .expect("cargo runs");
-        assert!(status.success(), "cargo build of the shared library failed");
-        let path = crate::cargo::library_path(&root, None, "libtransfemoral_knee.so");
+        let path = crate::cargo::build_host_library(&root).unwrap_or_else(|e| panic!("{e}"));
         FmuLibrary::load(&path, variables::guid()).unwrap_or_else(|e| panic!("{e:#}"))
     }
 

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
-use build_fmu::toolchain::{self, Host, Platform};
+use build_fmu::toolchain::{self, Host, Platform, ZigTools};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
@@ -41,9 +41,13 @@ struct Args {
 
 /// Builds the shared library of a model (None: the knee; else the crate
 /// feature that selects it) for a platform; returns its bytes.
-fn build_platform(root: &Path, platform: &Platform, features: Option<&str>) -> Result<Vec<u8>> {
-    let cross = platform.cross.as_ref();
-    let status = cargo::model_library_command(root, cross, features)
+fn build_platform(
+    root: &Path,
+    platform: &Platform,
+    features: Option<&str>,
+    zig: Option<&ZigTools>,
+) -> Result<Vec<u8>> {
+    let status = cargo::model_library_command(root, platform, features, zig)
         .status()
         .context("cannot run cargo")?;
     if !status.success() {
@@ -53,12 +57,23 @@ fn build_platform(root: &Path, platform: &Platform, features: Option<&str>) -> R
             features.map_or(String::new(), |f| format!(" ({f})"))
         );
     }
-    let library = cargo::library_path(root, cross, platform.built);
+    let library = cargo::library_path(root, platform);
     std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
 }
 
-fn main() -> Result<()> {
-    let args = Args::parse();
+/// An error is its message and causes, exit code 1: without the backtrace
+/// anyhow's report adds under `RUST_BACKTRACE`.
+fn main() -> std::process::ExitCode {
+    match build(Args::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn build(args: Args) -> Result<()> {
     let root = repository_root();
     let mut stale = Vec::new();
     for (path, contents) in generated_files(&root)? {
@@ -104,18 +119,23 @@ fn main() -> Result<()> {
         let Some(platform) = toolchain::platform(name) else {
             bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
         };
-        if let Some(cross) = &platform.cross
-            && let Err(why) = toolchain::ensure_cross_toolchain(&mut Host, cross)
-        {
-            println!(
-                "warning: {} not built: {why}; the FMU carries the other platforms only",
-                platform.folder
-            );
-            continue;
-        }
+        let zig = match toolchain::ensure_platform_toolchain(
+            &mut Host,
+            platform,
+            &cargo::target_dir(&root),
+        ) {
+            Ok(zig) => zig,
+            Err(why) => {
+                println!(
+                    "warning: {} not built: {why}; the FMU carries the other platforms only",
+                    platform.folder
+                );
+                continue;
+            }
+        };
         entries.push(Entry {
             path: format!("binaries/{}/{}", platform.folder, platform.packaged),
-            contents: build_platform(&root, platform, None)?,
+            contents: build_platform(&root, platform, None, zig.as_ref())?,
             executable: true,
         });
         // The playback's library for the same platform, right after the
@@ -126,7 +146,7 @@ fn main() -> Result<()> {
                 platform.folder,
                 platform.packaged.replace(MODEL_IDENTIFIER, PLAYBACK)
             ),
-            contents: build_platform(&root, platform, Some("gait-playback"))?,
+            contents: build_platform(&root, platform, Some("gait-playback"), zig.as_ref())?,
             executable: true,
         });
         built.push(platform.folder);

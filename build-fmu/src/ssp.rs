@@ -22,6 +22,9 @@ use transfemoral_knee::variables::{Causality, VARIABLES};
 const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// OpenModelica's annotation namespace (OMSimulator's schema/oms.xsd).
+const OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// The playback outputs connected to the knee: the kinematics.
 pub const CONNECTED: [&str; 8] = [
@@ -180,6 +183,7 @@ pub fn ssd() -> String {
             ("xmlns:ssc", s(SSC)),
             ("xmlns:ssd", s(SSD)),
             ("xmlns:ssv", s(SSV)),
+            ("xmlns:oms", s(OMS)),
             ("version", s("1.0")),
             ("name", s("TransfemoralKnee")),
             (
@@ -269,6 +273,26 @@ pub fn ssd() -> String {
         );
     }
     close(&mut w, "ssd:Connections");
+    // OMSimulator takes the system's kind and master only from its own
+    // annotation (its SSD import reads `oms:SimulationInformation`; without
+    // it OMSimulator 3.0 aborts with `Model "" does not exist in the
+    // scope`). SSP 1.0 allows tool annotations, which other tools ignore.
+    open(&mut w, "ssd:Annotations", &[]);
+    open(&mut w, "ssc:Annotation", &[("type", s("org.openmodelica"))]);
+    open(&mut w, "oms:Annotations", &[]);
+    open(&mut w, "oms:SimulationInformation", &[]);
+    empty(
+        &mut w,
+        "oms:FixedStepMaster",
+        &[
+            ("description", s("oms-ma")),
+            ("stepSize", fmt_real(STEP_SIZE)),
+        ],
+    );
+    close(&mut w, "oms:SimulationInformation");
+    close(&mut w, "oms:Annotations");
+    close(&mut w, "ssc:Annotation");
+    close(&mut w, "ssd:Annotations");
     close(&mut w, "ssd:System");
 
     let mut used: Vec<&str> = VARIABLES

@@ -1,7 +1,19 @@
-//! The platforms an FMU carries and the cross toolchains that build them:
-//! which Rust target, which C linker, and which Debian package provides that
-//! linker when it is missing.
+//! The platforms an FMU carries and the toolchains that build them: which
+//! Rust target, and which linker.
+//!
+//! The Linux binaries are linked by zig (PyPI's `ziglang`, driven by
+//! `cargo-zigbuild`, both pinned in `build-fmu/zig-requirements.txt` and
+//! installed into a virtual environment under the target directory) against
+//! the symbol versions of glibc 2.17, the manylinux2014 floor: linked by the
+//! system's gcc they take the newest versions of the build machine's glibc
+//! (`fstat64@GLIBC_2.33` on Debian 12) and do not load on RHEL 8, Ubuntu
+//! 20.04 or older cluster machines. zig carries the headers and link stubs
+//! of every glibc version, so no old sysroot or container is needed, and it
+//! cross-links aarch64 the same way; rustc still compiles every instruction,
+//! so the results stay bit-identical. The Windows DLL keeps mingw-w64 from
+//! Debian's packages, which links against system DLLs only.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// A platform folder of the FMU and how to build its binary.
@@ -10,14 +22,25 @@ pub struct Platform {
     /// The folder under `binaries/` (FMI 2.0's name, or FMI 3.0's where FMI
     /// 2.0 has none).
     pub folder: &'static str,
-    /// How to cross-build it; `None`: the host toolchain.
-    pub cross: Option<CrossToolchain>,
+    /// The Rust target.
+    pub target: &'static str,
+    pub linker: Linker,
     /// The file cargo writes, and its name in the FMU.
     pub built: &'static str,
     pub packaged: &'static str,
 }
 
-/// A Rust target with the C linker it needs.
+/// How a platform's library is linked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Linker {
+    /// zig through cargo-zigbuild, against the symbol versions of this
+    /// glibc (the oldest glibc the binary loads on).
+    Zig { glibc: &'static str },
+    /// A C cross linker from a Debian package.
+    Gcc(CrossToolchain),
+}
+
+/// A C linker for a Rust target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CrossToolchain {
     pub target: &'static str,
@@ -26,16 +49,23 @@ pub struct CrossToolchain {
     pub package: &'static str,
 }
 
+/// The oldest glibc the Linux binaries load on: manylinux2014's.
+pub const OLDEST_GLIBC: &str = "2.17";
+
 pub const PLATFORMS: [Platform; 3] = [
     Platform {
         folder: "linux64",
-        cross: None,
+        target: "x86_64-unknown-linux-gnu",
+        linker: Linker::Zig {
+            glibc: OLDEST_GLIBC,
+        },
         built: "libtransfemoral_knee.so",
         packaged: "TransfemoralKnee.so",
     },
     Platform {
         folder: "win64",
-        cross: Some(CrossToolchain {
+        target: "x86_64-pc-windows-gnu",
+        linker: Linker::Gcc(CrossToolchain {
             target: "x86_64-pc-windows-gnu",
             linker: "x86_64-w64-mingw32-gcc",
             package: "gcc-mingw-w64-x86-64",
@@ -45,11 +75,10 @@ pub const PLATFORMS: [Platform; 3] = [
     },
     Platform {
         folder: "aarch64-linux",
-        cross: Some(CrossToolchain {
-            target: "aarch64-unknown-linux-gnu",
-            linker: "aarch64-linux-gnu-gcc",
-            package: "gcc-aarch64-linux-gnu",
-        }),
+        target: "aarch64-unknown-linux-gnu",
+        linker: Linker::Zig {
+            glibc: OLDEST_GLIBC,
+        },
         built: "libtransfemoral_knee.so",
         packaged: "TransfemoralKnee.so",
     },
@@ -58,6 +87,107 @@ pub const PLATFORMS: [Platform; 3] = [
 /// The platform of an FMU folder name.
 pub fn platform(folder: &str) -> Option<&'static Platform> {
     PLATFORMS.iter().find(|p| p.folder == folder)
+}
+
+/// The platform of this machine's own binaries (the demo and the
+/// benchmarks load it).
+pub fn host_platform() -> &'static Platform {
+    platform("linux64").expect("linux64 is a platform")
+}
+
+/// The pinned zig toolchain: a virtual environment with `ziglang` and
+/// `cargo-zigbuild` (its `bin` folder).
+#[derive(Debug, Clone)]
+pub struct ZigTools {
+    pub bin: PathBuf,
+}
+
+impl ZigTools {
+    /// The cargo-zigbuild program.
+    pub fn cargo_zigbuild(&self) -> PathBuf {
+        self.bin.join("cargo-zigbuild")
+    }
+
+    /// PATH with the environment first: cargo-zigbuild finds zig as the
+    /// `ziglang` module of the `python3` it finds there.
+    pub fn path_variable(&self) -> std::ffi::OsString {
+        let mut paths = vec![self.bin.clone()];
+        if let Some(path) = std::env::var_os("PATH") {
+            paths.extend(std::env::split_paths(&path));
+        }
+        std::env::join_paths(paths).expect("PATH entries without separators")
+    }
+}
+
+/// The requirements of the zig toolchain (pinned versions).
+pub const ZIG_REQUIREMENTS: &str = include_str!("../zig-requirements.txt");
+
+/// Makes the pinned zig toolchain available under `target_dir`: a virtual
+/// environment made with `python3 -m venv` and the pinned packages, made
+/// again when the pins change.
+pub fn ensure_zig(target_dir: &Path) -> Result<ZigTools, String> {
+    let venv = target_dir.join("zig-toolchain");
+    let tools = ZigTools {
+        bin: venv.join("bin"),
+    };
+    let stamp = venv.join("requirements.txt");
+    if std::fs::read_to_string(&stamp).is_ok_and(|s| s == ZIG_REQUIREMENTS)
+        && tools.cargo_zigbuild().is_file()
+    {
+        return Ok(tools);
+    }
+    println!(
+        "installing the pinned zig linker into {} (python3 -m venv; pip install ziglang cargo-zigbuild)",
+        venv.display()
+    );
+    let run = |program: &Path, args: &[&str]| -> Result<(), String> {
+        let status = Command::new(program)
+            .args(args)
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
+        if status.success() {
+            Ok(())
+        } else {
+            Err(format!("`{} {}` failed", program.display(), args.join(" ")))
+        }
+    };
+    let hint = "the Linux binaries are linked by zig against glibc 2.17; it needs python3 with venv and pip (Debian: apt-get install python3-venv) and PyPI";
+    run(
+        Path::new("python3"),
+        &["-m", "venv", &venv.to_string_lossy()],
+    )
+    .map_err(|e| format!("{e}: {hint}"))?;
+    let requirements = venv.join("requirements.in");
+    std::fs::write(&requirements, ZIG_REQUIREMENTS).map_err(|e| e.to_string())?;
+    run(
+        &tools.bin.join("python"),
+        &[
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "-r",
+            &requirements.to_string_lossy(),
+        ],
+    )
+    .map_err(|e| format!("{e}: {hint}"))?;
+    std::fs::write(&stamp, ZIG_REQUIREMENTS).map_err(|e| e.to_string())?;
+    Ok(tools)
+}
+
+/// Makes a platform's toolchain available: the Rust target, and zig or the
+/// C cross linker. Returns the zig tools for a zig-linked platform.
+pub fn ensure_platform_toolchain(
+    system: &mut impl System,
+    platform: &Platform,
+    target_dir: &Path,
+) -> Result<Option<ZigTools>, String> {
+    ensure_rust_target(system, platform.target)?;
+    match &platform.linker {
+        Linker::Zig { .. } => ensure_zig(target_dir).map(Some),
+        Linker::Gcc(cross) => ensure_cross_toolchain(system, cross).map(|()| None),
+    }
 }
 
 /// What the toolchain set-up asks of the machine; the real one runs
@@ -114,6 +244,24 @@ impl System for Host {
     }
 }
 
+/// Adds the Rust target with rustup when it is missing.
+fn ensure_rust_target(system: &mut impl System, target: &str) -> Result<(), String> {
+    match system.installed_rust_targets() {
+        Some(targets) if targets.iter().any(|t| t == target) => Ok(()),
+        Some(_) => {
+            println!("installing the Rust target {target} (rustup target add {target})");
+            if system.run("rustup", &["target", "add", target]) {
+                Ok(())
+            } else {
+                Err(format!("`rustup target add {target}` failed"))
+            }
+        }
+        None => Err(format!(
+            "rustup is not available: add the Rust target {target} to your toolchain"
+        )),
+    }
+}
+
 /// Makes a cross toolchain available: adds the Rust target and installs the
 /// Debian package of the linker that is missing, where this machine allows
 /// it (root with apt-get); otherwise says what to install.
@@ -126,20 +274,7 @@ pub fn ensure_cross_toolchain(
         linker,
         package,
     } = *toolchain;
-    match system.installed_rust_targets() {
-        Some(targets) if targets.iter().any(|t| t == target) => {}
-        Some(_) => {
-            println!("installing the Rust target {target} (rustup target add {target})");
-            if !system.run("rustup", &["target", "add", target]) {
-                return Err(format!("`rustup target add {target}` failed"));
-            }
-        }
-        None => {
-            return Err(format!(
-                "rustup is not available: add the Rust target {target} to your toolchain"
-            ));
-        }
-    }
+    ensure_rust_target(system, target)?;
     if system.has_program(linker) {
         return Ok(());
     }
@@ -221,8 +356,34 @@ mod tests {
         }
     }
 
+    /// Two gcc cross toolchains for the installer's rules: the Windows one
+    /// of [`PLATFORMS`], and one for aarch64 (which the FMU links with zig).
     fn toolchain(folder: &str) -> CrossToolchain {
-        platform(folder).unwrap().cross.unwrap()
+        match (folder, platform(folder).map(|p| p.linker)) {
+            (_, Some(Linker::Gcc(cross))) => cross,
+            _ => CrossToolchain {
+                target: "aarch64-unknown-linux-gnu",
+                linker: "aarch64-linux-gnu-gcc",
+                package: "gcc-aarch64-linux-gnu",
+            },
+        }
+    }
+
+    #[test]
+    fn the_linux_binaries_are_linked_by_zig_against_the_oldest_glibc() {
+        for folder in ["linux64", "aarch64-linux"] {
+            assert_eq!(
+                platform(folder).unwrap().linker,
+                Linker::Zig { glibc: "2.17" }
+            );
+        }
+        assert!(matches!(platform("win64").unwrap().linker, Linker::Gcc(_)));
+        assert!(ZIG_REQUIREMENTS.lines().any(|l| l.starts_with("ziglang==")));
+        assert!(
+            ZIG_REQUIREMENTS
+                .lines()
+                .any(|l| l.starts_with("cargo-zigbuild=="))
+        );
     }
 
     fn installs(machine: &FakeMachine) -> Vec<&str> {

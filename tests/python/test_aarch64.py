@@ -33,7 +33,7 @@ def test_library_exports_and_dependencies(fmu_dir):
     assert sorted(line.split()[-1] for line in nm.splitlines() if line.strip()) == FMI2_FUNCTIONS
     dynamic = subprocess.run(["readelf", "-d", lib], check=True, capture_output=True, text=True).stdout
     needed = {line.split("[")[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line}
-    assert needed <= {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-aarch64.so.1"}, needed
+    assert needed <= {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "ld-linux-aarch64.so.1"}, needed
 
 
 def test_aarch64_importer_under_qemu_equals_linux64(fmu_dir, winter_kinematics, tmp_path):

@@ -52,8 +52,41 @@ def test_depends_only_on_the_c_runtime(fmu, tmp_path):
     library = extracted_library(fmu, tmp_path)
     out = subprocess.run(["readelf", "-d", library], check=True, capture_output=True, text=True).stdout
     needed = {line.split("[")[1].rstrip("]") for line in out.splitlines() if "(NEEDED)" in line}
-    # glibc, libm, the dynamic loader and GCC's unwinder, present on every glibc system
-    assert needed <= {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}, needed
+    # glibc's libraries (libpthread and libdl are their own files up to glibc
+    # 2.33, the versions the binaries are linked against, and stubs since)
+    # and the dynamic loader, present on every glibc system; zig links its
+    # unwinder in, so not even libgcc_s.
+    assert needed <= {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "ld-linux-x86-64.so.2"}, needed
+
+
+OLDEST_GLIBC = (2, 17)  # manylinux2014's floor: RHEL 7, Ubuntu 14.04 and later
+
+
+def glibc_versions(library):
+    """The GLIBC_x.y symbol versions a library needs (readelf reads every
+    architecture's ELF files)."""
+    import re
+    out = subprocess.run(["readelf", "--version-info", "--wide", library], check=True, capture_output=True,
+                         text=True).stdout
+    needs = out[out.index("Version needs section"):] if "Version needs section" in out else ""
+    return {tuple(int(x) for x in m.groups()) for m in re.finditer(r"Name: GLIBC_(\d+)\.(\d+)(?:\.\d+)?", needs)}
+
+
+def test_the_linux_binaries_load_on_glibc_2_17(fmu, playback, tmp_path):
+    checked = []
+    for unit in [fmu, playback]:
+        with zipfile.ZipFile(unit) as z:
+            for name in z.namelist():
+                if name.startswith("binaries/") and name.endswith(".so"):
+                    library = tmp_path / unit.stem / name
+                    library.parent.mkdir(parents=True, exist_ok=True)
+                    library.write_bytes(z.read(name))
+                    versions = glibc_versions(library)
+                    assert versions, f"{name}: no glibc symbol versions read"
+                    assert max(versions) <= OLDEST_GLIBC, f"{unit.name} {name} needs GLIBC_{max(versions)}"
+                    checked.append(f"{unit.stem}/{name}")
+    assert sorted(checked) == sorted(f"{unit}/binaries/{folder}/{unit}.so" for unit in ["TransfemoralKnee", "GaitPlayback"]
+                                     for folder in ["linux64", "aarch64-linux"])
 
 
 def test_model_description_contract(fmu):

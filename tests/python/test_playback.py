@@ -34,6 +34,25 @@ def test_the_playback_validates_and_names_its_outputs_like_the_knees_inputs(play
     assert "resources/trial.csv" in zipfile.ZipFile(playback).namelist()
 
 
+def test_model_exchange_is_refused(playback):
+    """Its modelDescription.xml declares Co-Simulation only: fmi2Instantiate
+    as Model Exchange returns NULL and says why."""
+    from fmu_helpers import Opened as Logged
+    from fmpy.fmi2 import FMU2Model
+    md = read_model_description(str(playback))
+    logged = Logged(playback, instantiate=False)
+    model = FMU2Model(guid=md.guid, unzipDirectory=logged.dir, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="as-model-exchange")
+    try:
+        with pytest.raises(Exception):
+            model.instantiate(callbacks=logged.callbacks)
+        assert "Co-Simulation only" in logged.last_message(), logged.messages
+    finally:
+        model.freeLibrary()
+        logged.fmu.freeLibrary()
+        shutil.rmtree(logged.dir, ignore_errors=True)
+
+
 class Opened:
     def __init__(self, fmu, directory=None, interpolation=None):
         md = read_model_description(str(fmu))

@@ -85,6 +85,25 @@ def reference(knee, tmp_path, values):
     return read_csv(out)
 
 
+def test_the_system_carries_openmodelicas_annotation_for_omsimulator(ssp):
+    """OMSimulator reads the system's kind and master only from its own
+    annotation (oms:SimulationInformation); it must be the system's last
+    child, a fixed-step master at the record's step, and in the namespace
+    OMSimulator's SSD import expects."""
+    _, directory = ssp
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+          "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+    system = etree.parse(str(directory / "SystemStructure.ssd")).getroot().find("ssd:System", ns)
+    annotations = system[-1]
+    assert annotations.tag == f"{{{ns['ssd']}}}Annotations"
+    (annotation,) = annotations.findall("ssc:Annotation", ns)
+    assert annotation.get("type") == "org.openmodelica"
+    (master,) = annotation.findall("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", ns)
+    assert master.get("description") == "oms-ma"
+    assert float(master.get("stepSize")) == STEP
+
+
 @pytest.mark.parametrize("name", SETS)
 def test_fmpy_runs_the_system_with_each_parameter_set(ssp, knee, tmp_path, name):
     path, directory = ssp
