@@ -22,7 +22,7 @@ import xml.etree.ElementTree as ET
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 WORK = ROOT / "target" / "call-shapes"
 DESCRIPTION = ROOT / "modelDescription" / "modelDescription.xml"
-LIBRARY = ROOT / "target" / "fmu-release" / "libtransfemoral_knee.so"
+LIBRARY = ROOT / "target" / "fmu-release" / "libtransfemoral_knee_fmu.so"
 # The host's input order (host_gait_rows in benches/c/host.h).
 INPUTS = ["theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2",
           "hip_ax", "hip_ay", "beta2", "F1", "F2", "cop_dx", "cop_dy"]
@@ -98,7 +98,7 @@ def main():
     parser.add_argument("--json", type=pathlib.Path, help="also write the figures here")
     args = parser.parse_args()
 
-    subprocess.run(["cargo", "rustc", "--quiet", "--profile", "fmu-release", "--lib", "-p", "transfemoral-knee",
+    subprocess.run(["cargo", "rustc", "--quiet", "--profile", "fmu-release", "--lib", "-p", "transfemoral-knee-fmu",
                     "--crate-type", "cdylib"], cwd=ROOT, check=True)
     WORK.mkdir(parents=True, exist_ok=True)
     host = WORK / "call_shapes"

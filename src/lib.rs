@@ -13,14 +13,16 @@
 //!   as the model's inputs: axes, units, gaps, events, strides.
 //! - [`study`]: the paper's study on a record (windows, force modes).
 //! - [`table`]: kinematics and output tables (CSV).
+//! - [`text`]: numeric text tables (the fast reader), with their own error.
 //! - [`variables`]: the FMU's variable table, the single source of truth.
-//! - [`fmi`]: the FMI 2.0 layer, model-agnostic: the C ABI (the only
-//!   `unsafe` code, in `fmi/exports.rs`), the instance and its state machine.
+//! - [`fmi`]: the FMI 2.0 layer, model-agnostic: the C types, the instance
+//!   and its state machine. The C functions are not here: each FMU crate
+//!   (`fmu/knee`, `fmu/gait-playback`) compiles them for its model.
 //! - [`knee_fmu`]: the knee as a model of that layer.
 //! - [`playback`]: GaitPlayback, a recorded trial played as the knee's
 //!   inputs, the second model of that layer.
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
 pub mod analysis;
 pub mod c3d;
@@ -34,16 +36,9 @@ pub mod osim;
 pub mod playback;
 pub mod study;
 pub mod table;
+pub mod text;
 pub mod trial;
 pub mod variables;
 mod vec3;
 
 pub use model::{FrictionModel, GrfPoint, Inputs, ModelError, Outputs, Params, Tau2Components};
-
-/// The model this library's FMI functions export: the knee, or with the
-/// feature `gait-playback` the playback (one model per shared library, as
-/// every library exports the same C names).
-#[cfg(not(feature = "gait-playback"))]
-pub type ExportedModel = knee_fmu::Knee;
-#[cfg(feature = "gait-playback")]
-pub type ExportedModel = playback::fmu::GaitPlayback;

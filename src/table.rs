@@ -3,15 +3,16 @@
 //!
 //! Reading: a plain numeric CSV (no quotes, `\n` or `\r\n` line ends) is
 //! split into one block of lines per core and parsed in parallel
-//! ([`gait::read_numeric_table`]); anything else goes through the `csv`
+//! ([`text::read_numeric_table`]); anything else goes through the `csv`
 //! crate, whose results and messages are the reference. Writing: each value
 //! in the shortest form that reads back to the same number, exactly as
 //! Rust's `{:?}` writes it, formatted with `zmij`. `knee evaluate` of a
 //! plain file does all of it in one pass per row ([`evaluate_plain`]),
 //! with the general path for everything else.
 
-use crate::gait::{self, GaitError, Kinematics, NumericTable, PlainText};
+use crate::gait::{GaitError, Kinematics};
 use crate::model::{Coefficients, Inputs, Outputs};
+use crate::text::{self, NumericTable, PlainText, blocks, cores};
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -26,12 +27,12 @@ impl KinematicsTable {
     /// columns are kept in `table`, for per-row inputs): the one reader of
     /// the kinematics format.
     pub fn read(path: &Path) -> Result<Self, GaitError> {
-        Self::parse(path, &gait::read_text(path)?)
+        Self::parse(path, &text::read_text(path)?)
     }
 
     /// Parses CSV text (`path` names it in errors).
     pub fn parse(path: &Path, text: &str) -> Result<Self, GaitError> {
-        let table = gait::read_numeric_table(path, text)?;
+        let table = text::read_numeric_table(path, text)?;
         let kinematics = Kinematics::from_table(path, &table)?;
         Ok(KinematicsTable { kinematics, table })
     }
@@ -50,17 +51,6 @@ impl KinematicsTable {
     pub fn line(&self, i: usize) -> u64 {
         self.table.lines[i]
     }
-}
-
-/// The number of cores this process may use.
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, |c| c.get())
-}
-
-/// How many blocks a job of `n` items is split into: one per core, and
-/// none smaller than `min_block` items.
-pub fn blocks(n: usize, min_block: usize) -> usize {
-    cores().min(n / min_block.max(1)).max(1)
 }
 
 /// Where one model input comes from in each row of a table.
@@ -562,7 +552,7 @@ mod tests {
             for kind in 0..3 {
                 let (text, columns) = random_table(&mut rng, rows, kind);
                 let names = Inputs::COUNT + 2;
-                let table = gait::read_numeric_table(file, &text);
+                let table = text::read_numeric_table(file, &text);
                 let general = table.as_ref().ok().and_then(|table| {
                     let inputs: Vec<Inputs> = (0..table.len())
                         .map(|i| columns.inputs(table.row(i)))

@@ -2,21 +2,20 @@
 //! the packaging (`build-fmu`) and the benchmarks, so that both measure and
 //! ship the same binary.
 
-use crate::toolchain::{self, Linker, Platform, ZigTools};
+use crate::toolchain::{self, FmuCrate, Linker, Platform, ZigTools};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The cargo profile of the FMU's libraries (see the workspace Cargo.toml).
 pub const FMU_PROFILE: &str = "fmu-release";
 
-/// The command that builds the FMU's shared library for `platform`: the
-/// knee's, or with `features` (e.g. `gait-playback`) another model's.
-/// `zig` is the zig toolchain of a zig-linked platform
+/// The command that builds the shared library of the FMU crate `fmu` for
+/// `platform`. `zig` is the zig toolchain of a zig-linked platform
 /// ([`toolchain::ensure_platform_toolchain`]).
-pub fn model_library_command(
+pub fn library_command(
     root: &Path,
     platform: &Platform,
-    features: Option<&str>,
+    fmu: &FmuCrate,
     zig: Option<&ZigTools>,
 ) -> Command {
     let target = platform.target;
@@ -55,14 +54,11 @@ pub fn model_library_command(
             cmd
         }
     };
-    // Only the cdylib (not the rlib beside it): then LTO can make every
+    // Only the cdylib (not an rlib beside it): then LTO can make every
     // Rust function internal to the library and inline it into the exports.
-    cmd.args(["--profile", FMU_PROFILE, "--lib", "-p", "transfemoral-knee"])
+    cmd.args(["--profile", FMU_PROFILE, "--lib", "-p", fmu.package])
         .args(["--crate-type", "cdylib"])
         .current_dir(root);
-    if let Some(features) = features {
-        cmd.args(["--features", features]);
-    }
     cmd
 }
 
@@ -72,21 +68,21 @@ pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
     let platform = toolchain::host_platform();
     let zig =
         toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
-    let status = model_library_command(root, platform, None, zig.as_ref())
+    let status = library_command(root, platform, &toolchain::KNEE_FMU, zig.as_ref())
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
         return Err("cargo build of the shared library failed".into());
     }
-    Ok(library_path(root, platform))
+    Ok(library_path(root, platform, &toolchain::KNEE_FMU))
 }
 
-/// Where [`model_library_command`] writes the library of `platform`.
-pub fn library_path(root: &Path, platform: &Platform) -> PathBuf {
+/// Where [`library_command`] writes the library of `fmu` for `platform`.
+pub fn library_path(root: &Path, platform: &Platform, fmu: &FmuCrate) -> PathBuf {
     target_dir(root)
         .join(platform.target)
         .join(FMU_PROFILE)
-        .join(platform.built)
+        .join(platform.built(fmu.lib))
 }
 
 /// Cargo's target directory.

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
-use build_fmu::toolchain::{self, Host, Platform, ZigTools};
+use build_fmu::toolchain::{self, FmuCrate, Host, KNEE_FMU, PLAYBACK_FMU, Platform, ZigTools};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
@@ -39,25 +39,25 @@ struct Args {
     platforms: Vec<String>,
 }
 
-/// Builds the shared library of a model (None: the knee; else the crate
-/// feature that selects it) for a platform; returns its bytes.
+/// Builds the shared library of the FMU crate `fmu` for a platform;
+/// returns its bytes.
 fn build_platform(
     root: &Path,
     platform: &Platform,
-    features: Option<&str>,
+    fmu: &FmuCrate,
     zig: Option<&ZigTools>,
 ) -> Result<Vec<u8>> {
-    let status = cargo::model_library_command(root, platform, features, zig)
+    let status = cargo::library_command(root, platform, fmu, zig)
         .status()
         .context("cannot run cargo")?;
     if !status.success() {
         bail!(
-            "cargo build of the {} library{} failed",
+            "cargo build of the {} library of {} failed",
             platform.folder,
-            features.map_or(String::new(), |f| format!(" ({f})"))
+            fmu.package
         );
     }
-    let library = cargo::library_path(root, platform);
+    let library = cargo::library_path(root, platform, fmu);
     std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
 }
 
@@ -134,19 +134,21 @@ fn build(args: Args) -> Result<()> {
             }
         };
         entries.push(Entry {
-            path: format!("binaries/{}/{}", platform.folder, platform.packaged),
-            contents: build_platform(&root, platform, None, zig.as_ref())?,
+            path: format!(
+                "binaries/{}/{}",
+                platform.folder,
+                platform.packaged(KNEE_FMU.model_identifier)
+            ),
+            contents: build_platform(&root, platform, &KNEE_FMU, zig.as_ref())?,
             executable: true,
         });
-        // The playback's library for the same platform, right after the
-        // knee's (the same file name: it is read before the next build).
         playback_entries.push(Entry {
             path: format!(
                 "binaries/{}/{}",
                 platform.folder,
-                platform.packaged.replace(MODEL_IDENTIFIER, PLAYBACK)
+                platform.packaged(PLAYBACK_FMU.model_identifier)
             ),
-            contents: build_platform(&root, platform, Some("gait-playback"), zig.as_ref())?,
+            contents: build_platform(&root, platform, &PLAYBACK_FMU, zig.as_ref())?,
             executable: true,
         });
         built.push(platform.folder);

@@ -25,10 +25,47 @@ pub struct Platform {
     /// The Rust target.
     pub target: &'static str,
     pub linker: Linker,
-    /// The file cargo writes, and its name in the FMU.
-    pub built: &'static str,
-    pub packaged: &'static str,
+    /// A shared library's file name is `{prefix}{name}{extension}`.
+    pub library_prefix: &'static str,
+    pub library_extension: &'static str,
 }
+
+impl Platform {
+    /// The file cargo writes for the library crate `lib` (its lib name).
+    pub fn built(&self, lib: &str) -> String {
+        format!("{}{lib}{}", self.library_prefix, self.library_extension)
+    }
+
+    /// The binary's name in the FMU: the model identifier (FMI 2.0 §2.3).
+    pub fn packaged(&self, model_identifier: &str) -> String {
+        format!("{model_identifier}{}", self.library_extension)
+    }
+}
+
+/// The crate of a shipped FMU's shared library (`fmu/…`): one per model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FmuCrate {
+    /// The cargo package.
+    pub package: &'static str,
+    /// Its lib name (the file cargo writes).
+    pub lib: &'static str,
+    /// The FMU's model identifier (the binary's name in the FMU).
+    pub model_identifier: &'static str,
+}
+
+/// TransfemoralKnee.fmu's library.
+pub const KNEE_FMU: FmuCrate = FmuCrate {
+    package: "transfemoral-knee-fmu",
+    lib: "transfemoral_knee_fmu",
+    model_identifier: transfemoral_knee::variables::MODEL_IDENTIFIER,
+};
+
+/// GaitPlayback.fmu's library.
+pub const PLAYBACK_FMU: FmuCrate = FmuCrate {
+    package: "gait-playback-fmu",
+    lib: "gait_playback_fmu",
+    model_identifier: transfemoral_knee::playback::variables::MODEL_IDENTIFIER,
+};
 
 /// How a platform's library is linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,8 +96,8 @@ pub const PLATFORMS: [Platform; 3] = [
         linker: Linker::Zig {
             glibc: OLDEST_GLIBC,
         },
-        built: "libtransfemoral_knee.so",
-        packaged: "TransfemoralKnee.so",
+        library_prefix: "lib",
+        library_extension: ".so",
     },
     Platform {
         folder: "win64",
@@ -70,8 +107,8 @@ pub const PLATFORMS: [Platform; 3] = [
             linker: "x86_64-w64-mingw32-gcc",
             package: "gcc-mingw-w64-x86-64",
         }),
-        built: "transfemoral_knee.dll",
-        packaged: "TransfemoralKnee.dll",
+        library_prefix: "",
+        library_extension: ".dll",
     },
     Platform {
         folder: "aarch64-linux",
@@ -79,8 +116,8 @@ pub const PLATFORMS: [Platform; 3] = [
         linker: Linker::Zig {
             glibc: OLDEST_GLIBC,
         },
-        built: "libtransfemoral_knee.so",
-        packaged: "TransfemoralKnee.so",
+        library_prefix: "lib",
+        library_extension: ".so",
     },
 ];
 

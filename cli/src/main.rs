@@ -19,6 +19,7 @@ use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
 use transfemoral_knee::table::{
     InputColumns, KinematicsTable, Source, evaluate_plain, write_outputs,
 };
+use transfemoral_knee::text;
 
 #[derive(Parser)]
 #[command(
@@ -586,7 +587,7 @@ fn evaluate(
         // Anything else, an I/O error too: what was held is dropped, and the
         // general reading decides.
     }
-    let text = gait::read_text(path)?;
+    let text = text::read_text(path)?;
     let table = KinematicsTable::parse(path, &text)?;
     let columns = input_columns(path, &table.table.header, flags, params)?;
     let inputs: Vec<Inputs> = (0..table.len())
@@ -725,7 +726,7 @@ fn input_columns(
         Ok(match flag {
             Some(v) => Source::Value(v),
             None => {
-                gait::column(path, header, name)?.map_or(Source::Value(default), Source::Column)
+                text::column(path, header, name)?.map_or(Source::Value(default), Source::Column)
             }
         })
     };
@@ -734,7 +735,7 @@ fn input_columns(
     let f2 = optional("F2", flags.f2, 0.0)?;
     // The point where F1, F2 act, from the knee: needed with --grf-point inputs.
     let cop = |name: &str| -> Result<Source> {
-        match gait::column(path, header, name)? {
+        match text::column(path, header, name)? {
             Some(column) => Ok(Source::Column(column)),
             None if params.grf_point == GrfPoint::Given => bail!(
                 "{}: --grf-point inputs needs the columns cop_dx and cop_dy (m, from the knee joint centre to where the force acts, lab axes); column {name} is missing",

@@ -7,8 +7,9 @@
 //! status, logging and the C ABI; it calls a model only where the standard
 //! allows the call, and tells it where it stands through a [`Context`].
 
-use super::instance::{CallResult, Function, InterfaceType, ModelState};
 use super::saved_state::FieldIo;
+use super::state_machine::{Function, InterfaceType, ModelState};
+use super::status::CallResult;
 
 /// Where the instance stands when the FMI layer calls the model.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -14,7 +14,7 @@ pub mod fmu;
 pub mod variables;
 
 use crate::fmi::instance::time_tolerance;
-use crate::gait::{read_numeric_table, read_text};
+use crate::text::{read_numeric_table, read_text};
 use std::path::Path;
 
 /// How values between samples are made.

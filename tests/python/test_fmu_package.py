@@ -1,6 +1,7 @@
 """The packaged FMU: FMPy's validation, the archive's contents, the exported
 symbols, the shared library's dependencies and reproducible packaging."""
 
+import os
 import subprocess
 import zipfile
 
@@ -151,3 +152,47 @@ def test_two_builds_are_byte_identical(fmu, tmp_path):
                                                              "TransfemoralKnee.ssp"]})
     assert builds[0] == builds[1]
     assert builds[0]["TransfemoralKnee.fmu"] == digest(fmu)
+
+
+def test_the_library_links_no_fmi_symbols(tmp_path):
+    """The C functions live in the FMU crates (fmu/knee, fmu/gait-playback)
+    only: the library depends on no FMU crate, and a shared library that
+    links it (as a Python extension would) exports no fmi2 symbol."""
+    tree = subprocess.run(["cargo", "tree", "--quiet", "-p", "transfemoral-knee", "--edges", "normal"], cwd=ROOT,
+                          check=True, capture_output=True, text=True).stdout
+    assert "transfemoral-knee v" in tree and "-fmu" not in tree, tree
+    user = tmp_path / "library-user"
+    (user / "src").mkdir(parents=True)
+    (user / "Cargo.toml").write_text(f"""[package]
+name = "library-user"
+version = "0.0.0"
+edition = "2024"
+
+[lib]
+crate-type = ["cdylib"]
+
+[dependencies]
+transfemoral-knee = {{ path = "{ROOT}" }}
+
+[workspace]
+""")
+    (user / "src" / "lib.rs").write_text("""
+/// Something of the library that the linker must keep.
+#[unsafe(no_mangle)]
+pub extern "C" fn library_user_knee_torque(theta2: f64) -> f64 {
+    let mut x = [0.0; transfemoral_knee::Inputs::COUNT];
+    x[1] = theta2;
+    transfemoral_knee::Params::default()
+        .evaluate(&transfemoral_knee::Inputs::from_array(x))
+        .map_or(f64::NAN, |y| y.tau2)
+}
+""")
+    import shutil
+    shutil.copy(ROOT / "Cargo.lock", user / "Cargo.lock")  # the project's pinned versions
+    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target" / "library-user"))
+    subprocess.run(["cargo", "build", "--quiet", "--release", "--offline"], cwd=user, check=True, env=env)
+    library = ROOT / "target" / "library-user" / "release" / "liblibrary_user.so"
+    symbols = subprocess.run(["nm", "-D", "--defined-only", library], check=True, capture_output=True,
+                             text=True).stdout.split()
+    assert "library_user_knee_torque" in symbols
+    assert not [s for s in symbols if s.startswith("fmi2")], symbols

@@ -2,8 +2,8 @@
 //!
 //! | file | concept |
 //! |---|---|
-//! | `status.rs` | fmi2Status, failures and their messages |
-//! | `state_machine.rs` | the states, the table of functions and where each is allowed |
+//! | `../status.rs` | fmi2Status, failures and their messages |
+//! | `../state_machine.rs` | the states, the table of functions and where each is allowed |
 //! | `logging.rs` | log categories, the importer's logger, call traces |
 //! | `mod.rs` (here) | the instance, its life cycle (setup, initialization, terminate, reset) |
 //! | `access.rs` | fmi2Get/Set of every type |
@@ -27,15 +27,18 @@ mod derivatives;
 mod fmu_state;
 mod logging;
 mod model_exchange;
-mod state_machine;
-mod status;
 #[cfg(test)]
 mod test_model;
 
 pub use fmu_state::SavedState;
 pub use logging::{LOG_CATEGORIES, Logger};
-pub use state_machine::{FUNCTIONS, Function, FunctionFacts, InterfaceType, ModelState, StateSet};
-pub use status::{CallResult, Failure, Status};
+// The layer's vocabulary lives a floor below (`fmi/status.rs`,
+// `fmi/state_machine.rs`), where `fmi/model.rs` imports it too; named here
+// as well, where the instance's callers look for it.
+pub use super::state_machine::{
+    FUNCTIONS, Function, FunctionFacts, InterfaceType, ModelState, StateSet,
+};
+pub use super::status::{CallResult, Failure, Status};
 
 use super::model::{Context, Model};
 
@@ -180,6 +183,40 @@ impl<M: Model> Instance<M> {
         self.last_step = Status::Ok;
         self.model.reset();
         Ok(Status::Ok)
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// True when the state machine and the interface allow `f` now: for a
+    /// constant `f` one mask test and one compare (the step path's check).
+    #[inline]
+    pub fn may_call(&self, f: Function) -> bool {
+        f.allowed_states().contains(self.ctx.state)
+            && f.interface().is_none_or(|i| i == self.ctx.interface)
+    }
+
+    /// Why `f` is refused now (for a call that [`Instance::may_call`] refuses).
+    #[cold]
+    pub fn refusal(&self, f: Function) -> Failure {
+        match f.interface() {
+            Some(interface) if interface != self.ctx.interface => Failure::error(format!(
+                "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",
+                f.name(),
+                f.name(),
+                interface.name(),
+                self.ctx.interface.name()
+            )),
+            _ => Failure::error(format!(
+                "{}: illegal call sequence: not allowed in state {}",
+                f.name(),
+                self.ctx.state
+            )),
+        }
+    }
+
+    /// Marks the instance unusable after an internal fault.
+    pub fn set_fatal(&mut self) {
+        self.ctx.state = ModelState::Fatal;
     }
 }
 

@@ -7,6 +7,7 @@ use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
 use transfemoral_knee::variables;
+use transfemoral_knee_fmu::*;
 
 const OK: fmi2Status = 0;
 const DISCARD: fmi2Status = 2;

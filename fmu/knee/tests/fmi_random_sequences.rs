@@ -17,6 +17,7 @@ use proptest::prelude::*;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::Inputs;
 use transfemoral_knee::fmi::*;
+use transfemoral_knee_fmu::*;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum St {

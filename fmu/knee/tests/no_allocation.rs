@@ -9,7 +9,7 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use transfemoral_knee::fmi::*;
+use transfemoral_knee_fmu::*;
 
 struct Counting;
 

@@ -1,24 +1,31 @@
 //! The FMI 2.0 C ABI: every function of the standard (common, Model Exchange
-//! and Co-Simulation) with its exact signature, for the model this library
-//! exports ([`crate::ExportedModel`]), and nothing else.
+//! and Co-Simulation) with its exact signature, for the model the FMU crate
+//! that includes this file exports (its `crate::ExportedModel`), and nothing
+//! else.
 //!
-//! This is the only module with `unsafe`. Each export converts its raw
-//! pointers with NULL-checked helpers and calls the instance
-//! ([`super::instance`]) inside one panic boundary ([`call`]); a panic never
-//! crosses into the importer. No export decides anything of FMI or of the
-//! model. Specification: <https://fmi-standard.org/docs/2.0.4/>.
+//! One source file for every FMU crate (`fmu/knee`, `fmu/gait-playback`),
+//! compiled into each as its module `exports`: the C names exist only in the
+//! shared libraries that ship, never in the `transfemoral_knee` library, so
+//! a Rust or Python user of the library links no FMI symbols.
+//!
+//! The only code with `unsafe`. Each export converts its raw pointers with
+//! NULL-checked helpers and calls the instance
+//! (`transfemoral_knee::fmi::instance`) inside one panic boundary
+//! ([`call`]); a panic never crosses into the importer. No export decides
+//! anything of FMI or of the model. Specification:
+//! <https://fmi-standard.org/docs/2.0.4/>.
 
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
-use super::abi::*;
-use super::instance::{
-    CallResult, Failure, Function, Instance as GenericInstance, InterfaceType, Logger, ModelState,
-    SavedState, Status,
-};
-use super::model::Model;
 use libc::{c_char, size_t};
 use std::ffi::{CStr, CString};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use transfemoral_knee::fmi::abi::*;
+use transfemoral_knee::fmi::instance::{
+    CallResult, Failure, Function, Instance as GenericInstance, InterfaceType, Logger, ModelState,
+    SavedState, Status,
+};
+use transfemoral_knee::fmi::model::Model;
 
 const fmi2OK: fmi2Status = Status::Ok as fmi2Status;
 const fmi2Error: fmi2Status = Status::Error as fmi2Status;
@@ -389,7 +396,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "fmi2Instantiate: fmuGUID {guid} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds"
             ));
         }
-        if let Some(why) = super::instance::interface_refusal::<Exported>(interface) {
+        if let Some(why) =
+            transfemoral_knee::fmi::instance::interface_refusal::<Exported>(interface)
+        {
             return fail(why);
         }
         // The resources folder (None when the importer gives no file URI;
@@ -399,7 +408,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         } else {
             // SAFETY: non-NULL NUL-terminated string (FMI contract).
             let uri = unsafe { CStr::from_ptr(fmuResourceLocation) }.to_string_lossy();
-            super::resources::resource_path(&uri)
+            transfemoral_knee::fmi::resources::resource_path(&uri)
         };
         let model = match Exported::instantiate(resources.as_deref()) {
             Ok(model) => model,

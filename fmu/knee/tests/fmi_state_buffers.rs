@@ -12,6 +12,7 @@ use transfemoral_knee::fmi::model::Model;
 use transfemoral_knee::fmi::saved_state::{self, Field};
 use transfemoral_knee::fmi::*;
 use transfemoral_knee::knee_fmu::Knee;
+use transfemoral_knee_fmu::*;
 
 struct Instance(fmi2Component);
 // SAFETY: the component is used by one test thread at a time (a Mutex below).

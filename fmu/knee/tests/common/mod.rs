@@ -5,6 +5,7 @@ use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
 use transfemoral_knee::variables;
+use transfemoral_knee_fmu::*;
 
 /// Callbacks without a logger or memory functions.
 pub fn callbacks() -> fmi2CallbackFunctions {

@@ -2,8 +2,6 @@
 //! states, and one table that declares every function once (its C name, its
 //! interface, the states in which the standard allows it).
 
-use super::{Failure, Instance};
-use crate::fmi::model::Model;
 use std::fmt;
 
 /// fmi2Type.
@@ -405,40 +403,6 @@ impl Function {
     #[inline]
     pub const fn allowed_states(self) -> StateSet {
         self.facts().allowed
-    }
-}
-
-impl<M: Model> Instance<M> {
-    /// True when the state machine and the interface allow `f` now: for a
-    /// constant `f` one mask test and one compare (the step path's check).
-    #[inline]
-    pub fn may_call(&self, f: Function) -> bool {
-        f.allowed_states().contains(self.ctx.state)
-            && f.interface().is_none_or(|i| i == self.ctx.interface)
-    }
-
-    /// Why `f` is refused now (for a call that [`Instance::may_call`] refuses).
-    #[cold]
-    pub fn refusal(&self, f: Function) -> Failure {
-        match f.interface() {
-            Some(interface) if interface != self.ctx.interface => Failure::error(format!(
-                "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",
-                f.name(),
-                f.name(),
-                interface.name(),
-                self.ctx.interface.name()
-            )),
-            _ => Failure::error(format!(
-                "{}: illegal call sequence: not allowed in state {}",
-                f.name(),
-                self.ctx.state
-            )),
-        }
-    }
-
-    /// Marks the instance unusable after an internal fault.
-    pub fn set_fatal(&mut self) {
-        self.ctx.state = ModelState::Fatal;
     }
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use transfemoral_knee::fmi::*;
+use transfemoral_knee_fmu::*;
 
 /// A Co-Simulation run of `steps` steps whose inputs depend on `seed`;
 /// returns every tau2 and tau_hip bit pattern.
