@@ -7,7 +7,7 @@
 //! status, logging and the C ABI; it calls a model only where the standard
 //! allows the call, and tells it where it stands through a [`Context`].
 
-use super::saved_state::FieldIo;
+use super::saved_state::Payload;
 use super::state_machine::{Function, InterfaceType, ModelState};
 use super::status::CallResult;
 
@@ -48,9 +48,9 @@ pub trait Model: Clone + Sized + 'static {
     /// The GUID of the model description this binary belongs to.
     fn guid() -> &'static str;
     /// The magic bytes that begin this model's serialized FMU states, and
-    /// the version of their format.
-    const STATE_MAGIC: [u8; 8];
-    const STATE_FORMAT_VERSION: u32;
+    /// the version of their format: its payload's.
+    const STATE_MAGIC: [u8; 8] = <Self::Payload as Payload>::MAGIC;
+    const STATE_FORMAT_VERSION: u32 = <Self::Payload as Payload>::FORMAT_VERSION;
     const CAPABILITIES: Capabilities;
 
     /// fmi2Instantiate: a model at its start values; `resources` is the
@@ -102,10 +102,9 @@ pub trait Model: Clone + Sized + 'static {
     /// the FMI layer). A Discard changes nothing.
     fn do_step(&mut self, ctx: &Context, h: f64, end: f64) -> CallResult;
 
-    /// The model's part of a serialized FMU state, as stored.
-    type Payload: Default + Copy;
-    /// The payload's fields in byte order (see [`crate::fmi::saved_state`]).
-    fn visit_payload(payload: &mut Self::Payload, io: &mut impl FieldIo);
+    /// The model's part of a serialized FMU state, as stored (its layout:
+    /// [`Payload::visit`]).
+    type Payload: Payload;
     fn payload(&self) -> Self::Payload;
     /// The model of a payload read back into the instance whose model is
     /// `self` (which keeps what it loaded), or why no run of this model could

@@ -1,6 +1,6 @@
 //! The byte layout of a serialized FMU state (fmi2SerializeFMUstate),
 //! declared once: [`RawState::visit`] lists the FMI layer's fields (the
-//! envelope) around the model's payload ([`Model::visit_payload`]); writing,
+//! envelope) around the model's payload ([`Payload::visit`]); writing,
 //! reading, the length and the public [`layout`] all follow that one list.
 //!
 //! The format: magic bytes and version of the model, the GUID, the
@@ -11,7 +11,17 @@
 //! from a run is checked by the instance (the envelope) and the model (its
 //! payload).
 
-use super::model::Model;
+/// A model's part of a saved state: its fields in byte order, and the
+/// identity of its format. The layout knows a model only through this
+/// (the model trait names its payload type: `Model::Payload`).
+pub trait Payload: Default + Copy {
+    /// The magic bytes that begin this model's serialized FMU states.
+    const MAGIC: [u8; 8];
+    /// The version of their format.
+    const FORMAT_VERSION: u32;
+    /// Every field, in byte order.
+    fn visit(&mut self, io: &mut impl FieldIo);
+}
 
 /// Length of a GUID in braces.
 pub const GUID_LEN: usize = 38;
@@ -67,9 +77,9 @@ pub trait FieldIo {
     fn f64(&mut self, name: &'static str, index: usize, value: &mut f64);
 }
 
-impl<P> RawState<P> {
+impl<P: Payload> RawState<P> {
     /// Every field, in byte order: the one declaration of the layout.
-    fn visit<M: Model<Payload = P>>(&mut self, io: &mut impl FieldIo) {
+    fn visit(&mut self, io: &mut impl FieldIo) {
         io.bytes("magic", &mut self.magic);
         io.u32("version", &mut self.version);
         io.bytes("guid", &mut self.guid);
@@ -78,15 +88,15 @@ impl<P> RawState<P> {
         io.f64("time", 0, &mut self.time);
         io.u8("has_stop", 0, &mut self.has_stop);
         io.f64("stop", 0, &mut self.stop);
-        M::visit_payload(&mut self.payload, io);
+        self.payload.visit(io);
         io.u8("last_step", 0, &mut self.last_step);
     }
 }
 
 /// The serialized bytes of `raw`, checksum included.
-pub fn to_bytes<M: Model>(mut raw: RawState<M::Payload>) -> Vec<u8> {
-    let mut writer = Writer(Vec::with_capacity(serialized_len::<M>()));
-    raw.visit::<M>(&mut writer);
+pub fn to_bytes<P: Payload>(mut raw: RawState<P>) -> Vec<u8> {
+    let mut writer = Writer(Vec::with_capacity(serialized_len::<P>()));
+    raw.visit(&mut writer);
     let mut out = writer.0;
     let sum = fnv1a(&out);
     out.extend_from_slice(&sum.to_le_bytes());
@@ -94,21 +104,21 @@ pub fn to_bytes<M: Model>(mut raw: RawState<M::Payload>) -> Vec<u8> {
 }
 
 /// The fields of `bytes`, or why they are not a state of this model's format.
-pub fn from_bytes<M: Model>(bytes: &[u8]) -> Result<RawState<M::Payload>, String> {
-    if bytes.len() < 12 || bytes[..8] != M::STATE_MAGIC {
+pub fn from_bytes<P: Payload>(bytes: &[u8]) -> Result<RawState<P>, String> {
+    if bytes.len() < 12 || bytes[..8] != P::MAGIC {
         return Err(format!(
             "not a state of this FMU (wrong magic bytes; expected {:?})",
-            String::from_utf8_lossy(&M::STATE_MAGIC)
+            String::from_utf8_lossy(&P::MAGIC)
         ));
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != M::STATE_FORMAT_VERSION {
+    if version != P::FORMAT_VERSION {
         return Err(format!(
             "format version {version}, this FMU reads version {}",
-            M::STATE_FORMAT_VERSION
+            P::FORMAT_VERSION
         ));
     }
-    let expected = serialized_len::<M>();
+    let expected = serialized_len::<P>();
     if bytes.len() != expected {
         return Err(format!(
             "expected exactly {expected} bytes (truncated or oversized)"
@@ -119,7 +129,7 @@ pub fn from_bytes<M: Model>(bytes: &[u8]) -> Result<RawState<M::Payload>, String
         return Err("checksum mismatch (corrupted buffer)".into());
     }
     let mut raw = RawState::default();
-    raw.visit::<M>(&mut Reader { bytes: body, at: 0 });
+    raw.visit(&mut Reader { bytes: body, at: 0 });
     Ok(raw)
 }
 
@@ -133,19 +143,19 @@ pub struct Field {
     pub width: usize,
 }
 
-/// The layout of a serialized state of model `M`, checksum excluded (it
-/// follows the last field and covers every byte before it).
-pub fn layout<M: Model>() -> Vec<Field> {
+/// The layout of a serialized state with payload `P`, checksum excluded
+/// (it follows the last field and covers every byte before it).
+pub fn layout<P: Payload>() -> Vec<Field> {
     let mut describer = Describer(Vec::new(), 0);
-    RawState::<M::Payload>::default().visit::<M>(&mut describer);
+    RawState::<P>::default().visit(&mut describer);
     describer.0
 }
 
-/// The length of every serialized state of model `M` (the format has no
-/// variable part), counted by visiting the fields.
-pub fn serialized_len<M: Model>() -> usize {
+/// The length of every serialized state with payload `P` (the format has
+/// no variable part), counted by visiting the fields.
+pub fn serialized_len<P: Payload>() -> usize {
     let mut counter = Counter(0);
-    RawState::<M::Payload>::default().visit::<M>(&mut counter);
+    RawState::<P>::default().visit(&mut counter);
     counter.0 + CHECKSUM_LEN
 }
 

@@ -23,7 +23,6 @@ pub use saved_state::KneePayload;
 
 use crate::fmi::instance::{CallResult, Failure, Function};
 use crate::fmi::model::{Capabilities, Context, Model};
-use crate::fmi::saved_state::FieldIo;
 use crate::model::{
     Coefficients, FrictionModel, GrfPoint, Inputs, Outputs, Params, parameter_index,
 };
@@ -179,10 +178,6 @@ impl Model for Knee {
     fn guid() -> &'static str {
         variables::guid()
     }
-    const STATE_MAGIC: [u8; 8] = *b"TFKNEEST";
-    /// Version 2 added the time of the current θ sample; version 3 the
-    /// inputs cop_dx, cop_dy and the parameter grf_point.
-    const STATE_FORMAT_VERSION: u32 = 3;
     const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
@@ -278,10 +273,6 @@ impl Model for Knee {
     }
 
     type Payload = KneePayload;
-
-    fn visit_payload(payload: &mut KneePayload, io: &mut impl FieldIo) {
-        payload.visit(io)
-    }
 
     fn payload(&self) -> KneePayload {
         KneePayload::of(self)

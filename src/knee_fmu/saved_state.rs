@@ -8,7 +8,7 @@
 use super::{History, Knee, derivative_source};
 use crate::fmi::instance::{InterfaceType, ModelState};
 use crate::fmi::model::Context;
-use crate::fmi::saved_state::FieldIo;
+use crate::fmi::saved_state::{FieldIo, Payload};
 use crate::model::{Inputs, parameter_index};
 use crate::variables::{self, CHOICE_COUNT, REAL_SETTERS, Storage, VARIABLES};
 
@@ -26,9 +26,14 @@ pub struct KneePayload {
     pub history_current_time: f64,
 }
 
-impl KneePayload {
+impl Payload for KneePayload {
+    const MAGIC: [u8; 8] = *b"TFKNEEST";
+    /// Version 2 added the time of the current θ sample; version 3 the
+    /// inputs cop_dx, cop_dy and the parameter grf_point.
+    const FORMAT_VERSION: u32 = 3;
+
     /// Every field, in byte order.
-    pub fn visit(&mut self, io: &mut impl FieldIo) {
+    fn visit(&mut self, io: &mut impl FieldIo) {
         for (i, v) in self.inputs.iter_mut().enumerate() {
             io.f64("inputs", i, v);
         }
@@ -50,7 +55,9 @@ impl KneePayload {
         }
         io.f64("history.current_time", 0, &mut self.history_current_time);
     }
+}
 
+impl KneePayload {
     pub fn of(knee: &Knee) -> Self {
         KneePayload {
             inputs: knee.inputs,
@@ -155,11 +162,11 @@ mod tests {
 
     #[test]
     fn the_layout_covers_the_declared_length_without_gaps() {
-        let fields = layout::<Knee>();
+        let fields = layout::<KneePayload>();
         let last = fields.last().unwrap();
         assert_eq!(
             last.offset + last.width + CHECKSUM_LEN,
-            serialized_len::<Knee>()
+            serialized_len::<KneePayload>()
         );
         for pair in fields.windows(2) {
             assert_eq!(pair[0].offset + pair[0].width, pair[1].offset);
@@ -167,7 +174,7 @@ mod tests {
         // version 3 of the format: version 2 (490 bytes, unchanged when the
         // FMI layer became generic) with two more inputs, their derivatives
         // and one more enumeration: 490 + 2 × 3 × 8 + 4
-        assert_eq!(serialized_len::<Knee>(), 542);
+        assert_eq!(serialized_len::<KneePayload>(), 542);
     }
 
     #[test]
@@ -182,14 +189,14 @@ mod tests {
         raw.payload.input_derivatives[10][1] = f64::MIN_POSITIVE;
         raw.payload.history_current_time = 7.0;
         raw.last_step = 2;
-        let bytes = saved_state::to_bytes::<Knee>(raw);
-        let back = saved_state::from_bytes::<Knee>(&bytes).unwrap();
-        assert_eq!(saved_state::to_bytes::<Knee>(back), bytes);
+        let bytes = saved_state::to_bytes::<KneePayload>(raw);
+        let back = saved_state::from_bytes::<KneePayload>(&bytes).unwrap();
+        assert_eq!(saved_state::to_bytes::<KneePayload>(back), bytes);
         assert_eq!(back.payload.inputs[3].to_bits(), (-0.0f64).to_bits());
         let mut damaged = bytes.clone();
         damaged[40] ^= 4;
         assert!(
-            saved_state::from_bytes::<Knee>(&damaged)
+            saved_state::from_bytes::<KneePayload>(&damaged)
                 .unwrap_err()
                 .contains("checksum")
         );

@@ -8,7 +8,7 @@ use super::variables::{self as table, INTERPOLATION_CODES, INTERPOLATION_VR, SIG
 use super::{Interpolation, Record};
 use crate::fmi::instance::{CallResult, Failure, Function, ModelState, Status};
 use crate::fmi::model::{Capabilities, Context, Model};
-use crate::fmi::saved_state::FieldIo;
+use crate::fmi::saved_state::{FieldIo, Payload};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -37,6 +37,15 @@ const CAPABILITIES: Capabilities = Capabilities {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlaybackPayload {
     pub interpolation: i32,
+}
+
+impl Payload for PlaybackPayload {
+    const MAGIC: [u8; 8] = *b"GAITPLAY";
+    const FORMAT_VERSION: u32 = 1;
+
+    fn visit(&mut self, io: &mut impl FieldIo) {
+        io.i32("interpolation", 0, &mut self.interpolation);
+    }
 }
 
 fn name_of(vr: u32) -> String {
@@ -77,8 +86,6 @@ impl Model for GaitPlayback {
     fn guid() -> &'static str {
         table::guid()
     }
-    const STATE_MAGIC: [u8; 8] = *b"GAITPLAY";
-    const STATE_FORMAT_VERSION: u32 = 1;
     const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn instantiate(resources: Option<&Path>) -> Result<Self, String> {
@@ -261,10 +268,6 @@ impl Model for GaitPlayback {
     }
 
     type Payload = PlaybackPayload;
-
-    fn visit_payload(payload: &mut PlaybackPayload, io: &mut impl FieldIo) {
-        io.i32("interpolation", 0, &mut payload.interpolation);
-    }
 
     fn payload(&self) -> PlaybackPayload {
         PlaybackPayload {

@@ -12,6 +12,7 @@ use transfemoral_knee::fmi::model::Model;
 use transfemoral_knee::fmi::saved_state::{self, Field};
 use transfemoral_knee::fmi::*;
 use transfemoral_knee::knee_fmu::Knee;
+use transfemoral_knee::knee_fmu::KneePayload;
 use transfemoral_knee_fmu::*;
 
 struct Instance(fmi2Component);
@@ -232,7 +233,7 @@ proptest! {
         let guard = instance().lock().unwrap();
         let c = guard.0;
         let good = serialized(c);
-        let fields = saved_state::layout::<Knee>();
+        let fields = saved_state::layout::<KneePayload>();
         let field = which.get(&fields);
         let encoded: Vec<u8> = match (field.name, field.width) {
             ("magic" | "guid", _) => {

@@ -56,7 +56,7 @@ impl<M: Model> Instance<M> {
 
     /// The length of every serialized state (the format has no variable part).
     pub fn serialized_size(&self) -> usize {
-        saved_state::serialized_len::<M>()
+        saved_state::serialized_len::<M::Payload>()
     }
 
     /// The serialized form ([`crate::fmi::saved_state`]).
@@ -74,7 +74,7 @@ impl<M: Model> Instance<M> {
             ..RawState::default()
         };
         raw.guid.copy_from_slice(M::guid().as_bytes());
-        saved_state::to_bytes::<M>(raw)
+        saved_state::to_bytes::<M::Payload>(raw)
     }
 
     /// A serialized state read back: intact (magic, version, length,
@@ -88,7 +88,7 @@ impl<M: Model> Instance<M> {
                 bytes.len()
             ))
         };
-        let raw = saved_state::from_bytes::<M>(bytes).map_err(bad)?;
+        let raw = saved_state::from_bytes::<M::Payload>(bytes).map_err(bad)?;
         if raw.guid != M::guid().as_bytes() {
             return Err(bad("saved by an FMU with another GUID".into()));
         }

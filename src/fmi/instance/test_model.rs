@@ -4,7 +4,7 @@
 
 use super::{CallResult, Failure, Function, Status};
 use crate::fmi::model::{Capabilities, Context, Model};
-use crate::fmi::saved_state::FieldIo;
+use crate::fmi::saved_state::{FieldIo, Payload};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Doubler {
@@ -17,8 +17,6 @@ impl Model for Doubler {
     fn guid() -> &'static str {
         "{00000000-0000-4000-8000-000000000002}"
     }
-    const STATE_MAGIC: [u8; 8] = *b"DOUBLER!";
-    const STATE_FORMAT_VERSION: u32 = 1;
     const CAPABILITIES: Capabilities = Capabilities {
         model_exchange: true,
         max_output_derivative_order: 0,
@@ -108,12 +106,6 @@ impl Model for Doubler {
     }
 
     type Payload = Doubler;
-    fn visit_payload(payload: &mut Doubler, io: &mut impl FieldIo) {
-        io.f64("u", 0, &mut payload.u);
-        let mut steps = payload.steps as i32;
-        io.i32("steps", 0, &mut steps);
-        payload.steps = steps as u32;
-    }
     fn payload(&self) -> Doubler {
         *self
     }
@@ -148,4 +140,16 @@ pub fn instance(interface: super::InterfaceType) -> (super::Instance<Doubler>, L
         Box::new(move |status, _, message| sink.lock().unwrap().push((status, message.into()))),
     );
     (instance, log)
+}
+
+impl Payload for Doubler {
+    const MAGIC: [u8; 8] = *b"DOUBLER!";
+    const FORMAT_VERSION: u32 = 1;
+
+    fn visit(&mut self, io: &mut impl FieldIo) {
+        io.f64("u", 0, &mut self.u);
+        let mut steps = self.steps as i32;
+        io.i32("steps", 0, &mut steps);
+        self.steps = steps as u32;
+    }
 }
