@@ -155,7 +155,8 @@ pub struct C3dFile {
     /// POINT:UNITS (e.g. "mm").
     pub point_unit: String,
     /// [frame][point] = x, y, z in POINT:UNITS; NaN where the point is
-    /// invalid (a negative residual word).
+    /// invalid: a negative residual word, read as a signed 16-bit word in
+    /// either format ([`residual_word_of_float`]).
     pub points: Vec<Vec<[f64; 3]>>,
     /// Analog samples per second.
     pub analog_rate: f64,
@@ -167,6 +168,22 @@ pub struct C3dFile {
     /// general scale.
     pub analog: Vec<Vec<f64>>,
     pub events: Vec<C3dEvent>,
+}
+
+/// The fourth word of a floating-point point sample as the 16-bit word the
+/// C3D specification defines: the float's integer value, whose low byte is
+/// the residual and whose high byte the camera mask (cameras in bits 8 to
+/// 14); the word is negative, and the point invalid, when its sign bit is
+/// set. Writers store that word as -1.0 or as its unsigned value 65535.0
+/// (Vicon's Plug-in Gait files, with (0, 0, 0) for the point), so the
+/// value is taken modulo 2^16: a float's sign alone would read 65535.0 as a
+/// valid point at the origin. ezc3d reads 65535.0 as valid (residual 255
+/// times the scale); the specification is followed here.
+pub fn residual_word_of_float(value: f32) -> i16 {
+    if !value.is_finite() {
+        return -1;
+    }
+    (value.round() as i64 as u16) as i16
 }
 
 /// A view of the file's bytes that reads numbers in its processor format
@@ -406,13 +423,12 @@ impl C3dFile {
             let mut row = Vec::with_capacity(points_used);
             for p in 0..points_used {
                 let at = base + p * 4 * width;
-                // The fourth word: negative when the point is invalid.
-                let residual = if float {
-                    r.f32(at + 12).expect("checked above") as f64
+                let word = if float {
+                    residual_word_of_float(r.f32(at + 12).expect("checked above"))
                 } else {
-                    r.i16(at + 6).expect("checked above") as f64
+                    r.i16(at + 6).expect("checked above")
                 };
-                if residual < 0.0 {
+                if word < 0 {
                     row.push([f64::NAN; 3]);
                 } else {
                     let s = if float { 1.0 } else { point_scale };

@@ -91,7 +91,23 @@ fn group(e: &Encoder, name: &str, id: i8) -> Vec<u8> {
 /// A file with two points over three frames (integer format, scale 0.5)
 /// and two analog channels at two samples per frame.
 fn small_file(processor: Processor) -> Vec<u8> {
+    small_file_in(processor, false)
+}
+
+/// The fourth word of each point sample, [frame][point], and whether the
+/// specification makes the sample invalid: the word as a signed 16-bit
+/// integer is negative. Integer files store the word; floating-point files
+/// its integer value as a float (65535.0 is the word -1, 32517.0 the word
+/// 0x7F05: camera bits 8 to 14 and residual 5, valid).
+const INTEGER_WORDS: [[i16; 2]; 3] = [[0x0102, 0x7F05], [0, -1], [0x8005u16 as i16, 0x0102]];
+const FLOAT_WORDS: [[f32; 2]; 3] = [[0.0, 32517.0], [0.5, 65535.0], [-1.0, 258.0]];
+const INVALID: [[bool; 2]; 3] = [[false, false], [false, true], [true, false]];
+
+/// [`small_file`], or with `float` its floating-point form (POINT:SCALE
+/// -0.5, the same coordinates and analog values stored as floats).
+fn small_file_in(processor: Processor, float: bool) -> Vec<u8> {
     let e = Encoder(processor);
+    let scale = if float { -0.5 } else { 0.5 };
     let code = match processor {
         Processor::Intel => 84,
         Processor::Dec => 85,
@@ -100,7 +116,7 @@ fn small_file(processor: Processor) -> Vec<u8> {
     let mut params = vec![0u8, 0x50, 1, code];
     params.extend(group(&e, "POINT", 1));
     params.extend(record(&e, "USED", 1, &Data::Ints(vec![2]), false));
-    params.extend(record(&e, "SCALE", 1, &Data::Floats(vec![0.5]), false));
+    params.extend(record(&e, "SCALE", 1, &Data::Floats(vec![scale]), false));
     params.extend(record(&e, "RATE", 1, &Data::Floats(vec![100.0]), false));
     params.extend(record(&e, "DATA_START", 1, &Data::Ints(vec![3]), false));
     params.extend(record(
@@ -140,23 +156,34 @@ fn small_file(processor: Processor) -> Vec<u8> {
     put(2, &e.i16(4)); // analog samples per frame: 2 channels × 2
     put(3, &e.i16(1)); // first frame
     put(4, &e.i16(3)); // last frame
-    put(6, &e.f32(0.5)); // scale
+    put(6, &e.f32(scale)); // scale
     put(8, &e.i16(3)); // data start block
     put(9, &e.i16(2)); // analog samples per channel per frame
     put(10, &e.f32(100.0));
 
     let mut data = Vec::new();
+    let mut number = |data: &mut Vec<u8>, v: i16, times: f32| {
+        if float {
+            data.extend(e.f32(v as f32 * times));
+        } else {
+            data.extend(e.i16(v));
+        }
+    };
     for f in 0..3i16 {
         for p in 0..2i16 {
-            let invalid = f == 1 && p == 1;
             for k in 0..3i16 {
-                data.extend(e.i16(100 * f + 10 * p + k));
+                number(&mut data, 100 * f + 10 * p + k, 0.5);
             }
-            data.extend(e.i16(if invalid { -1 } else { 0x0102 }));
+            let (fu, pu) = (f as usize, p as usize);
+            if float {
+                data.extend(e.f32(FLOAT_WORDS[fu][pu]));
+            } else {
+                data.extend(e.i16(INTEGER_WORDS[fu][pu]));
+            }
         }
         for s in 0..2i16 {
-            data.extend(e.i16(20 + 4 * f + 2 * s)); // FZ
-            data.extend(e.i16(-(f + s))); // MX
+            number(&mut data, 20 + 4 * f + 2 * s, 1.0); // FZ
+            number(&mut data, -(f + s), 1.0); // MX
         }
     }
     let mut bytes = header;
@@ -189,6 +216,34 @@ fn every_processor_format_reads_the_same_values() {
         assert_eq!(c.frame_time(2), 0.02);
         assert_eq!(c.point_metres().unwrap(), 1e-3);
     }
+}
+
+#[test]
+fn a_negative_residual_word_is_a_gap_in_either_format_and_camera_bits_are_not() {
+    for processor in [Processor::Intel, Processor::Dec, Processor::Sgi] {
+        for float in [false, true] {
+            let c =
+                C3dFile::parse(Path::new("small.c3d"), &small_file_in(processor, float)).unwrap();
+            for (f, row) in c.points.iter().enumerate() {
+                for (p, point) in row.iter().enumerate() {
+                    let what = format!("{processor:?}, float {float}, frame {f}, point {p}");
+                    if INVALID[f][p] {
+                        assert!(point.iter().all(|v| v.is_nan()), "{what}: {point:?}");
+                    } else {
+                        let expected = [0, 1, 2].map(|k| (100 * f + 10 * p + k) as f64 * 0.5);
+                        assert_eq!(*point, expected, "{what}");
+                    }
+                }
+            }
+            // The analog channels read alike in both formats.
+            assert_eq!(c.analog[0][3], ((20 + 4 + 2) as f64 - 10.0) * 0.25 * 2.0);
+        }
+    }
+    use transfemoral_knee::c3d::residual_word_of_float;
+    assert_eq!(residual_word_of_float(65535.0), -1);
+    assert_eq!(residual_word_of_float(-1.0), -1);
+    assert_eq!(residual_word_of_float(32517.0), 0x7F05);
+    assert_eq!(residual_word_of_float(f32::NAN), -1);
 }
 
 fn error_of(bytes: &[u8]) -> String {

@@ -24,6 +24,27 @@ def table(path):
     return header, np.atleast_2d(np.genfromtxt(path, delimiter=",", skip_header=1))
 
 
+def sign_bit_words(path, c3d):
+    """[point, frame]: whether a floating-point file's fourth word, as the
+    16-bit word the C3D specification defines (its integer value), has its
+    sign bit set: an invalid point, that ezc3d reads as valid when stored as
+    65535.0 (it reads -1.0 as invalid). Read here from the file's bytes
+    (Intel processor format, the one such sample)."""
+    import struct
+    scale = c3d["parameters"]["POINT"]["SCALE"]["value"][0]
+    points = c3d["parameters"]["POINT"]["USED"]["value"][0]
+    frames = c3d["data"]["points"].shape[2]
+    if scale >= 0:  # an integer file: ezc3d reads its signed word
+        return np.zeros((points, frames), dtype=bool)
+    data = open(path, "rb").read()
+    assert data[512 + 3] == 84, "an Intel file"
+    start = (c3d["parameters"]["POINT"]["DATA_START"]["value"][0] - 1) * 512
+    frame_bytes = (points * 4 + c3d["header"]["analogs"]["size"]) * 4
+    words = np.array([[struct.unpack_from("<f", data, start + f * frame_bytes + p * 16 + 12)[0]
+                       for f in range(frames)] for p in range(points)])
+    return (np.round(words).astype(np.int64) & 0xFFFF) >= 0x8000
+
+
 @pytest.mark.parametrize("name", FILES)
 def test_points_equal_ezc3ds_in_metres(knee, tmp_path, name):
     theirs = ezc3d.c3d(str(SAMPLES / name))
@@ -34,6 +55,12 @@ def test_points_equal_ezc3ds_in_metres(knee, tmp_path, name):
     points = theirs["data"]["points"][:3] * 1e-3  # mm → m, as POINT:UNITS says
     ours = ours[:, 1:].reshape(ours.shape[0], -1, 3).transpose(2, 1, 0)
     assert ours.shape == points.shape
+    # Where the word says invalid and ezc3d reads a point (0, 0, 0), a gap.
+    invalid = sign_bit_words(SAMPLES / name, theirs)
+    if name == "sample_26_Walking_Hybrid_1_1.c3d":
+        assert invalid.mean() > 0.2  # 23 % of its samples are stored so
+    assert np.all(points[:, invalid] == 0.0)
+    points[:, invalid] = np.nan
     assert np.array_equal(ours, points, equal_nan=True)
     rate = theirs["header"]["points"]["frame_rate"]
     first = theirs["header"]["points"]["first_frame"]  # 0-based in ezc3d
