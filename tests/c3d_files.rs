@@ -162,7 +162,7 @@ fn small_file_in(processor: Processor, float: bool) -> Vec<u8> {
     put(10, &e.f32(100.0));
 
     let mut data = Vec::new();
-    let mut number = |data: &mut Vec<u8>, v: i16, times: f32| {
+    let number = |data: &mut Vec<u8>, v: i16, times: f32| {
         if float {
             data.extend(e.f32(v as f32 * times));
         } else {
