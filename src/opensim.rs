@@ -117,8 +117,16 @@ impl TrcFile {
                 "expected a first line `PathFileType 4 (X/Y/Z) …` and four header lines".into(),
             ));
         }
+        // The keys and their values by position; some writers put empty
+        // tab fields between the values (Rajagopal2016's trial: `100.0\t\t
+        // 100.0\t\t238…`), which OpenSim's reader skips: then the values
+        // are the non-empty fields, when they are as many as the keys.
         let keys: Vec<&str> = lines[1].split('\t').map(str::trim).collect();
-        let values: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
+        let mut values: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
+        let filled: Vec<&str> = values.iter().copied().filter(|v| !v.is_empty()).collect();
+        if values.len() != keys.len() && filled.len() == keys.len() {
+            values = filled;
+        }
         let field = |name: &str| {
             keys.iter()
                 .position(|k| *k == name)
@@ -130,7 +138,15 @@ impl TrcFile {
             .map_err(|_| bad(3, "DataRate is not a number".into()))?;
         let num_markers: usize = field("NumMarkers")?
             .parse()
-            .map_err(|_| bad(3, "NumMarkers is not a whole number".into()))?;
+            .map_err(|_| {
+                bad(
+                    3,
+                    format!(
+                        "NumMarkers is not a whole number: {:?} (the keys {keys:?}, the values {values:?})",
+                        field("NumMarkers").unwrap_or_default()
+                    ),
+                )
+            })?;
         let units = field("Units")?;
         let unit = LengthUnit::parse(units)
             .ok_or_else(|| bad(3, format!("Units = {units:?}: expected mm, cm or m")))?;

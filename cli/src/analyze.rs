@@ -185,11 +185,7 @@ impl AnalyzeArgs {
             self.knee.clone().unwrap_or_else(|| default_name("KNEE")),
             self.ankle.clone().unwrap_or_else(|| default_name("ANKLE")),
         ];
-        let extension = self
-            .markers
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("");
+        let extension = crate::extension(&self.markers);
         let mut options = TrialOptions {
             up: self.vertical,
             forward: self.forward,
@@ -205,7 +201,7 @@ impl AnalyzeArgs {
         let mut reading_notes = Vec::new();
         let mut c3d_force = None;
         let mut file_mass = None;
-        let (centres, force) = match extension {
+        let (centres, force) = match extension.as_str() {
             "trc" => (self.trc_centres(&names)?, self.force_record(leg)?),
             "c3d" => {
                 let c3d = C3dFile::read(&self.markers)?;

@@ -36,8 +36,8 @@ struct Columns {
 
 impl GrfArgs {
     pub fn run(self) -> Result<()> {
-        let extension = self.file.extension().and_then(|e| e.to_str()).unwrap_or("");
-        let (time, plates) = match extension {
+        let extension = crate::extension(&self.file);
+        let (time, plates) = match extension.as_str() {
             "c3d" => {
                 let c3d = C3dFile::read(&self.file)?;
                 let options = PlateOptions {

@@ -570,7 +570,7 @@ fn evaluate(
     params: &Params,
 ) -> Result<()> {
     let flags = InputFlags { beta2, f1, f2 };
-    let storage = output.is_some_and(|p| p.extension().is_some_and(|e| e == "sto"));
+    let storage = output.is_some_and(|p| extension(p) == "sto");
     // A plain CSV is read, evaluated and written in one pass per core; the
     // general reading below decides everything else, errors included.
     if !storage && let Ok(file) = std::fs::File::open(path) {
@@ -758,6 +758,16 @@ fn input_columns(
     Ok(InputColumns { time, inputs })
 }
 
+/// A file's extension in lower case, which says its format: extensions are
+/// matched in any case (c3d.org's samples are named `.C3D`, Windows tools
+/// write `.TRC`); "" when it has none.
+pub(crate) fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
 /// A user's error is the message and exit code 1: anyhow's report would add
 /// a backtrace whenever `RUST_BACKTRACE` is set, which reads as a crash.
 /// (A panic, which must not happen, still prints its own.)
@@ -816,7 +826,7 @@ struct ConvertArgs {
 
 impl ConvertArgs {
     fn run(self) -> Result<()> {
-        let extension = self.file.extension().and_then(|e| e.to_str()).unwrap_or("");
+        let extension = extension(&self.file);
         let mut out = csv::Writer::from_writer(open_output(self.output.as_deref())?);
         let number = |v: f64| {
             if v.is_nan() {
@@ -825,7 +835,7 @@ impl ConvertArgs {
                 format!("{v:?}")
             }
         };
-        match extension {
+        match extension.as_str() {
             "trc" => {
                 let trc = opensim::TrcFile::read(&self.file)?;
                 let mut header = vec!["time".to_owned()];

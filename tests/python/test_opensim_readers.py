@@ -26,12 +26,16 @@ def converted(knee, path, tmp_path):
     return header, values
 
 
-def test_markers_equal_opensims_in_metres(knee, tmp_path):
-    path = TRIAL / "subject01_walk1.trc"
+RAJAGOPAL_TRC = ROOT / "data" / "opensim-rajagopal2016-walk" / "ExpData" / "motion_capture_walk.trc"
+
+
+@pytest.mark.parametrize("path", [TRIAL / "subject01_walk1.trc", RAJAGOPAL_TRC],
+                         ids=["subject01", "rajagopal2016-empty-header-fields"])
+def test_markers_equal_opensims_in_metres(knee, tmp_path, path):
     header, ours = converted(knee, path, tmp_path)
     table = opensim.TimeSeriesTableVec3(str(path))
     scale = UNITS[table.getTableMetaDataAsString("Units")]
-    assert scale == 1e-3  # the trial is in mm
+    assert scale == 1e-3  # both trials are in mm
     assert ours.shape == (table.getNumRows(), 1 + 3 * table.getNumColumns())
     assert np.array_equal(ours[:, 0], np.array(table.getIndependentColumn()))
     for m, label in enumerate(table.getColumnLabels()):
@@ -86,3 +90,18 @@ def test_bad_opensim_files_name_the_file_the_line_and_the_format(knee, tmp_path)
     result = subprocess.run([str(knee), "convert", str(bad)], capture_output=True, text=True)
     assert result.returncode != 0
     assert "bad.mot:8:" in result.stderr and "ground_force_vy" in result.stderr and ".mot/.sto" in result.stderr
+
+
+def test_extensions_are_matched_in_any_case(knee, tmp_path):
+    """c3d.org names its samples `.C3D`; Windows tools write `.TRC`, `.MOT`."""
+    import shutil
+    for source, name in [(ROOT / "data" / "c3d-samples" / "sample_03_gait-pig.c3d", "PIG.C3D"),
+                         (TRIAL / "subject01_walk1.trc", "walk.TRC"),
+                         (TRIAL / "subject01_walk1_grf.mot", "grf.Mot")]:
+        upper = tmp_path / name
+        shutil.copy(source, upper)
+        lower = tmp_path / ("lower-" + source.name)
+        shutil.copy(source, lower)
+        assert converted(knee, upper, tmp_path)[0] == converted(knee, lower, tmp_path)[0]
+        a, b = converted(knee, upper, tmp_path)[1], converted(knee, lower, tmp_path)[1]
+        assert np.array_equal(a, b, equal_nan=True), name
