@@ -118,7 +118,16 @@ struct Joint {
     parent: Frame,
     child: Frame,
     translation_at_zero: Vector3<f64>,
+    /// The largest rotation of the joint at coordinate 0 (rad) and the
+    /// axis that has it: the planar model takes a joint of its chain as
+    /// unrotated in the default pose, which only the chain's joints must be.
+    rotation_at_zero: (f64, String),
 }
+
+/// The largest rotation at coordinate 0 a joint of the leg's chain may have
+/// and still be taken as unrotated: 0.01 rad (0.57°) turns a segment's
+/// planar length by less than 5e-5 of itself.
+pub const ROTATION_TOLERANCE: f64 = 0.01;
 
 /// The bodies and joints of a model file.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,6 +136,18 @@ pub struct OsimModel {
     pub name: String,
     pub bodies: Vec<Body>,
     joints: Vec<Joint>,
+    /// Each coordinate's name and range (rad or m), in file order.
+    coordinates: Vec<(String, [f64; 2])>,
+}
+
+/// Which way a joint's coordinate turns the distal segment, seen from the
+/// side the model's planar angles are seen from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flexion {
+    /// The coordinate grows in flexion (Rajagopal2016's `knee_angle_r`).
+    Positive,
+    /// The coordinate grows in extension (gait2354's `knee_angle_r`).
+    Negative,
 }
 
 /// The planar segment values of one leg (the knee model's Params fields).
@@ -264,15 +285,47 @@ impl OsimModel {
             .child("JointSet")
             .and_then(|s| s.child("objects"))
             .ok_or_else(|| bad("no <JointSet> (an OpenSim 4 model is expected)".into()))?;
+        let mut coordinates = Vec::new();
         for j in &joint_set.children {
             joints.push(Self::joint(j).map_err(bad)?);
+            let listed = j.child("coordinates").map_or(&[][..], |c| &c.children[..]);
+            for c in listed.iter().filter(|c| c.tag == "Coordinate") {
+                if let Some(range) = c.child("range") {
+                    let what = format!("coordinate {}", c.name);
+                    coordinates.push((c.name.clone(), numbers::<2>(range, &what).map_err(bad)?));
+                }
+            }
         }
         Ok(Self {
             file: path.to_owned(),
             name: model.name.clone(),
             bodies,
             joints,
+            coordinates,
         })
+    }
+
+    /// The range of a coordinate, if the model has it.
+    pub fn coordinate_range(&self, name: &str) -> Option<[f64; 2]> {
+        self.coordinates
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, range)| *range)
+    }
+
+    /// Which way a flexion–extension coordinate (a knee or hip angle) grows
+    /// in flexion, from its range: joints flex far more than they
+    /// hyperextend, so the end of the range that is farther from 0 is
+    /// flexion (gait2354's knee: −120° to 10°; Rajagopal2016's walker knee:
+    /// 0° to 120°; both hips: −30° to 120°). None when the model has no such
+    /// coordinate or its range is symmetric.
+    pub fn flexion(&self, coordinate: &str) -> Option<Flexion> {
+        let [low, high] = self.coordinate_range(coordinate)?;
+        match high.abs().partial_cmp(&low.abs())? {
+            std::cmp::Ordering::Greater => Some(Flexion::Positive),
+            std::cmp::Ordering::Less => Some(Flexion::Negative),
+            std::cmp::Ordering::Equal => None,
+        }
     }
 
     fn joint(j: &Element) -> Result<Joint, String> {
@@ -306,6 +359,7 @@ impl OsimModel {
             }
         };
         let mut translation = Vector3::zeros();
+        let mut rotation_at_zero = (0.0, String::new());
         if let Some(transform) = j.child("SpatialTransform") {
             for axis in &transform.children {
                 let f = axis
@@ -321,11 +375,8 @@ impl OsimModel {
                 let value = function_at_zero(f, &format!("{what}, {}", axis.name))?;
                 let direction = Vector3::from(field::<3>(axis, "axis", &what)?);
                 if axis.name.starts_with("rotation") {
-                    if value.abs() > 1e-12 {
-                        return Err(format!(
-                            "{what}: {} is {value} rad at coordinate 0; only joints without rotation in the default pose are supported",
-                            axis.name
-                        ));
+                    if value.abs() > rotation_at_zero.0 {
+                        rotation_at_zero = (value.abs(), axis.name.clone());
                     }
                 } else {
                     translation += value * direction;
@@ -337,7 +388,21 @@ impl OsimModel {
             parent: frame("socket_parent_frame")?,
             child: frame("socket_child_frame")?,
             translation_at_zero: translation,
+            rotation_at_zero,
         })
+    }
+
+    /// The joint, if the planar model can take it as unrotated in the
+    /// default pose ([`ROTATION_TOLERANCE`]).
+    fn unrotated(joint: &Joint) -> Result<&Joint, String> {
+        let (angle, axis) = &joint.rotation_at_zero;
+        if *angle > ROTATION_TOLERANCE {
+            return Err(format!(
+                "joint {}: {axis} is {angle} rad at coordinate 0, over the {ROTATION_TOLERANCE} rad the planar model can take as no rotation in the default pose; give the segments from the body mass or as values instead",
+                joint.name
+            ));
+        }
+        Ok(joint)
     }
 
     fn body(&self, name: &str) -> Result<&Body, String> {
@@ -383,12 +448,21 @@ impl OsimModel {
                         .join(", ")
                 )
             })?;
+        let hip = Self::unrotated(hip)?;
         let thigh = self.body(&hip.child.body)?;
-        let knee = self
-            .joints
-            .iter()
-            .find(|j| j.parent.body == thigh.name)
-            .ok_or_else(|| format!("no joint below body {}", thigh.name))?;
+        // The knee: the joint below the thigh whose body has a joint below
+        // it in turn (the ankle); others below the thigh, such as a
+        // patellofemoral joint, end there and carry no segment of the leg.
+        let has_joint_below = |body: &str| self.joints.iter().any(|j| j.parent.body == body);
+        let knee = (self.joints.iter())
+            .find(|j| j.parent.body == thigh.name && has_joint_below(&j.child.body))
+            .ok_or_else(|| {
+                format!(
+                    "no joint below body {} with a joint below it (the knee, above the ankle)",
+                    thigh.name
+                )
+            })?;
+        let knee = Self::unrotated(knee)?;
         // The hip and knee joint centres in the thigh's frame.
         let hip_in_thigh = hip.child.translation;
         let (shank_origin, shank_rotation) = Self::child_in_parent(knee);
@@ -401,6 +475,7 @@ impl OsimModel {
         while k < placed.len() {
             let (parent, origin, rotation) = placed[k].clone();
             for j in self.joints.iter().filter(|j| j.parent.body == parent) {
+                let j = Self::unrotated(j)?;
                 let (o, r) = Self::child_in_parent(j);
                 placed.push((j.child.body.clone(), origin + rotation * o, rotation * r));
             }

@@ -103,3 +103,44 @@ fn a_model_without_the_leg_names_its_joints() {
         "{err}"
     );
 }
+
+const RAJAGOPAL: &str = "data/opensim-rajagopal2016-walk/reference/subject_scaled_walk.osim";
+
+/// Rajagopal2016, scaled: its femur carries two joints, the walker knee
+/// (to the tibia, then the ankle) and the patellofemoral joint (to the
+/// patella, rotated 0.0011 rad in the default pose, with nothing below it).
+/// The knee is the joint that goes on to the ankle; the patella is no
+/// segment of the planar leg and its rotation does not refuse the model.
+#[test]
+fn rajagopal2016_right_leg_without_the_patella() {
+    let model = OsimModel::read(Path::new(RAJAGOPAL)).unwrap();
+    let leg = model.leg("r").unwrap();
+    // The bodies' masses as the file writes them.
+    close(leg.m1, 10.502679075620215, "m1 (femur_r only)");
+    let below_knee =
+        4.1863249266628628 + 0.11291503510891066 + 1.4114379388613831 + 0.24457396604590045;
+    close(
+        leg.m2,
+        below_knee,
+        "m2 (tibia, talus, calcn, toes; no patella)",
+    );
+    assert!((0.35..0.5).contains(&leg.l1), "L1 = {}", leg.l1);
+    assert!((0.35..0.5).contains(&leg.l2), "L2 = {}", leg.l2);
+}
+
+/// Which way each model's knee and hip coordinates grow in flexion, read
+/// from their ranges: gait2354's knee_angle_r is negative in flexion,
+/// Rajagopal2016's walker knee positive, its hips positive; gait2354's hip
+/// range is symmetric (±120°) and says nothing.
+#[test]
+fn the_flexion_sign_of_each_coordinate_comes_from_its_range() {
+    use transfemoral_knee::osim::Flexion;
+    let gait2354 = OsimModel::read(Path::new(MODEL)).unwrap();
+    let rajagopal = OsimModel::read(Path::new(RAJAGOPAL)).unwrap();
+    assert_eq!(gait2354.flexion("knee_angle_r"), Some(Flexion::Negative));
+    assert_eq!(rajagopal.flexion("knee_angle_r"), Some(Flexion::Positive));
+    assert_eq!(rajagopal.flexion("hip_flexion_r"), Some(Flexion::Positive));
+    assert_eq!(rajagopal.flexion("hip_flexion_l"), Some(Flexion::Positive));
+    assert_eq!(gait2354.flexion("hip_flexion_r"), None);
+    assert_eq!(gait2354.flexion("no_such_coordinate"), None);
+}

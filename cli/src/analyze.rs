@@ -14,7 +14,7 @@ use transfemoral_knee::forceplate::PlateOptions;
 use transfemoral_knee::gait::Markers;
 use transfemoral_knee::model::{GrfPoint, Outputs, Params};
 use transfemoral_knee::opensim::{ExternalLoads, ForceColumns, LengthUnit, Storage, TrcFile};
-use transfemoral_knee::osim::OsimModel;
+use transfemoral_knee::osim::{Flexion, OsimModel};
 use transfemoral_knee::table::write_outputs;
 use transfemoral_knee::trial::{
     self, Axis, ForceRecord, JointCentres, Leg, Stride, Trial, TrialOptions,
@@ -300,8 +300,14 @@ impl AnalyzeArgs {
 
         // Parameters: the subject's when given, the measured lengths always.
         let (base, body_mass) = if let Some(osim) = &self.osim {
-            let model = OsimModel::read(osim)?;
-            let s = model.leg(leg.suffix())?;
+            let instead = || {
+                format!(
+                    "--osim {}: cannot take the {leg} leg's segments from the model; pass --mass KG (Winter's fractions of the body mass) or the segment values (--m1, --r1, --I1, --m2, --r2, --I2) instead",
+                    osim.display()
+                )
+            };
+            let model = OsimModel::read(osim).with_context(instead)?;
+            let s = model.leg(leg.suffix()).with_context(instead)?;
             for (name, model_value, measured) in [
                 ("thigh", s.l1, trial.thigh_length),
                 ("shank", s.l2, trial.shank_length),
@@ -367,10 +373,10 @@ impl AnalyzeArgs {
         let written = self.write_frames(&trial, &inputs, &outputs)?;
         let mut written = vec![written.0, written.1];
 
-        let reference = self.reference(leg, &trial)?;
         let time = &trial.kinematics.time;
         let knee: Vec<f64> = outputs.iter().map(|o| o.tau2).collect();
         let hip: Vec<f64> = outputs.iter().map(|o| o.tau_hip).collect();
+        let reference = self.reference(leg, &trial, [&knee, &hip], &mut notes)?;
         let stride = match trial.strides.len() {
             0 => None,
             n if self.stride >= 1 && self.stride <= n => Some(trial.strides[self.stride - 1]),
@@ -578,16 +584,52 @@ impl AnalyzeArgs {
     }
 
     /// The reference knee and hip moments at the frames (None outside the
-    /// reference's time range).
-    fn reference(&self, leg: Leg, trial: &Trial) -> Result<Option<Reference>> {
+    /// reference's time range), in the model's senses: the knee positive in
+    /// extension, the hip in flexion. OpenSim's moment of a coordinate is
+    /// positive where the coordinate grows, and models differ (gait2354's
+    /// knee_angle_r grows in extension, Rajagopal2016's in flexion): the
+    /// sense is read from the model given with --osim (its coordinate's
+    /// range); either way a reference that runs against the model's torque
+    /// (negative correlation) is refused rather than compared.
+    fn reference(
+        &self,
+        leg: Leg,
+        trial: &Trial,
+        model: [&[f64]; 2],
+        notes: &mut Vec<String>,
+    ) -> Result<Option<Reference>> {
         let Some(path) = &self.compare else {
             return Ok(None);
         };
         let storage = Storage::read(path)?;
         let time = storage.column(path, "time")?;
         let s = leg.suffix();
-        let knee = storage.column(path, &format!("knee_angle_{s}_moment"))?;
-        let hip = storage.column(path, &format!("hip_flexion_{s}_moment"))?;
+        let coordinates = [format!("knee_angle_{s}"), format!("hip_flexion_{s}")];
+        let osim = self.osim.as_ref().map(|p| OsimModel::read(p)).transpose()?;
+        let mut columns = Vec::new();
+        for (k, coordinate) in coordinates.iter().enumerate() {
+            let values = storage.column(path, &format!("{coordinate}_moment"))?;
+            // The knee model is positive in extension, the hip in flexion.
+            let flexion_positive_in_model = k == 1;
+            let sign = match osim.as_ref().and_then(|m| m.flexion(coordinate)) {
+                Some(flexion) => {
+                    let flexion_positive = flexion == Flexion::Positive;
+                    if flexion_positive != flexion_positive_in_model {
+                        notes.push(format!(
+                            "{coordinate}_moment of {} is compared with the opposite sign: {coordinate} grows in {} in {}",
+                            path.display(),
+                            if flexion_positive { "flexion" } else { "extension" },
+                            self.osim.as_ref().expect("a model").display()
+                        ));
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                }
+                None => 1.0,
+            };
+            columns.push(values.into_iter().map(|v| sign * v).collect::<Vec<f64>>());
+        }
         let at = |values: &[f64]| -> Vec<Option<f64>> {
             trial
                 .kinematics
@@ -600,7 +642,36 @@ impl AnalyzeArgs {
                 })
                 .collect()
         };
-        Ok(Some((at(&knee), at(&hip))))
+        let reference = (at(&columns[0]), at(&columns[1]));
+        for ((coordinate, theirs), ours) in coordinates
+            .iter()
+            .zip([&reference.0, &reference.1])
+            .zip(model)
+        {
+            let pairs: Vec<(f64, f64)> = (ours.iter().zip(theirs))
+                .filter_map(|(a, b)| b.map(|b| (*a, b)))
+                .collect();
+            if let Some(r) = correlation(&pairs)
+                && r < 0.0
+            {
+                bail!(
+                    "--compare {}: {coordinate}_moment runs against the model's {} torque (correlation {r:.3} over {} frames): its coordinate is probably positive in the other sense ({}); pass the model it belongs to with --osim, whose coordinate range says which way it turns, or a reference in the model's senses (knee positive in extension, hip in flexion)",
+                    path.display(),
+                    if coordinate.starts_with("knee") {
+                        "knee"
+                    } else {
+                        "hip"
+                    },
+                    pairs.len(),
+                    if coordinate.starts_with("knee") {
+                        "Rajagopal2016's walker knee grows in flexion, gait2354's knee in extension"
+                    } else {
+                        "the hip of every OpenSim gait model grows in flexion"
+                    }
+                );
+            }
+        }
+        Ok(Some(reference))
     }
 
     /// inputs.csv (what `knee evaluate --grf-point inputs` reads) and
@@ -764,4 +835,23 @@ fn phase_rmse(
             ..Rmse::default()
         },
     }
+}
+
+/// Pearson's correlation of the pairs, or None for fewer than three pairs
+/// or a constant series.
+fn correlation(pairs: &[(f64, f64)]) -> Option<f64> {
+    if pairs.len() < 3 {
+        return None;
+    }
+    let n = pairs.len() as f64;
+    let (ma, mb) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in pairs {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    (saa > 0.0 && sbb > 0.0).then(|| sab / (saa * sbb).sqrt())
 }

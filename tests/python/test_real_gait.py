@@ -286,3 +286,31 @@ def test_the_fmu_gives_the_same_torques_on_the_trial(fmu, knee, tmp_path):
     assert len(result) == len(torques["time"])
     np.testing.assert_allclose(result["tau2"], torques["tau2"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(result["tau_hip"], torques["tau_hip"], rtol=0, atol=1e-9)
+
+
+def test_a_reference_of_the_other_sign_is_refused_not_compared(knee, tmp_path):
+    """A knee moment whose coordinate grows in flexion (Rajagopal2016's
+    walker knee; here subject01's own ID with knee_angle_r_moment negated)
+    runs against the model's knee torque: `--compare` refuses it and says to
+    pass the model with --osim, with or without a model that says nothing
+    to the contrary."""
+    lines = (DERIVED / "inverse_dynamics.sto").read_text().splitlines()
+    end = lines.index("endheader")
+    header = lines[end + 1].split("\t")
+    k = header.index("knee_angle_r_moment")
+    flipped = lines[:end + 2]
+    for line in lines[end + 2:]:
+        cells = line.split("\t")
+        cells[k] = repr(-float(cells[k]))
+        flipped.append("\t".join(cells))
+    path = tmp_path / "flipped.sto"
+    path.write_text("\n".join(flipped) + "\n")
+    for extra in (["--mass", "72.6"], ["--osim", TRIAL / "subject01_simbody.osim"]):
+        result = subprocess.run([knee, "analyze", "--markers", DERIVED / "joint_centres.trc",
+                                 "--grf", TRIAL / "subject01_walk1_grf.mot",
+                                 "--external-loads", TRIAL / "subject01_walk1_grf.xml",
+                                 "--compare", path, *extra, "-o", tmp_path / "out"],
+                                capture_output=True, text=True)
+        assert result.returncode == 1, result.stdout
+        assert "flipped.sto: knee_angle_r_moment runs against the model's knee torque" in result.stderr
+        assert "--osim" in result.stderr and "backtrace" not in result.stderr.lower()
