@@ -245,7 +245,7 @@ pub fn record(
         let filter =
             ZeroLagLowpass::butterworth(cutoff, c3d.analog_rate).map_err(|e| C3dError::Format {
                 file: c3d.file.clone(),
-                message: format!("--lowpass {cutoff}: {e}"),
+                message: format!("a low-pass cut-off of {cutoff} Hz for the plates' channels: {e}"),
             })?;
         for ch in &mut channels {
             *ch = filter.filtfilt(ch).map_err(|e| C3dError::Format {

@@ -175,6 +175,15 @@ impl Markers {
     pub fn parse(path: &Path, text: &str) -> Result<Self, GaitError> {
         if text.trim_start().starts_with('\'') {
             parse_winter(path, text)
+        } else if text.starts_with("PathFileType") {
+            // An OpenSim marker file read as CSV would fail on its header
+            // with "not a number"; say what it is instead.
+            Err(parse_error(
+                path,
+                1,
+                1,
+                "an OpenSim .trc marker file (its first line is PathFileType): this reader takes Winter's Table A.1 or a CSV with the columns time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y (heel_x, heel_y, toe_x, toe_y for the events); read the .trc through the trial reader, which names its markers, or convert it to such a CSV",
+            ))
         } else {
             parse_marker_csv(path, text)
         }

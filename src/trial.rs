@@ -1182,11 +1182,13 @@ pub mod c3d {
         let mut records: Vec<PlateRecord> = Vec::new();
         for p in &plates {
             records.push(forceplate::record(c3d, p, options).map_err(|e| {
-                data_error(
-                    &c3d.file,
-                    format!("force plate {}", p.number),
-                    e.to_string(),
-                )
+                // The file is named once, here: a format error of this
+                // file gives only its message.
+                let why = match e {
+                    crate::c3d::C3dError::Format { file, message } if file == c3d.file => message,
+                    other => other.to_string(),
+                };
+                data_error(&c3d.file, format!("force plate {}", p.number), why)
             })?);
         }
         let frame_of = |t: f64| -> usize {

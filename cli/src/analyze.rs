@@ -290,6 +290,10 @@ impl AnalyzeArgs {
         notes.extend(trial.notes.iter().cloned());
         // A C3D file's body mass: its own, else from its force plates.
         let file_mass = file_mass.or_else(|| {
+            // Only where the body mass is used: not with --mass or --osim.
+            if self.mass.is_some() || self.osim.is_some() {
+                return None;
+            }
             let stride = trial.strides.first()?;
             let m = c3d_force.as_ref()?.body_mass(stride.next_heel_strike - stride.heel_strike)?;
             notes.push(format!(
@@ -340,9 +344,15 @@ impl AnalyzeArgs {
                 Some(mass),
             )
         } else {
-            notes.push(
-                "segment masses and inertias: the paper's (Table 1, a prosthesis); pass --osim or --mass for the subject's".into(),
-            );
+            let p = &self.params;
+            let all_given = [p.m1, p.r1, p.i1, p.m2, p.r2, p.i2]
+                .iter()
+                .all(Option::is_some);
+            if !all_given {
+                notes.push(
+                    "segment masses and inertias: the paper's (Table 1, a prosthesis) where no flag gives them; pass --osim or --mass for the subject's".into(),
+                );
+            }
             (
                 Params {
                     l1: trial.thigh_length,
@@ -469,13 +479,19 @@ impl AnalyzeArgs {
         for (what, r) in [("knee", knee_rmse), ("hip", hip_rmse)] {
             if let Some(r) = r {
                 let f = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2}"));
-                println!(
-                    "{what} torque vs {}: RMSE {} N.m over the stride, {} in stance, {} in swing",
-                    self.compare.as_ref().expect("a reference").display(),
-                    f(r.stride.or(r.frames)),
-                    f(r.stance),
-                    f(r.swing)
-                );
+                let reference = self.compare.as_ref().expect("a reference").display();
+                match r.stride {
+                    Some(stride) => println!(
+                        "{what} torque vs {reference}: RMSE {} N.m over the stride, {} in stance, {} in swing",
+                        f(Some(stride)),
+                        f(r.stance),
+                        f(r.swing)
+                    ),
+                    None => println!(
+                        "{what} torque vs {reference}: RMSE {} N.m over all frames (no complete stride)",
+                        f(r.frames)
+                    ),
+                }
             }
         }
         for p in written {
@@ -590,7 +606,8 @@ impl AnalyzeArgs {
     /// knee_angle_r grows in extension, Rajagopal2016's in flexion): the
     /// sense is read from the model given with --osim (its coordinate's
     /// range); either way a reference that runs against the model's torque
-    /// (negative correlation) is refused rather than compared.
+    /// (correlation below [`SIGN_ERROR_CORRELATION`]) is refused rather
+    /// than compared.
     fn reference(
         &self,
         leg: Leg,
@@ -652,10 +669,10 @@ impl AnalyzeArgs {
                 .filter_map(|(a, b)| b.map(|b| (*a, b)))
                 .collect();
             if let Some(r) = correlation(&pairs)
-                && r < 0.0
+                && r < SIGN_ERROR_CORRELATION
             {
                 bail!(
-                    "--compare {}: {coordinate}_moment runs against the model's {} torque (correlation {r:.3} over {} frames): its coordinate is probably positive in the other sense ({}); pass the model it belongs to with --osim, whose coordinate range says which way it turns, or a reference in the model's senses (knee positive in extension, hip in flexion)",
+                    "--compare {}: {coordinate}_moment runs against the model's {} torque (correlation {r:.3} over {} frames): either the trial's walking direction is wrong (forward {} here; pass --forward if it is), or the coordinate is positive in the other sense ({}); pass the model it belongs to with --osim, whose coordinate range says which way it turns, or a reference in the model's senses (knee positive in extension, hip in flexion)",
                     path.display(),
                     if coordinate.starts_with("knee") {
                         "knee"
@@ -663,6 +680,7 @@ impl AnalyzeArgs {
                         "hip"
                     },
                     pairs.len(),
+                    trial.forward,
                     if coordinate.starts_with("knee") {
                         "Rajagopal2016's walker knee grows in flexion, gait2354's knee in extension"
                     } else {
@@ -836,6 +854,14 @@ fn phase_rmse(
         },
     }
 }
+
+/// A reference correlating below this with the model's torque has the
+/// other sign: a sign error gives about -0.98 on the OpenSim trials (a
+/// mirrored trial, Rajagopal2016's walker knee), while a poor model of the
+/// same sign stays above (the paper's foot point on subject01: -0.35 over
+/// the trial, its stance error 77 N.m); a correlation in between is a poor
+/// fit, which the RMSE shows.
+const SIGN_ERROR_CORRELATION: f64 = -0.5;
 
 /// Pearson's correlation of the pairs, or None for fewer than three pairs
 /// or a constant series.

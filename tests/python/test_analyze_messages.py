@@ -1,0 +1,76 @@
+"""What `knee analyze` and `knee events` say: notes only where they hold,
+errors that name the file once and no flag of another command, the RMSE
+line that says which frames it covers, and a mirrored trial that `--compare`
+catches instead of comparing."""
+
+import subprocess
+
+from conftest import ROOT
+
+PIG = ROOT / "data" / "c3d-samples" / "sample_03_gait-pig.c3d"
+TRIAL = ROOT / "data" / "opensim-subject01"
+
+
+def knee_run(knee, *args):
+    return subprocess.run([str(knee), *map(str, args)], capture_output=True, text=True)
+
+
+def subject01(knee, tmp_path, *extra):
+    return knee_run(knee, "analyze", "--markers", TRIAL / "derived" / "joint_centres.trc",
+                    "--grf", TRIAL / "subject01_walk1_grf.mot",
+                    "--external-loads", TRIAL / "subject01_walk1_grf.xml", "-o", tmp_path / "out", *extra)
+
+
+def test_a_bad_plate_cut_off_names_the_file_once_and_no_other_commands_flag(knee, tmp_path):
+    result = knee_run(knee, "analyze", "--markers", PIG, "--grf-lowpass", 100000, "-o", tmp_path)
+    assert result.returncode == 1
+    assert "force plate 1: a low-pass cut-off of 100000 Hz" in result.stderr, result.stderr
+    assert result.stderr.count("sample_03_gait-pig.c3d") == 1, result.stderr
+    assert "--lowpass" not in result.stderr
+
+
+def test_the_estimated_body_mass_is_noted_only_when_it_is_used(knee, tmp_path):
+    estimated = knee_run(knee, "analyze", "--markers", PIG, "-o", tmp_path / "a")
+    assert estimated.returncode == 0, estimated.stderr
+    assert "estimated from the force plates" in estimated.stdout
+    given = knee_run(knee, "analyze", "--markers", PIG, "--mass", 60, "-o", tmp_path / "b")
+    assert given.returncode == 0, given.stderr
+    assert "estimated from the force plates" not in given.stdout
+
+
+def test_the_papers_segments_are_noted_only_where_no_flag_gives_them(knee, tmp_path):
+    flags = ["--m1", 9.0, "--r1", 0.18, "--I1", 0.15, "--m2", 4.0, "--r2", 0.2, "--I2", 0.06]
+    some = subject01(knee, tmp_path, *flags[:2])
+    assert some.returncode == 0, some.stderr
+    assert "the paper's (Table 1" in some.stdout
+    every = subject01(knee, tmp_path, *flags)
+    assert every.returncode == 0, every.stderr
+    assert "the paper's (Table 1" not in every.stdout
+
+
+def test_without_a_stride_the_rmse_says_it_covers_all_frames(knee, tmp_path):
+    result = subject01(knee, tmp_path, "--osim", TRIAL / "subject01_simbody.osim",
+                       "--compare", TRIAL / "derived" / "inverse_dynamics.sto",
+                       "--start", 0.6, "--end", 1.0, "--forward", "+x")
+    assert result.returncode == 0, result.stderr
+    assert "over all frames (no complete stride)" in result.stdout
+    assert "over the stride" not in result.stdout
+
+
+def test_a_trial_mirrored_for_nothing_is_caught_by_the_comparison(knee, tmp_path):
+    """0.6 to 1.0 s of subject01 is too short for the ankle's swing to tell
+    the walking direction: it is taken as -x and the trial mirrored, which
+    turns the torques' signs; --compare refuses rather than report an RMSE,
+    and names --forward."""
+    result = subject01(knee, tmp_path, "--osim", TRIAL / "subject01_simbody.osim",
+                       "--compare", TRIAL / "derived" / "inverse_dynamics.sto", "--start", 0.6, "--end", 1.0)
+    assert result.returncode == 1
+    assert "runs against the model's knee torque" in result.stderr
+    assert "forward -x here; pass --forward" in result.stderr
+
+
+def test_knee_events_on_a_trc_file_says_what_it_is(knee):
+    result = knee_run(knee, "events", TRIAL / "subject01_walk1.trc")
+    assert result.returncode == 1
+    assert "an OpenSim .trc marker file" in result.stderr, result.stderr
+    assert "not a number" not in result.stderr
