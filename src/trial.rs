@@ -887,7 +887,7 @@ pub fn build(
     if let Some(given) = &options.events {
         events = given.clone();
     }
-    if sagittal.is_some() {
+    if let Some(force) = &sagittal {
         let (t_first, t_last) = (kinematics.time[0], kinematics.time[kinematics.len() - 1]);
         for w in events.windows(3) {
             if let [a, b, c] = w
@@ -897,11 +897,22 @@ pub fn build(
                 && a.time >= t_first
                 && c.time <= t_last
             {
-                strides.push(Stride {
+                let stride = Stride {
                     heel_strike: a.time,
                     toe_off: b.time,
                     next_heel_strike: c.time,
-                });
+                };
+                match unloaded_in_stance(&stride, &kinematics.time, &force.f2, options.force_threshold) {
+                    None => strides.push(stride),
+                    Some(t) => notes.push(format!(
+                        "the stride from {:.3} to {:.3} s is left out: its stance is not on the force record (vertical force below {} N at {t:.3} s, inside the stance from {:.3} to {:.3} s)",
+                        stride.heel_strike,
+                        stride.next_heel_strike,
+                        options.force_threshold,
+                        stride.heel_strike,
+                        stride.toe_off
+                    )),
+                }
             }
         }
     }
@@ -918,6 +929,26 @@ pub fn build(
         shank_length: shank,
         notes,
     })
+}
+
+/// The first frame time in the middle of a stride's stance where the
+/// vertical force is below `threshold`, if any: a stride whose stance is
+/// not on a force plate (the events came from the file, not the force)
+/// would be normalised with no force in stance, a silent wrong result. The
+/// tenth of the stance at each end is left out: a file's events and the
+/// force's threshold crossings differ by a frame or two.
+fn unloaded_in_stance(
+    stride: &Stride,
+    time: &[f64],
+    vertical: &[f64],
+    threshold: f64,
+) -> Option<f64> {
+    let margin = 0.1 * (stride.toe_off - stride.heel_strike);
+    let (from, to) = (stride.heel_strike + margin, stride.toe_off - margin);
+    time.iter()
+        .zip(vertical)
+        .find(|(t, f)| (from..=to).contains(*t) && **f < threshold)
+        .map(|(t, _)| *t)
 }
 
 /// Heel strikes (the vertical force rises through `threshold`) and toe-offs

@@ -301,3 +301,37 @@ fn the_force_can_be_low_passed_before_resampling() {
         "{err}"
     );
 }
+
+/// Events given by a file (as a C3D's EVENT group is) can bracket a stride
+/// whose stance lies on no force plate: such a stride is left out with a
+/// note, not normalised with no force in stance.
+#[test]
+fn a_stride_whose_stance_is_on_no_force_plate_is_left_out_and_said() {
+    use transfemoral_knee::gait::EventKind::{HeelStrike, ToeOff};
+    use transfemoral_knee::trial::Event;
+    let event = |kind, time| Event { kind, time };
+    let options = TrialOptions {
+        // Before 0.617 s the right foot is off the plate: a stance there is
+        // not on the force record.
+        events: Some(vec![
+            event(HeelStrike, 0.1),
+            event(ToeOff, 0.45),
+            event(HeelStrike, 0.6175),
+            event(ToeOff, 1.409),
+            event(HeelStrike, 1.8525),
+        ]),
+        ..TrialOptions::default()
+    };
+    let t = trial::build(centres(), Some(force()), &options).unwrap();
+    assert_eq!(t.strides.len(), 1, "{:?}", t.strides);
+    assert_eq!(t.strides[0].heel_strike, 0.6175);
+    let note = t
+        .notes
+        .iter()
+        .find(|n| n.contains("left out"))
+        .expect("a note on the stride left out");
+    assert!(
+        note.contains("from 0.100 to 0.618 s") && note.contains("not on the force record"),
+        "{note}"
+    );
+}
