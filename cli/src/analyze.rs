@@ -100,6 +100,11 @@ pub struct AnalyzeArgs {
     /// Find the gait events in the force even when the file (C3D) has them.
     #[arg(long)]
     events_from_force: bool,
+    /// Analyse without a ground reaction force (F1 = F2 = 0): the torques
+    /// are then right in swing only. Without it, a trial with no force for
+    /// the leg's foot is an error.
+    #[arg(long)]
+    no_force: bool,
     /// Which complete stride of the trial to normalise (1 = the first).
     #[arg(long, default_value_t = 1)]
     stride: usize,
@@ -286,6 +291,17 @@ impl AnalyzeArgs {
             }
         };
         let trial = trial::build(centres, force, &options)?;
+        if trial.force.is_none() && !self.no_force {
+            let why = if extension == "c3d" && self.grf.is_none() {
+                "none of the file's force plates gives one (or it has none: FORCE_PLATFORM:USED = 0)"
+            } else {
+                "no force record was given"
+            };
+            bail!(
+                "{}: no ground reaction force for the {leg} foot: {why}; a stance's knee and hip torques need it: pass --grf FILE (an OpenSim .mot, with --external-loads), or --no-force to analyse without force (the torques are then right in swing only)",
+                self.markers.display()
+            );
+        }
         let mut notes = reading_notes;
         notes.extend(trial.notes.iter().cloned());
         // A C3D file's body mass: its own, else from its force plates.

@@ -74,3 +74,15 @@ def test_knee_events_on_a_trc_file_says_what_it_is(knee):
     assert result.returncode == 1
     assert "an OpenSim .trc marker file" in result.stderr, result.stderr
     assert "not a number" not in result.stderr
+
+
+def test_a_trial_without_force_is_an_error_unless_asked_for(knee, tmp_path):
+    """No force for the foot would give the stance's torques with F = 0 and
+    no word; it is refused, and --no-force analyses the kinematics alone."""
+    markers = TRIAL / "derived" / "joint_centres.trc"
+    refused = knee_run(knee, "analyze", "--markers", markers, "-o", tmp_path / "a")
+    assert refused.returncode == 1
+    assert "joint_centres.trc: no ground reaction force for the right foot" in refused.stderr
+    assert "--grf" in refused.stderr and "--no-force" in refused.stderr
+    asked = knee_run(knee, "analyze", "--markers", markers, "--no-force", "-o", tmp_path / "b")
+    assert asked.returncode == 0, asked.stderr

@@ -260,7 +260,7 @@ def test_bad_trials_are_refused_with_file_column_and_what_to_pass(knee, tmp_path
     bad.write_text("\n".join(text))
     result = subprocess.run([knee, "analyze", "--markers", bad, "-o", tmp_path], capture_output=True, text=True)
     assert "mm.trc: RIGHT HIP → RIGHT KNEE" in result.stderr and "--marker-unit m" in result.stderr
-    ok = subprocess.run([knee, "analyze", "--markers", bad, "--marker-unit", "m", "-o", tmp_path / "ok"],
+    ok = subprocess.run([knee, "analyze", "--markers", bad, "--marker-unit", "m", "--no-force", "-o", tmp_path / "ok"],
                         capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
 
