@@ -766,19 +766,36 @@ pub fn build(
             let v: Vec<f64> = r.windows(2).map(|w| (w[1] - w[0]) / centres.dt).collect();
             let fastest_forward = v.iter().cloned().fold(0.0, f64::max);
             let fastest_back = -v.iter().cloned().fold(0.0, f64::min);
-            let axis = Axis {
-                index,
-                negative: fastest_back > fastest_forward,
+            let by_swing = fastest_back > fastest_forward;
+            // The force's braking and propulsion decide where there is a
+            // force: the ankle's swing misleads on a short window (subject01
+            // from 0.6 to 1.0 s) and on a treadmill at running speed.
+            let by_force = force
+                .as_ref()
+                .and_then(|f| direction_from_force(f, index, up, options.force_threshold));
+            let negative = by_force.unwrap_or(by_swing);
+            let axis = Axis { index, negative };
+            let cue = match by_force {
+                Some(f) if f != by_swing => {
+                    "detected from the braking and propulsion of the force in each stance, where the ankle's swing pointed the other way"
+                }
+                Some(_) => "detected from the braking and propulsion of the force in each stance",
+                None => "detected from the swing of the ankle",
             };
             if axis
                 != (Axis {
                     index: 0,
                     negative: false,
                 })
+                || by_force.is_some_and(|f| f != by_swing)
             {
                 notes.push(format!(
-                    "walking direction: {axis} (detected from the swing of the ankle; pass --forward to choose){}",
-                    if axis.negative { ", mirrored so that the model's x points forward" } else { "" }
+                    "walking direction: {axis} ({cue}; pass --forward to choose){}",
+                    if axis.negative {
+                        ", mirrored so that the model's x points forward"
+                    } else {
+                        ""
+                    }
                 ));
             }
             axis
@@ -949,6 +966,55 @@ fn unloaded_in_stance(
         .zip(vertical)
         .find(|(t, f)| (from..=to).contains(*t) && **f < threshold)
         .map(|(t, _)| *t)
+}
+
+/// Whether the walking direction is the negative end of the horizontal lab
+/// axis `index`, from the force: in every stance the ground pushes the
+/// foot back first (braking) and forward last (propulsion), in walking and
+/// running, overground and on a treadmill. The force along the axis,
+/// weighted by the time from the stance's middle (−1 at heel strike, +1 at
+/// toe-off), summed over the record's complete stances and divided by the
+/// sum of its magnitudes: a clear sign is beyond ±0.2. None without a
+/// complete stance or with no clear sign.
+fn direction_from_force(
+    record: &ForceRecord,
+    index: usize,
+    up: Axis,
+    threshold: f64,
+) -> Option<bool> {
+    let e_u = up.unit();
+    let loaded: Vec<bool> = record
+        .force
+        .iter()
+        .map(|f| dot(*f, e_u) >= threshold)
+        .collect();
+    let (mut signed, mut magnitude) = (0.0, 0.0);
+    let mut i = 1;
+    while i < loaded.len() {
+        if loaded[i] && !loaded[i - 1] {
+            let start = i;
+            while i < loaded.len() && loaded[i] {
+                i += 1;
+            }
+            if i == loaded.len() {
+                break; // a stance cut off by the record's end
+            }
+            let (t0, t1) = (record.time[start], record.time[i - 1]);
+            let (mid, half) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
+            if half <= 0.0 {
+                continue;
+            }
+            for k in start..i {
+                let w = (record.time[k] - mid) / half;
+                let f = record.force[k][index];
+                signed += w * f;
+                magnitude += (w * f).abs();
+            }
+        }
+        i += 1;
+    }
+    let cue = signed / magnitude;
+    (magnitude > 0.0 && cue.abs() > 0.2).then_some(cue < 0.0)
 }
 
 /// Heel strikes (the vertical force rises through `threshold`) and toe-offs

@@ -335,3 +335,31 @@ fn a_stride_whose_stance_is_on_no_force_plate_is_left_out_and_said() {
         "{note}"
     );
 }
+
+/// On a short window (0.6 to 1.0 s of subject01) the ankle's swing points
+/// backwards; the force's braking and propulsion in each stance decide,
+/// and follow the lab when it is turned by 180°.
+#[test]
+fn the_walking_direction_comes_from_the_force_where_there_is_one() {
+    let window = TrialOptions {
+        start: Some(0.6),
+        end: Some(1.0),
+        ..TrialOptions::default()
+    };
+    let t = trial::build(centres(), Some(force()), &window).unwrap();
+    assert_eq!(t.forward.to_string(), "+x", "{:?}", t.notes);
+    assert!(
+        t.notes
+            .iter()
+            .any(|n| n.contains("braking and propulsion") && n.contains("pointed the other way")),
+        "{:?}",
+        t.notes
+    );
+    let (mut c, mut r) = (centres(), force());
+    relabel(&mut c, &mut r, |[x, y, z]| [-x, y, -z]);
+    let turned = trial::build(c, Some(r), &window).unwrap();
+    assert_eq!(turned.forward.to_string(), "-x", "{:?}", turned.notes);
+    // Without a force, the swing decides (and is wrong on this window).
+    let swing = trial::build(centres(), None, &window).unwrap();
+    assert_eq!(swing.forward.to_string(), "-x");
+}

@@ -57,13 +57,26 @@ def test_without_a_stride_the_rmse_says_it_covers_all_frames(knee, tmp_path):
     assert "over the stride" not in result.stdout
 
 
-def test_a_trial_mirrored_for_nothing_is_caught_by_the_comparison(knee, tmp_path):
+def test_a_short_window_takes_its_walking_direction_from_the_force(knee, tmp_path):
     """0.6 to 1.0 s of subject01 is too short for the ankle's swing to tell
-    the walking direction: it is taken as -x and the trial mirrored, which
-    turns the torques' signs; --compare refuses rather than report an RMSE,
-    and names --forward."""
+    the walking direction (it says -x, and the trial used to be mirrored for
+    nothing, turning the torques' signs); the force's braking and propulsion
+    in each stance say +x."""
     result = subject01(knee, tmp_path, "--osim", TRIAL / "subject01_simbody.osim",
                        "--compare", TRIAL / "derived" / "inverse_dynamics.sto", "--start", 0.6, "--end", 1.0)
+    assert result.returncode == 0, result.stderr
+    assert "forward +x" in result.stdout
+    assert "braking and propulsion of the force" in result.stdout
+    assert "the ankle's swing pointed the other way" in result.stdout
+    assert "mirrored" not in result.stdout
+
+
+def test_a_wrong_walking_direction_is_caught_by_the_comparison(knee, tmp_path):
+    """A walking direction given the wrong way round mirrors the trial and
+    turns the torques' signs: --compare refuses rather than report an RMSE,
+    and names --forward."""
+    result = subject01(knee, tmp_path, "--osim", TRIAL / "subject01_simbody.osim",
+                       "--compare", TRIAL / "derived" / "inverse_dynamics.sto", "--forward", "-x")
     assert result.returncode == 1
     assert "runs against the model's knee torque" in result.stderr
     assert "forward -x here; pass --forward" in result.stderr
