@@ -136,17 +136,15 @@ impl TrcFile {
         let data_rate: f64 = field("DataRate")?
             .parse()
             .map_err(|_| bad(3, "DataRate is not a number".into()))?;
-        let num_markers: usize = field("NumMarkers")?
-            .parse()
-            .map_err(|_| {
-                bad(
-                    3,
-                    format!(
-                        "NumMarkers is not a whole number: {:?} (the keys {keys:?}, the values {values:?})",
-                        field("NumMarkers").unwrap_or_default()
-                    ),
-                )
-            })?;
+        let num_markers = field("NumMarkers")?;
+        let num_markers: usize = num_markers.parse().map_err(|_| {
+            bad(
+                3,
+                format!(
+                    "NumMarkers is not a whole number: {num_markers:?} (the keys {keys:?}, the values {values:?})"
+                ),
+            )
+        })?;
         let units = field("Units")?;
         let unit = LengthUnit::parse(units)
             .ok_or_else(|| bad(3, format!("Units = {units:?}: expected mm, cm or m")))?;

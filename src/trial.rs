@@ -973,9 +973,9 @@ fn unloaded_in_stance(
 /// foot back first (braking) and forward last (propulsion), in walking and
 /// running, overground and on a treadmill. The force along the axis,
 /// weighted by the time from the stance's middle (−1 at heel strike, +1 at
-/// toe-off), summed over the record's complete stances and divided by the
-/// sum of its magnitudes: a clear sign is beyond ±0.2. None without a
-/// complete stance or with no clear sign.
+/// toe-off), summed over the record's complete stances ([`force_events`])
+/// and divided by the sum of its magnitudes: a clear sign is beyond ±0.2.
+/// None without a complete stance or with no clear sign.
 fn direction_from_force(
     record: &ForceRecord,
     index: usize,
@@ -983,35 +983,24 @@ fn direction_from_force(
     threshold: f64,
 ) -> Option<bool> {
     let e_u = up.unit();
-    let loaded: Vec<bool> = record
-        .force
-        .iter()
-        .map(|f| dot(*f, e_u) >= threshold)
-        .collect();
+    let vertical: Vec<f64> = record.force.iter().map(|f| dot(*f, e_u)).collect();
     let (mut signed, mut magnitude) = (0.0, 0.0);
-    let mut i = 1;
-    while i < loaded.len() {
-        if loaded[i] && !loaded[i - 1] {
-            let start = i;
-            while i < loaded.len() && loaded[i] {
-                i += 1;
-            }
-            if i == loaded.len() {
-                break; // a stance cut off by the record's end
-            }
-            let (t0, t1) = (record.time[start], record.time[i - 1]);
-            let (mid, half) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
-            if half <= 0.0 {
-                continue;
-            }
-            for k in start..i {
-                let w = (record.time[k] - mid) / half;
-                let f = record.force[k][index];
-                signed += w * f;
-                magnitude += (w * f).abs();
-            }
+    for pair in force_events(&record.time, &vertical, threshold).windows(2) {
+        let [strike, off] = pair else { continue };
+        if strike.kind != EventKind::HeelStrike || off.kind != EventKind::ToeOff {
+            continue;
         }
-        i += 1;
+        let (mid, half) = (
+            0.5 * (strike.time + off.time),
+            0.5 * (off.time - strike.time),
+        );
+        let from = record.time.partition_point(|&t| t < strike.time);
+        let to = record.time.partition_point(|&t| t <= off.time);
+        for k in from..to {
+            let weighted = (record.time[k] - mid) / half * record.force[k][index];
+            signed += weighted;
+            magnitude += weighted.abs();
+        }
     }
     let cue = signed / magnitude;
     (magnitude > 0.0 && cue.abs() > 0.2).then_some(cue < 0.0)

@@ -64,6 +64,18 @@ pub struct RealAttributes {
     pub start: Option<f64>,
 }
 
+impl RealAttributes {
+    /// The accepted range as messages write it: `[min, max]`, `-inf` and
+    /// `inf` where the table has no bound.
+    pub fn range(&self) -> String {
+        format!(
+            "[{}, {}]",
+            self.min.map_or("-inf".into(), |m| format!("{m:?}")),
+            self.max.map_or("inf".into(), |m| format!("{m:?}"))
+        )
+    }
+}
+
 /// The codes of a choice parameter: 1, 2, … in the order of `items`. A
 /// choice parameter is an FMI Integer with min 1 and max the number of
 /// codes, each code's meaning in its description (not an FMI Enumeration:
@@ -735,6 +747,17 @@ const fn input_block(table: &[Variable; VARIABLE_COUNT]) -> InputBlock {
         vr += 1;
     }
     out
+}
+
+impl InputBlock {
+    /// Whether every input value lies in its range (false for NaN and ±∞):
+    /// fixed-size compares without branches, for the step path.
+    #[inline(always)]
+    pub fn accepts(&self, values: &[f64; Inputs::COUNT]) -> bool {
+        (self.min.iter().zip(&self.max).zip(values)).fold(true, |ok, ((min, max), value)| {
+            ok & (min <= value) & (value <= max)
+        })
+    }
 }
 
 /// [`InputBlock`] of this FMU.

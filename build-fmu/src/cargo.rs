@@ -2,7 +2,7 @@
 //! the packaging (`build-fmu`) and the benchmarks, so that both measure and
 //! ship the same binary.
 
-use crate::toolchain::{self, FmuCrate, Linker, Platform, ZigTools};
+use crate::toolchain::{self, FmuCrate, Platform, ReadyLinker};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -10,27 +10,25 @@ use std::process::Command;
 pub const FMU_PROFILE: &str = "fmu-release";
 
 /// The command that builds the shared library of the FMU crate `fmu` for
-/// `platform`. `zig` is the zig toolchain of a zig-linked platform
-/// ([`toolchain::ensure_platform_toolchain`]).
+/// `platform` with its `linker` ([`toolchain::ensure_platform_toolchain`]).
 pub fn library_command(
     root: &Path,
     platform: &Platform,
     fmu: &FmuCrate,
-    zig: Option<&ZigTools>,
+    linker: &ReadyLinker,
 ) -> Command {
     let target = platform.target;
-    let mut cmd = match (&platform.linker, zig) {
-        (Linker::Zig { glibc }, Some(zig)) => {
-            let mut cmd = Command::new(zig.cargo_zigbuild());
-            cmd.env("PATH", zig.path_variable());
+    let mut cmd = match linker {
+        ReadyLinker::Zig { tools, glibc } => {
+            let mut cmd = Command::new(tools.cargo_zigbuild());
+            cmd.env("PATH", tools.path_variable());
             // cargo-zigbuild reads the glibc version off the target's suffix
             // and hands cargo the plain target.
             cmd.arg("rustc")
                 .args(["--target", &format!("{target}.{glibc}")]);
             cmd
         }
-        (Linker::Zig { .. }, None) => panic!("{target} is linked by zig: pass its tools"),
-        (Linker::Gcc(cross), _) => {
+        ReadyLinker::Gcc(cross) => {
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut cmd = Command::new(cargo);
             let variable = |what: &str| {
@@ -66,9 +64,9 @@ pub fn library_command(
 /// toolchain and invocation; returns its path (the benchmarks load it).
 pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
     let platform = toolchain::host_platform();
-    let zig =
+    let linker =
         toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
-    let status = library_command(root, platform, &toolchain::KNEE_FMU, zig.as_ref())
+    let status = library_command(root, platform, &toolchain::KNEE_FMU, &linker)
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
-use build_fmu::toolchain::{self, FmuCrate, Host, KNEE_FMU, PLAYBACK_FMU, Platform, ZigTools};
+use build_fmu::toolchain::{self, FmuCrate, Host, KNEE_FMU, PLAYBACK_FMU, Platform, ReadyLinker};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
@@ -45,9 +45,9 @@ fn build_platform(
     root: &Path,
     platform: &Platform,
     fmu: &FmuCrate,
-    zig: Option<&ZigTools>,
+    linker: &ReadyLinker,
 ) -> Result<Vec<u8>> {
-    let status = cargo::library_command(root, platform, fmu, zig)
+    let status = cargo::library_command(root, platform, fmu, linker)
         .status()
         .context("cannot run cargo")?;
     if !status.success() {
@@ -119,12 +119,12 @@ fn build(args: Args) -> Result<()> {
         let Some(platform) = toolchain::platform(name) else {
             bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
         };
-        let zig = match toolchain::ensure_platform_toolchain(
+        let linker = match toolchain::ensure_platform_toolchain(
             &mut Host,
             platform,
             &cargo::target_dir(&root),
         ) {
-            Ok(zig) => zig,
+            Ok(linker) => linker,
             Err(why) => {
                 println!(
                     "warning: {} not built: {why}; the FMU carries the other platforms only",
@@ -139,7 +139,7 @@ fn build(args: Args) -> Result<()> {
                 platform.folder,
                 platform.packaged(KNEE_FMU.model_identifier)
             ),
-            contents: build_platform(&root, platform, &KNEE_FMU, zig.as_ref())?,
+            contents: build_platform(&root, platform, &KNEE_FMU, &linker)?,
             executable: true,
         });
         playback_entries.push(Entry {
@@ -148,7 +148,7 @@ fn build(args: Args) -> Result<()> {
                 platform.folder,
                 platform.packaged(PLAYBACK_FMU.model_identifier)
             ),
-            contents: build_platform(&root, platform, &PLAYBACK_FMU, zig.as_ref())?,
+            contents: build_platform(&root, platform, &PLAYBACK_FMU, &linker)?,
             executable: true,
         });
         built.push(platform.folder);

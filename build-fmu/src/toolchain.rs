@@ -213,17 +213,35 @@ pub fn ensure_zig(target_dir: &Path) -> Result<ZigTools, String> {
     Ok(tools)
 }
 
+/// A platform's linker, installed and ready: what the cargo invocation
+/// ([`crate::cargo::library_command`]) runs.
+#[derive(Debug, Clone)]
+pub enum ReadyLinker {
+    /// zig through the pinned cargo-zigbuild, against this glibc.
+    Zig {
+        tools: ZigTools,
+        glibc: &'static str,
+    },
+    /// A C cross linker on the PATH.
+    Gcc(CrossToolchain),
+}
+
 /// Makes a platform's toolchain available: the Rust target, and zig or the
-/// C cross linker. Returns the zig tools for a zig-linked platform.
+/// C cross linker.
 pub fn ensure_platform_toolchain(
     system: &mut impl System,
     platform: &Platform,
     target_dir: &Path,
-) -> Result<Option<ZigTools>, String> {
+) -> Result<ReadyLinker, String> {
     ensure_rust_target(system, platform.target)?;
-    match &platform.linker {
-        Linker::Zig { .. } => ensure_zig(target_dir).map(Some),
-        Linker::Gcc(cross) => ensure_cross_toolchain(system, cross).map(|()| None),
+    match platform.linker {
+        Linker::Zig { glibc } => Ok(ReadyLinker::Zig {
+            tools: ensure_zig(target_dir)?,
+            glibc,
+        }),
+        Linker::Gcc(cross) => {
+            ensure_cross_toolchain(system, &cross).map(|()| ReadyLinker::Gcc(cross))
+        }
     }
 }
 

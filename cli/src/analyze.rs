@@ -304,30 +304,40 @@ impl AnalyzeArgs {
         }
         let mut notes = reading_notes;
         notes.extend(trial.notes.iter().cloned());
-        // A C3D file's body mass: its own, else from its force plates.
-        let file_mass = file_mass.or_else(|| {
-            // Only where the body mass is used: not with --mass or --osim.
-            if self.mass.is_some() || self.osim.is_some() {
-                return None;
+        // A C3D file's body mass: its own, else from its force plates
+        // (estimated, and said, only where the body mass is used).
+        let c3d_mass = |notes: &mut Vec<String>| {
+            file_mass.or_else(|| {
+                let stride = trial.strides.first()?;
+                let m = c3d_force
+                    .as_ref()?
+                    .body_mass(stride.next_heel_strike - stride.heel_strike)?;
+                notes.push(format!(
+                    "body mass {m:.1} kg, estimated from the force plates (one complete stance of each foot: their vertical impulse / (g × stride time)); pass --mass to set it"
+                ));
+                Some(m)
+            })
+        };
+
+        // The scaled model, read once: the segments, and the senses of the
+        // coordinates the comparison reads.
+        let osim = match &self.osim {
+            Some(path) => {
+                let instead = || {
+                    format!(
+                        "--osim {}: cannot take the {leg} leg's segments from the model; pass --mass KG (Winter's fractions of the body mass) or the segment values (--m1, --r1, --I1, --m2, --r2, --I2) instead",
+                        path.display()
+                    )
+                };
+                let model = OsimModel::read(path).with_context(instead)?;
+                let segments = model.leg(leg.suffix()).with_context(instead)?;
+                Some((path, model, segments))
             }
-            let stride = trial.strides.first()?;
-            let m = c3d_force.as_ref()?.body_mass(stride.next_heel_strike - stride.heel_strike)?;
-            notes.push(format!(
-                "body mass {m:.1} kg, estimated from the force plates (one complete stance of each foot: their vertical impulse / (g × stride time)); pass --mass to set it"
-            ));
-            Some(m)
-        });
+            None => None,
+        };
 
         // Parameters: the subject's when given, the measured lengths always.
-        let (base, body_mass) = if let Some(osim) = &self.osim {
-            let instead = || {
-                format!(
-                    "--osim {}: cannot take the {leg} leg's segments from the model; pass --mass KG (Winter's fractions of the body mass) or the segment values (--m1, --r1, --I1, --m2, --r2, --I2) instead",
-                    osim.display()
-                )
-            };
-            let model = OsimModel::read(osim).with_context(instead)?;
-            let s = model.leg(leg.suffix()).with_context(instead)?;
+        let (base, body_mass) = if let Some((osim, _, s)) = &osim {
             for (name, model_value, measured) in [
                 ("thigh", s.l1, trial.thigh_length),
                 ("shank", s.l2, trial.shank_length),
@@ -351,7 +361,7 @@ impl AnalyzeArgs {
                 ..Params::default()
             };
             (p, Some(s.body_mass))
-        } else if let Some(mass) = self.mass.or(file_mass) {
+        } else if let Some(mass) = self.mass.or_else(|| c3d_mass(&mut notes)) {
             if !(mass.is_finite() && (10.0..=300.0).contains(&mass)) {
                 bail!("--mass {mass}: a body mass in kg between 10 and 300 is expected");
             }
@@ -402,7 +412,8 @@ impl AnalyzeArgs {
         let time = &trial.kinematics.time;
         let knee: Vec<f64> = outputs.iter().map(|o| o.tau2).collect();
         let hip: Vec<f64> = outputs.iter().map(|o| o.tau_hip).collect();
-        let reference = self.reference(leg, &trial, [&knee, &hip], &mut notes)?;
+        let model = osim.as_ref().map(|(_, model, _)| model);
+        let reference = self.reference(leg, &trial, model, [&knee, &hip], &mut notes)?;
         let stride = match trial.strides.len() {
             0 => None,
             n if self.stride >= 1 && self.stride <= n => Some(trial.strides[self.stride - 1]),
@@ -628,6 +639,7 @@ impl AnalyzeArgs {
         &self,
         leg: Leg,
         trial: &Trial,
+        osim: Option<&OsimModel>,
         model: [&[f64]; 2],
         notes: &mut Vec<String>,
     ) -> Result<Option<Reference>> {
@@ -638,13 +650,12 @@ impl AnalyzeArgs {
         let time = storage.column(path, "time")?;
         let s = leg.suffix();
         let coordinates = [format!("knee_angle_{s}"), format!("hip_flexion_{s}")];
-        let osim = self.osim.as_ref().map(|p| OsimModel::read(p)).transpose()?;
         let mut columns = Vec::new();
         for (k, coordinate) in coordinates.iter().enumerate() {
             let values = storage.column(path, &format!("{coordinate}_moment"))?;
             // The knee model is positive in extension, the hip in flexion.
             let flexion_positive_in_model = k == 1;
-            let sign = match osim.as_ref().and_then(|m| m.flexion(coordinate)) {
+            let sign = match osim.and_then(|m| m.flexion(coordinate)) {
                 Some(flexion) => {
                     let flexion_positive = flexion == Flexion::Positive;
                     if flexion_positive != flexion_positive_in_model {

@@ -316,12 +316,7 @@ impl Knee {
             let block = &variables::INPUT_BLOCK;
             let differs = (vrs.iter().zip(&block.value_references))
                 .fold(0, |differs, (vr, input)| differs | (vr ^ input));
-            if differs == 0
-                && (block.min.iter().zip(&block.max).zip(values))
-                    .fold(true, |ok, ((min, max), value)| {
-                        ok & (min <= value) & (value <= max)
-                    })
-            {
+            if differs == 0 && block.accepts(values) {
                 let replaced = self.theta();
                 self.inputs = *values;
                 self.outputs = None;
@@ -455,12 +450,11 @@ impl Knee {
             ));
         }
         Failure::error(format!(
-            "{}: {} = {value:?} {} rejected: outside [{}, {}]; {} keeps {:?}",
+            "{}: {} = {value:?} {} rejected: outside {}; {} keeps {:?}",
             f.name(),
             v.name,
             r.unit,
-            r.min.map_or("-inf".into(), |m| format!("{m:?}")),
-            r.max.map_or("inf".into(), |m| format!("{m:?}")),
+            r.range(),
             v.name,
             self.stored_real(v)
         ))

@@ -85,10 +85,9 @@ impl KneePayload {
             if !setters.accepts(vr as u32, value) {
                 let r = v.real().expect("inputs and parameters are real");
                 return Err(format!(
-                    "{} = {value:?} is outside [{}, {}] or not finite",
+                    "{} = {value:?} is outside {} or not finite",
                     v.name,
-                    r.min.map_or("-inf".into(), |m| format!("{m:?}")),
-                    r.max.map_or("inf".into(), |m| format!("{m:?}"))
+                    r.range()
                 ));
             }
         }

@@ -8,7 +8,7 @@ use super::{CAPABILITIES, Knee, derivative_source};
 use crate::fmi::instance::{CallResult, Failure, Function, Status};
 use crate::model::Inputs;
 use crate::model::input_index::{THETA1, THETA2};
-use crate::variables::{DerivativeSource, INPUT_BLOCK, Storage, VARIABLES};
+use crate::variables::{self, DerivativeSource, INPUT_BLOCK, Storage, VARIABLES};
 
 /// True when every value is finite; branch-free, so it vectorizes.
 #[inline]
@@ -42,23 +42,21 @@ pub(super) fn no_output_derivatives(vrs: &[u32], orders: &[i32]) -> CallResult {
 /// their range over a step".
 #[cold]
 #[inline(never)]
-fn out_of_range(x: &Inputs, h: f64, end: f64) -> Option<Failure> {
+fn out_of_range(x: &Inputs, h: f64, end: f64) -> Failure {
     let values = x.to_array();
     let i = (0..Inputs::COUNT)
-        .find(|&i| !(INPUT_BLOCK.min[i] <= values[i] && values[i] <= INPUT_BLOCK.max[i]))?;
-    let bound = |b: f64| match b {
-        f64::MIN => "-inf".to_string(),
-        f64::MAX => "inf".to_string(),
-        b => format!("{b:?}"),
-    };
-    Some(Failure::discard(format!(
-        "{}: {} would be {:?} at the step's end t = {end:?} (extrapolated by its input derivatives over h = {h:?}), outside its range [{}, {}]: the step is discarded and nothing changed; roll back and take a shorter step, or set input derivatives that keep it in range",
+        .find(|&i| !(INPUT_BLOCK.min[i] <= values[i] && values[i] <= INPUT_BLOCK.max[i]))
+        .expect("called for inputs outside their ranges");
+    let range = VARIABLES[variables::input_value_reference(i) as usize]
+        .real()
+        .expect("inputs are real")
+        .range();
+    Failure::discard(format!(
+        "{}: {} would be {:?} at the step's end t = {end:?} (extrapolated by its input derivatives over h = {h:?}), outside its range {range}: the step is discarded and nothing changed; roll back and take a shorter step, or set input derivatives that keep it in range",
         Function::DoStep.name(),
         Inputs::NAMES[i],
         values[i],
-        bound(INPUT_BLOCK.min[i]),
-        bound(INPUT_BLOCK.max[i]),
-    )))
+    ))
 }
 
 impl Knee {
@@ -79,7 +77,10 @@ impl Knee {
 
     /// [`Knee::step`] with inputs that move over the step (input
     /// derivatives) or derivatives taken from θ: the step works on copies and
-    /// commits only when the outputs at its end are finite.
+    /// commits only when the outputs at its end are finite. Out of line, so
+    /// that the common step's frame stays that of its few instructions
+    /// (884 -> 881 instructions per step, benches/instructions.sh).
+    #[inline(never)]
     fn step_extrapolating(&mut self, h: f64, end: f64) -> CallResult {
         let f = Function::DoStep;
         let mut inputs = self.inputs;
@@ -113,8 +114,8 @@ impl Knee {
             &derivatives,
             &history,
         );
-        if let Some(failure) = out_of_range(&x, h, end) {
-            return Err(failure);
+        if !INPUT_BLOCK.accepts(&x.to_array()) {
+            return Err(out_of_range(&x, h, end));
         }
         let out = self.evaluate(&x).to_array();
         if !all_finite(&out) {

@@ -289,3 +289,24 @@ impl Model for GaitPlayback {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::GaitPlayback;
+    use crate::fmi::instance::{InterfaceType, interface_refusal};
+
+    /// The playback is Co-Simulation only: the layer refuses it as Model
+    /// Exchange and says how to instantiate it instead.
+    #[test]
+    fn model_exchange_is_refused_with_what_to_do() {
+        let why = interface_refusal::<GaitPlayback>(InterfaceType::ModelExchange).expect("refused");
+        assert!(
+            why.contains("Co-Simulation only")
+                && why.contains("instantiate it as fmi2CoSimulation")
+        );
+        assert_eq!(
+            interface_refusal::<GaitPlayback>(InterfaceType::CoSimulation),
+            None
+        );
+    }
+}

@@ -153,20 +153,24 @@ impl Record {
     pub fn at(&self, c: usize, t: f64, how: Interpolation) -> Sample {
         let (time, y) = (&self.time, &self.columns[c]);
         let n = time.len();
-        // The first sample after t, and t moved onto it when it is that instant.
-        let next = time.partition_point(|&s| s <= t);
-        let t = match time.get(next) {
-            Some(&s) if s - t <= time_tolerance(s, t) => s,
+        // The samples up to t, one more when t is the next one's instant
+        // (then t becomes that sample's time).
+        let mut up_to = time.partition_point(|&s| s <= t);
+        let t = match time.get(up_to) {
+            Some(&s) if s - t <= time_tolerance(s, t) => {
+                up_to += 1;
+                s
+            }
             _ => t,
         };
-        if t < time[0] {
+        if up_to == 0 {
             return [y[0], 0.0, 0.0];
         }
-        if t >= time[n - 1] {
+        if up_to == n {
             return [y[n - 1], 0.0, 0.0];
         }
         // time[k] <= t < time[k + 1]
-        let k = time.partition_point(|&s| s <= t) - 1;
+        let k = up_to - 1;
         let h = time[k + 1] - time[k];
         match how {
             Interpolation::Hold => [y[k], 0.0, 0.0],

@@ -256,7 +256,7 @@ mod tests {
     }
 
     #[test]
-    fn an_interface_the_model_does_not_declare_is_refused() {
+    fn the_interfaces_the_model_declares_are_accepted() {
         assert_eq!(
             interface_refusal::<Doubler>(InterfaceType::ModelExchange),
             None
