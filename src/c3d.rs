@@ -575,7 +575,9 @@ impl C3dFile {
 
 /// The parameter records from `at` to `end`.
 fn parse_parameters(r: &Reader, mut at: usize, end: usize) -> Result<Parameters, String> {
-    let mut groups: BTreeMap<i8, String> = BTreeMap::new();
+    // Groups by the magnitude of their (negative) id: -128 has no i8
+    // negation, and no parameter (ids 1 to 127) can belong to it.
+    let mut groups: BTreeMap<u8, String> = BTreeMap::new();
     let mut pending: Vec<(i8, String, Parameter)> = Vec::new();
     let short =
         |what: &str, at: usize| format!("the parameter section ends inside {what} at byte {at}");
@@ -596,7 +598,7 @@ fn parse_parameters(r: &Reader, mut at: usize, end: usize) -> Result<Parameters,
             .ok_or_else(|| short("a record", offset_at))? as usize;
         let body = offset_at + 2;
         if id < 0 {
-            groups.insert(-id, name);
+            groups.insert(id.unsigned_abs(), name);
         } else {
             let kind = r.i8(body).ok_or_else(|| short(&name, body))?;
             let dims = r.u8(body + 1).ok_or_else(|| short(&name, body))? as usize;
@@ -666,7 +668,7 @@ fn parse_parameters(r: &Reader, mut at: usize, end: usize) -> Result<Parameters,
     }
     for (id, name, p) in pending {
         let group = groups
-            .get(&id)
+            .get(&id.unsigned_abs())
             .cloned()
             .unwrap_or_else(|| format!("GROUP{id}"));
         parameters.groups.entry(group).or_default().insert(name, p);
