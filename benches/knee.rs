@@ -21,7 +21,7 @@ use transfemoral_knee::model::{Inputs, Outputs, Params};
 use transfemoral_knee::table::{
     InputColumns, KinematicsTable, Source, evaluate_plain, write_outputs,
 };
-use transfemoral_knee::variables;
+use transfemoral_knee::variables::{self, KneeVariable};
 
 fn model(c: &mut Criterion) {
     let params = Params::default();

@@ -38,7 +38,9 @@ pub mod study;
 pub mod table;
 pub mod text;
 pub mod trial;
-pub mod variables;
 mod vec3;
+
+/// The knee FMU's variable table, where its users have always found it.
+pub use knee_fmu::variables;
 
 pub use model::{FrictionModel, GrfPoint, Inputs, ModelError, Outputs, Params, Tau2Components};

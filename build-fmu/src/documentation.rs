@@ -1,7 +1,7 @@
 //! `documentation/index.html` of the FMU, from the variable table.
 
 use transfemoral_knee::knee_fmu::CAPABILITIES;
-use transfemoral_knee::variables::{self, CHOICES, Kind, VARIABLES};
+use transfemoral_knee::variables::{self, CHOICES, Kind, KneeVariable, VARIABLES};
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")

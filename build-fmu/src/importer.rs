@@ -13,7 +13,7 @@ use std::path::Path;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::Inputs;
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables::{self, by_name};
+use transfemoral_knee::variables::{self, KneeVariable, by_name};
 
 /// The FMU's shared library and the functions the loops call.
 pub struct FmuLibrary {

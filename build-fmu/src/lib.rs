@@ -7,9 +7,10 @@ pub mod cargo;
 pub mod documentation;
 pub mod header;
 pub mod importer;
+pub mod knee;
 pub mod model_description;
 pub mod package;
-pub mod playback_description;
+pub mod playback;
 pub mod ssp;
 pub mod toolchain;
 
@@ -29,7 +30,7 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
     let mut files = vec![
         (
             PathBuf::from("modelDescription/modelDescription.xml"),
-            model_description::model_description(),
+            knee::model_description(),
         ),
         (
             PathBuf::from("modelDescription/TransfemoralKnee.h"),
@@ -41,11 +42,11 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
         ),
         (
             PathBuf::from("modelDescription/GaitPlayback/resources/trial.csv"),
-            playback_description::default_record()?,
+            playback::default_record()?,
         ),
         (
             PathBuf::from("modelDescription/GaitPlayback/modelDescription.xml"),
-            playback_description::model_description(&playback_description::default_record()?)?,
+            playback::model_description(&playback::default_record()?)?,
         ),
         (
             PathBuf::from("modelDescription/ssp/SystemStructure.ssd"),

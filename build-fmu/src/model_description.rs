@@ -1,16 +1,14 @@
-//! modelDescription.xml from the variable table, written with quick-xml.
-//! ModelStructure dependencies are derived from the model's equations by
-//! sampling its analytic Jacobian and its parameter sensitivity.
+//! modelDescription.xml for any model of the FMI layer, written with
+//! quick-xml: the header, the interfaces its capabilities declare, the units
+//! its variables use, the log categories, the variables from its table, and
+//! the default experiment and ModelStructure its part (`knee.rs`,
+//! `playback.rs`) supplies.
 
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use transfemoral_knee::fmi::instance::LOG_CATEGORIES;
-use transfemoral_knee::knee_fmu::CAPABILITIES;
-use transfemoral_knee::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
-use transfemoral_knee::model::{FrictionModel, GrfPoint, Inputs, Outputs, Params};
-use transfemoral_knee::variables::{
-    self, CHOICES, Causality, Kind, MODEL_IDENTIFIER, Storage, VARIABLES,
-};
+use transfemoral_knee::fmi::model::Model;
+use transfemoral_knee::fmi::variables::{Causality, Kind};
 
 /// A unit: name, base-unit exponents (kg, m, s, rad) and display units (name, factor).
 pub(crate) struct UnitDefinition {
@@ -47,223 +45,11 @@ const fn unit(
     }
 }
 
-/// Winter's record: 106 samples at Δt = 0.0143 s.
-pub const DEFAULT_STOP_TIME: f64 = 105.0 * 0.0143;
-pub const DEFAULT_STEP_SIZE: f64 = 0.0143;
-/// The default relative tolerance. The model is algebraic (no integration, no
-/// iteration), so no result depends on it; it is stated because importers
-/// such as FMI Library warn when the DefaultExperiment has none.
+/// The default relative tolerance. The models are algebraic (no
+/// integration, no iteration), so no result depends on it; it is stated
+/// because importers such as FMI Library warn when the DefaultExperiment
+/// has none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
-
-/// How a known enters an unknown (FMI 2.0 `dependenciesKind`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DependencyKind {
-    /// c·v with a constant c.
-    Constant,
-    /// c·v with c depending on fixed parameters only.
-    Fixed,
-    /// Anything else.
-    Dependent,
-}
-
-impl DependencyKind {
-    fn as_str(self) -> &'static str {
-        match self {
-            DependencyKind::Constant => "constant",
-            DependencyKind::Fixed => "fixed",
-            DependencyKind::Dependent => "dependent",
-        }
-    }
-}
-
-/// A small deterministic generator for sample points.
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn inputs(&mut self) -> Inputs {
-        let mut a = [0.0; Inputs::COUNT];
-        for v in a.iter_mut() {
-            *v = self.next(-2.0, 2.0);
-        }
-        Inputs::from_array(a)
-    }
-    fn params(&mut self, friction_model: FrictionModel, grf_point: GrfPoint) -> Params {
-        let d = Params::default();
-        Params {
-            m1: d.m1 * self.next(0.5, 1.5),
-            r1: d.r1 * self.next(0.5, 1.5),
-            i1: d.i1 * self.next(0.5, 1.5),
-            l1: d.l1 * self.next(0.5, 1.5),
-            m2: d.m2 * self.next(0.5, 1.5),
-            r2: d.r2 * self.next(0.5, 1.5),
-            i2: d.i2 * self.next(0.5, 1.5),
-            l2: d.l2 * self.next(0.5, 1.5),
-            g: d.g * self.next(0.5, 1.5),
-            beta1: self.next(0.1, 1.0),
-            friction_model,
-            grf_point,
-        }
-    }
-}
-
-/// Every combination of the choice parameters that change the equations.
-const EQUATION_VARIANTS: [(FrictionModel, GrfPoint); 4] = [
-    (FrictionModel::PaperAbsolute, GrfPoint::FootPoint),
-    (FrictionModel::RelativeKnee, GrfPoint::FootPoint),
-    (FrictionModel::PaperAbsolute, GrfPoint::Given),
-    (FrictionModel::RelativeKnee, GrfPoint::Given),
-];
-
-/// Output dependencies on inputs for the Outputs list: per output (in
-/// [`Outputs::NAMES`] order) the inputs it depends on with their kind. The
-/// structure of ∂outputs/∂inputs is sampled from the analytic Jacobian over
-/// both friction models and both points of the ground force; in the `differentiate` mode ω and α are computed
-/// from θ, so whatever depends on ωi or αi also depends on θi.
-pub fn output_dependencies() -> Vec<Vec<(usize, DependencyKind)>> {
-    let mut rng = Lcg(2024);
-    let mut structure = [[None::<DependencyKind>; Inputs::COUNT]; Outputs::COUNT];
-    for (model, point) in EQUATION_VARIANTS {
-        let param_sets: Vec<Params> = (0..4).map(|_| rng.params(model, point)).collect();
-        let points: Vec<Inputs> = (0..6).map(|_| rng.inputs()).collect();
-        let jacobians: Vec<Vec<_>> = param_sets
-            .iter()
-            .map(|p| points.iter().map(|x| p.jacobian(x)).collect())
-            .collect();
-        for (i, row) in structure.iter_mut().enumerate() {
-            for (j, slot) in row.iter_mut().enumerate() {
-                let entries: Vec<Vec<f64>> = jacobians
-                    .iter()
-                    .map(|per_point| per_point.iter().map(|jac| jac[(i, j)]).collect())
-                    .collect();
-                if entries.iter().flatten().all(|v| *v == 0.0) {
-                    continue;
-                }
-                let varies_with_inputs = entries.iter().any(|e| e.iter().any(|v| *v != e[0]));
-                let varies_with_params = entries.iter().any(|e| e[0] != entries[0][0]);
-                let kind = if varies_with_inputs {
-                    DependencyKind::Dependent
-                } else if varies_with_params {
-                    DependencyKind::Fixed
-                } else {
-                    DependencyKind::Constant
-                };
-                *slot = Some(match *slot {
-                    None => kind,
-                    Some(previous) if previous == kind => kind,
-                    // differs between the friction models (a fixed parameter)
-                    Some(previous) => previous.max_with(kind),
-                });
-            }
-        }
-    }
-    for row in structure.iter_mut() {
-        for (theta, omega, alpha) in [(THETA1, OMEGA1, ALPHA1), (THETA2, OMEGA2, ALPHA2)] {
-            if row[omega].is_some() || row[alpha].is_some() {
-                row[theta] = Some(DependencyKind::Dependent);
-            }
-        }
-    }
-    structure
-        .iter()
-        .map(|row| {
-            row.iter()
-                .enumerate()
-                .filter_map(|(j, k)| k.map(|k| (j, k)))
-                .collect()
-        })
-        .collect()
-}
-
-impl DependencyKind {
-    fn max_with(self, other: DependencyKind) -> DependencyKind {
-        if self == DependencyKind::Dependent || other == DependencyKind::Dependent {
-            DependencyKind::Dependent
-        } else {
-            DependencyKind::Fixed
-        }
-    }
-}
-
-/// Which parameters (value references) each output depends on in
-/// initialization: real parameters by perturbation of the model, the
-/// friction model by comparing both, and the derivative source wherever ω
-/// or α enter.
-pub fn parameter_dependencies() -> Vec<Vec<u32>> {
-    let mut rng = Lcg(7);
-    let inputs_deps = output_dependencies();
-    let mut deps = vec![Vec::new(); Outputs::COUNT];
-    for v in &VARIABLES {
-        if v.causality != Causality::Parameter {
-            continue;
-        }
-        let vr = v.value_reference();
-        let mut depends = [false; Outputs::COUNT];
-        match v.storage {
-            Storage::Parameter(k) => {
-                for (model, point) in EQUATION_VARIANTS {
-                    for _ in 0..6 {
-                        let p = rng.params(model, point);
-                        let x = rng.inputs();
-                        let mut values =
-                            [p.m1, p.r1, p.i1, p.l1, p.m2, p.r2, p.i2, p.l2, p.g, p.beta1];
-                        let base = p.evaluate_unchecked(&x).to_array();
-                        values[k] *= 1.1;
-                        let q = variables::params_from_values(&values, model, point);
-                        let changed = q.evaluate_unchecked(&x).to_array();
-                        for i in 0..Outputs::COUNT {
-                            depends[i] |= changed[i] != base[i];
-                        }
-                    }
-                }
-            }
-            Storage::Choice(choice @ (variables::FRICTION_MODEL | variables::GRF_POINT)) => {
-                for _ in 0..6 {
-                    let p = rng.params(FrictionModel::PaperAbsolute, GrfPoint::FootPoint);
-                    let q = if choice == variables::FRICTION_MODEL {
-                        Params {
-                            friction_model: FrictionModel::RelativeKnee,
-                            ..p
-                        }
-                    } else {
-                        Params {
-                            grf_point: GrfPoint::Given,
-                            ..p
-                        }
-                    };
-                    let x = rng.inputs();
-                    let (a, b) = (
-                        p.evaluate_unchecked(&x).to_array(),
-                        q.evaluate_unchecked(&x).to_array(),
-                    );
-                    for i in 0..Outputs::COUNT {
-                        depends[i] |= a[i] != b[i];
-                    }
-                }
-            }
-            Storage::Choice(_) => {
-                for (i, row) in inputs_deps.iter().enumerate() {
-                    depends[i] = row
-                        .iter()
-                        .any(|(j, _)| [OMEGA1, OMEGA2, ALPHA1, ALPHA2].contains(j));
-                }
-            }
-            _ => unreachable!("parameters are real or enumeration parameters"),
-        }
-        for (i, d) in depends.iter().enumerate() {
-            if *d {
-                deps[i].push(vr);
-            }
-        }
-    }
-    deps
-}
 
 pub(crate) fn fmt_real(v: f64) -> String {
     format!("{v:?}")
@@ -317,8 +103,27 @@ pub(crate) fn unit_element(w: &mut W, u: &UnitDefinition, prefix: &str, display:
     close(w, &format!("{prefix}Unit"));
 }
 
-/// The complete modelDescription.xml.
-pub fn model_description() -> String {
+/// An unknown of the ModelStructure: its value reference, the value
+/// references of its knowns and, where the model states them, their
+/// dependenciesKind.
+pub struct Unknown {
+    pub value_reference: u32,
+    pub dependencies: Vec<u32>,
+    pub kinds: Option<Vec<&'static str>>,
+}
+
+/// What a model's part supplies beside its table and capabilities.
+pub struct ModelSpecifics {
+    pub description: &'static str,
+    /// The DefaultExperiment's attributes, as written.
+    pub default_experiment: Vec<(&'static str, String)>,
+    pub outputs: Vec<Unknown>,
+    pub initial_unknowns: Vec<Unknown>,
+}
+
+/// The complete modelDescription.xml of model `M` under `model_identifier`.
+pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpecifics) -> String {
+    let table = M::VARIABLES;
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
         .expect("writing to memory");
@@ -327,14 +132,9 @@ pub fn model_description() -> String {
         "fmiModelDescription",
         &[
             ("fmiVersion", s("2.0")),
-            ("modelName", s(MODEL_IDENTIFIER)),
-            ("guid", s(variables::guid())),
-            (
-                "description",
-                s(
-                    "Knee and hip torques of a single-leg transfemoral prosthesis during walking (Kameni Nteutse & Geletu 2024): planar thigh-shank inverse dynamics with Rayleigh friction and a ground reaction force at the foot",
-                ),
-            ),
+            ("modelName", s(model_identifier)),
+            ("guid", s(M::guid())),
+            ("description", s(specifics.description)),
             ("version", s(env!("CARGO_PKG_VERSION"))),
             (
                 "generationTool",
@@ -345,45 +145,11 @@ pub fn model_description() -> String {
             ("numberOfEventIndicators", s("0")),
         ],
     );
-    let c = CAPABILITIES;
-    let flag = |b: bool| s(if b { "true" } else { "false" });
-    let common = [
-        ("modelIdentifier", s(MODEL_IDENTIFIER)),
-        (
-            "canNotUseMemoryManagementFunctions",
-            flag(c.can_not_use_memory_management_functions),
-        ),
-        ("canGetAndSetFMUstate", flag(c.can_get_and_set_fmu_state)),
-        ("canSerializeFMUstate", flag(c.can_serialize_fmu_state)),
-        (
-            "providesDirectionalDerivative",
-            flag(c.provides_directional_derivative),
-        ),
-    ];
-    let mut me = common.to_vec();
-    me.push((
-        "completedIntegratorStepNotNeeded",
-        flag(c.completed_integrator_step_not_needed),
-    ));
-    if c.model_exchange {
-        empty(&mut w, "ModelExchange", &me);
-    }
-    let mut cs = common.to_vec();
-    cs.extend([
-        (
-            "canHandleVariableCommunicationStepSize",
-            flag(c.can_handle_variable_communication_step_size),
-        ),
-        ("canInterpolateInputs", flag(c.can_interpolate_inputs)),
-        (
-            "maxOutputDerivativeOrder",
-            c.max_output_derivative_order.to_string(),
-        ),
-    ]);
-    empty(&mut w, "CoSimulation", &cs);
+    interfaces::<M>(&mut w, model_identifier);
 
     open(&mut w, "UnitDefinitions", &[]);
-    for u in &UNITS {
+    let used = |name: &str| table.variables.iter().any(|v| v.real().is_some_and(|r| r.unit == name));
+    for u in UNITS.iter().filter(|u| used(u.name)) {
         unit_element(&mut w, u, "", true);
     }
     close(&mut w, "UnitDefinitions");
@@ -402,23 +168,14 @@ pub fn model_description() -> String {
     }
     close(&mut w, "LogCategories");
 
-    empty(
-        &mut w,
-        "DefaultExperiment",
-        &[
-            ("startTime", s("0")),
-            ("stopTime", fmt_real(DEFAULT_STOP_TIME)),
-            ("stepSize", fmt_real(DEFAULT_STEP_SIZE)),
-            ("tolerance", fmt_real(DEFAULT_TOLERANCE)),
-        ],
-    );
+    empty(&mut w, "DefaultExperiment", &specifics.default_experiment);
 
     open(&mut w, "ModelVariables", &[]);
-    for (vr, v) in VARIABLES.iter().enumerate() {
+    for (vr, v) in table.variables.iter().enumerate() {
         let mut attrs = vec![
             ("name", s(v.name)),
             ("valueReference", vr.to_string()),
-            ("description", v.full_description()),
+            ("description", table.full_description(v)),
             ("causality", s(v.causality.as_str())),
             ("variability", s(v.variability.as_str())),
         ];
@@ -443,14 +200,15 @@ pub fn model_description() -> String {
                 }
                 empty(&mut w, "Real", &a);
             }
-            Kind::Choice { type_index, start } => {
+            Kind::Choice { start, .. } => {
+                let codes = table.choice_type(v).expect("a choice parameter's codes");
                 empty(
                     &mut w,
                     "Integer",
                     &[
                         ("start", start.to_string()),
                         ("min", "1".into()),
-                        ("max", CHOICES[type_index].items.len().to_string()),
+                        ("max", codes.items.len().to_string()),
                     ],
                 );
             }
@@ -459,39 +217,17 @@ pub fn model_description() -> String {
     }
     close(&mut w, "ModelVariables");
 
-    let input_deps = output_dependencies();
-    let param_deps = parameter_dependencies();
     open(&mut w, "ModelStructure", &[]);
-    open(&mut w, "Outputs", &[]);
-    for (i, deps) in input_deps.iter().enumerate() {
-        let vr = variables::output_value_reference(i);
-        let known: Vec<(u32, &str)> = deps
-            .iter()
-            .map(|(j, kind)| (variables::input_value_reference(*j), kind.as_str()))
-            .collect();
-        unknown(&mut w, vr, &known);
+    for (section, unknowns) in [
+        ("Outputs", &specifics.outputs),
+        ("InitialUnknowns", &specifics.initial_unknowns),
+    ] {
+        open(&mut w, section, &[]);
+        for u in unknowns {
+            unknown(&mut w, u);
+        }
+        close(&mut w, section);
     }
-    close(&mut w, "Outputs");
-    open(&mut w, "InitialUnknowns", &[]);
-    for (i, deps) in input_deps.iter().enumerate() {
-        let vr = variables::output_value_reference(i);
-        // knowns in initialization: inputs and the parameters (initial = exact)
-        let mut known: Vec<(u32, &str)> = deps
-            .iter()
-            .map(|(j, kind)| {
-                let kind = if *kind == DependencyKind::Constant {
-                    "constant"
-                } else {
-                    "dependent"
-                };
-                (variables::input_value_reference(*j), kind)
-            })
-            .chain(param_deps[i].iter().map(|vr| (*vr, "dependent")))
-            .collect();
-        known.sort_by_key(|(vr, _)| *vr);
-        unknown(&mut w, vr, &known);
-    }
-    close(&mut w, "InitialUnknowns");
     close(&mut w, "ModelStructure");
     close(&mut w, "fmiModelDescription");
     let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");
@@ -499,18 +235,58 @@ pub fn model_description() -> String {
     text
 }
 
-/// A ModelStructure `Unknown`: the ScalarVariable index (value reference + 1)
-/// of `vr` and its knowns, given as (value reference, dependenciesKind).
-fn unknown(w: &mut W, vr: u32, known: &[(u32, &str)]) {
+/// The ModelExchange element (if the model has that interface) and the
+/// CoSimulation element, from the model's capabilities.
+fn interfaces<M: Model>(w: &mut W, model_identifier: &str) {
+    let c = M::CAPABILITIES;
+    let flag = |b: bool| s(if b { "true" } else { "false" });
+    let common = [
+        ("modelIdentifier", s(model_identifier)),
+        (
+            "canNotUseMemoryManagementFunctions",
+            flag(c.can_not_use_memory_management_functions),
+        ),
+        ("canGetAndSetFMUstate", flag(c.can_get_and_set_fmu_state)),
+        ("canSerializeFMUstate", flag(c.can_serialize_fmu_state)),
+        (
+            "providesDirectionalDerivative",
+            flag(c.provides_directional_derivative),
+        ),
+    ];
+    if c.model_exchange {
+        let mut me = common.to_vec();
+        me.push((
+            "completedIntegratorStepNotNeeded",
+            flag(c.completed_integrator_step_not_needed),
+        ));
+        empty(w, "ModelExchange", &me);
+    }
+    let mut cs = common.to_vec();
+    cs.extend([
+        (
+            "canHandleVariableCommunicationStepSize",
+            flag(c.can_handle_variable_communication_step_size),
+        ),
+        ("canInterpolateInputs", flag(c.can_interpolate_inputs)),
+        (
+            "maxOutputDerivativeOrder",
+            c.max_output_derivative_order.to_string(),
+        ),
+    ]);
+    empty(w, "CoSimulation", &cs);
+}
+
+/// A ModelStructure `Unknown`: the ScalarVariable index (value reference +
+/// 1) of the unknown and of its knowns.
+fn unknown(w: &mut W, u: &Unknown) {
     let index = |vr: u32| (vr + 1).to_string();
-    let (d, k): (Vec<String>, Vec<&str>) = known.iter().map(|(v, kind)| (index(*v), *kind)).unzip();
-    empty(
-        w,
-        "Unknown",
-        &[
-            ("index", index(vr)),
-            ("dependencies", d.join(" ")),
-            ("dependenciesKind", k.join(" ")),
-        ],
-    );
+    let dependencies: Vec<String> = u.dependencies.iter().map(|&vr| index(vr)).collect();
+    let mut attrs = vec![
+        ("index", index(u.value_reference)),
+        ("dependencies", dependencies.join(" ")),
+    ];
+    if let Some(kinds) = &u.kinds {
+        attrs.push(("dependenciesKind", kinds.join(" ")));
+    }
+    empty(w, "Unknown", &attrs);
 }

@@ -8,9 +8,8 @@
 //! force); for a record with forces, connect them as the kinematics and set
 //! grf_point = 2.
 
-use crate::model_description::{
-    DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, UNITS, W, close, empty, fmt_real, open, s, unit_element,
-};
+use crate::knee::{DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME};
+use crate::model_description::{UNITS, W, close, empty, fmt_real, open, s, unit_element};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! The committed generated files are current, and the model structure they
 //! declare agrees with finite differences of the model.
 
-use build_fmu::model_description::{DependencyKind, output_dependencies};
+use build_fmu::knee::{DependencyKind, output_dependencies};
 use build_fmu::package::{Entry, write_fmu};
 use build_fmu::{generated_files, repository_root};
 use transfemoral_knee::model::{FrictionModel, Inputs, Outputs, Params};

@@ -10,7 +10,8 @@
 //! | [`abi`] | the C types of the standard | no |
 //! | [`status`], [`state_machine`] | the statuses and failures; the states and the table of every function (the layer's vocabulary, below the instance and the model trait) | no |
 //! | [`instance`] | the instance, one file per FMI concept | no |
-//! | [`model`] | the interface a model implements | no |
+//! | [`variables`] | what a model declares of its variables; lookup by value reference; the refusals, worded once | no |
+//! | [`model`] | the interface a model implements, version-neutral, with defaults for what a model lacks | no |
 //! | [`saved_state`] | the byte layout of serialized FMU states | no |
 
 pub mod abi;
@@ -20,5 +21,6 @@ pub mod resources;
 pub mod saved_state;
 pub mod state_machine;
 pub mod status;
+pub mod variables;
 
 pub use abi::*;

@@ -8,16 +8,67 @@
 //! allows the call, and tells it where it stands through a [`Context`].
 
 use super::saved_state::Payload;
-use super::state_machine::{Function, InterfaceType, ModelState};
-use super::status::CallResult;
+use super::state_machine::{InterfaceType, ModelState};
+use super::status::{CallResult, Failure, Status};
+use super::variables::{Access, ValueType, VariableTable};
+use std::fmt;
+
+/// Where the instance is in its life, in words every FMI version shares:
+/// the layer maps its state machine's states onto these, so that a model
+/// never names a state of one version.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Instantiated, before initialization.
+    Instantiated,
+    /// Initialization Mode: parameters and inputs may be set, outputs read.
+    Initialization,
+    /// After initialization: steps (Co-Simulation), event and
+    /// continuous-time modes (Model Exchange).
+    Running,
+    /// Terminated, or failed.
+    Terminated,
+}
+
+impl Phase {
+    /// The phase of a state of the FMI 2.0 state machines.
+    #[inline]
+    pub const fn of(state: ModelState) -> Phase {
+        match state {
+            ModelState::Instantiated => Phase::Instantiated,
+            ModelState::InitializationMode => Phase::Initialization,
+            ModelState::EventMode
+            | ModelState::ContinuousTimeMode
+            | ModelState::StepComplete
+            | ModelState::StepFailed => Phase::Running,
+            ModelState::Terminated | ModelState::Error | ModelState::Fatal => Phase::Terminated,
+        }
+    }
+
+    /// Before the end of initialization: parameters can still be set.
+    #[inline]
+    pub const fn parameters_settable(self) -> bool {
+        matches!(self, Phase::Instantiated | Phase::Initialization)
+    }
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Instantiated => "instantiated",
+            Phase::Initialization => "in initialization",
+            Phase::Running => "initialized",
+            Phase::Terminated => "terminated",
+        })
+    }
+}
 
 /// Where the instance stands when the FMI layer calls the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Context {
     pub interface: InterfaceType,
-    pub state: ModelState,
+    pub phase: Phase,
     /// The FMU's time: the current communication point (Co-Simulation) or
-    /// the time set by fmi2SetTime (Model Exchange).
+    /// the time set by the importer (Model Exchange).
     pub time: f64,
 }
 
@@ -42,65 +93,114 @@ pub struct Capabilities {
     pub completed_integrator_step_not_needed: bool,
 }
 
-/// A model behind the FMI layer. Every method returns a [`CallResult`]:
-/// `Err` with `Error` or `Discard` leaves the model exactly as it was.
+/// A model behind the FMI layer. It declares its variables and
+/// capabilities and writes only what it has: every method a model may lack
+/// has a default that refuses in the layer's words (for the FMI version the
+/// layer speaks), and the layer refuses what [`Capabilities`] says is
+/// absent before the model is asked. Failures carry no function name: the
+/// instance puts it in front. An `Err` with `Error` or `Discard` leaves the
+/// model exactly as it was; a `Discard` says the model's domain ends there,
+/// and the layer turns it into what the function may return.
+///
+/// Continuous states, event indicators and FMI 3.0 plug in as additions:
+/// new methods with refusing defaults and new capability flags, and a layer
+/// that maps its own states onto [`Phase`] (ARCHITECTURE.md).
 pub trait Model: Clone + Sized + 'static {
+    /// The variables: value references, types, causalities, ranges.
+    const VARIABLES: VariableTable;
+    const CAPABILITIES: Capabilities;
+    /// Whether the model checks its get/set calls itself (value references,
+    /// types, phases, ranges), with compile-time tables on its fast path and
+    /// the layer's refusal words on its cold one. When false, the layer
+    /// checks value references, types and phases against
+    /// [`Model::VARIABLES`] before the model is asked.
+    const CHECKS_ACCESS: bool = false;
     /// The GUID of the model description this binary belongs to.
     fn guid() -> &'static str;
     /// The magic bytes that begin this model's serialized FMU states, and
     /// the version of their format: its payload's.
     const STATE_MAGIC: [u8; 8] = <Self::Payload as Payload>::MAGIC;
     const STATE_FORMAT_VERSION: u32 = <Self::Payload as Payload>::FORMAT_VERSION;
-    const CAPABILITIES: Capabilities;
 
-    /// fmi2Instantiate: a model at its start values; `resources` is the
+    /// Instantiation: a model at its start values; `resources` is the
     /// unzipped FMU's resources folder when the importer gave one. An `Err`
-    /// says why the FMU cannot be instantiated (fmi2Instantiate returns NULL
-    /// with the message logged).
+    /// says why the FMU cannot be instantiated.
     fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String>;
-    /// fmi2Reset: back to the start values, keeping what `instantiate` loaded.
+    /// Reset: back to the start values, keeping what `instantiate` loaded.
     fn reset(&mut self);
-    /// fmi2SetupExperiment moved the time to the start time `ctx.time`
-    /// (before initialization): what the model recorded against the time
-    /// before is not of this run. Nothing by default.
+    /// The experiment moved the time to the start time `ctx.time` (before
+    /// initialization): what the model recorded against the time before is
+    /// not of this run.
     fn experiment_set_up(&mut self, _ctx: &Context) {}
-    /// fmi2EnterInitializationMode: the run starts at `ctx.time`.
-    fn enter_initialization(&mut self, ctx: &Context);
-    /// fmi2ExitInitializationMode: the parameters are checked and fixed.
-    fn exit_initialization(&mut self, ctx: &Context) -> CallResult<()>;
+    /// Initialization starts at `ctx.time`.
+    fn enter_initialization(&mut self, _ctx: &Context) {}
+    /// Initialization ends: the parameters are checked and fixed.
+    fn exit_initialization(&mut self, _ctx: &Context) -> CallResult<()> {
+        Ok(())
+    }
+    /// Computes the outputs of the current inputs, parameters and time: the
+    /// layer calls it before a read of outputs when anything they depend on
+    /// was set since they were computed (the dirty flag is the layer's).
+    fn calculate_outputs(&mut self, _ctx: &Context) -> CallResult<()> {
+        Ok(())
+    }
 
-    fn get_real(&mut self, ctx: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult;
-    fn set_real(&mut self, ctx: &Context, vrs: &[u32], values: &[f64]) -> CallResult;
-    fn get_integer(&mut self, ctx: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult;
-    fn set_integer(&mut self, ctx: &Context, vrs: &[u32], values: &[i32]) -> CallResult;
-    /// fmi2Get/SetBoolean and fmi2Get/SetString (`f` says which).
-    fn access_other(&mut self, ctx: &Context, f: Function, vrs: &[u32]) -> CallResult;
-    /// ∂unknowns/∂knowns · `seeds` into `out`.
+    fn get_real(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [f64]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Real, Access::Get)
+    }
+    fn set_real(&mut self, _ctx: &Context, vrs: &[u32], _values: &[f64]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Real, Access::Set)
+    }
+    fn get_integer(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [i32]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Integer, Access::Get)
+    }
+    fn set_integer(&mut self, _ctx: &Context, vrs: &[u32], _values: &[i32]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Integer, Access::Set)
+    }
+    /// ∂unknowns/∂knowns · `seeds` into `out` (asked only when
+    /// [`Capabilities::provides_directional_derivative`]).
     fn directional_derivative(
         &mut self,
-        ctx: &Context,
-        unknowns: &[u32],
-        knowns: &[u32],
-        seeds: &[f64],
-        out: &mut [f64],
-    ) -> CallResult;
+        _ctx: &Context,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seeds: &[f64],
+        _out: &mut [f64],
+    ) -> CallResult {
+        Err(Failure::error(
+            "this FMU provides no directional derivatives (providesDirectionalDerivative is false)",
+        ))
+    }
+    /// Input derivatives (asked only with inputs and orders 1 to
+    /// [`Capabilities::max_input_derivative_order`]).
     fn set_real_input_derivatives(
         &mut self,
-        ctx: &Context,
-        vrs: &[u32],
-        orders: &[i32],
-        values: &[f64],
-    ) -> CallResult;
+        _ctx: &Context,
+        _vrs: &[u32],
+        _orders: &[i32],
+        _values: &[f64],
+    ) -> CallResult {
+        Err(Failure::error("this FMU takes no input derivatives"))
+    }
+    /// Output derivatives (asked only with outputs and orders 1 to
+    /// [`Capabilities::max_output_derivative_order`]).
     fn get_real_output_derivatives(
         &mut self,
-        ctx: &Context,
-        vrs: &[u32],
-        orders: &[i32],
-        values: &mut [f64],
-    ) -> CallResult;
+        _ctx: &Context,
+        _vrs: &[u32],
+        _orders: &[i32],
+        _values: &mut [f64],
+    ) -> CallResult {
+        Err(Failure::error("this FMU provides no output derivatives"))
+    }
     /// One Co-Simulation step from `ctx.time` by `h` to `end` (checked by
-    /// the FMI layer). A Discard changes nothing.
-    fn do_step(&mut self, ctx: &Context, h: f64, end: f64) -> CallResult;
+    /// the FMI layer), after which the outputs are those at `end`. A
+    /// Discard changes nothing. By default the outputs are computed at the
+    /// step's end: a model without states or memory has nothing else to do.
+    fn do_step(&mut self, ctx: &Context, _h: f64, end: f64) -> CallResult {
+        self.calculate_outputs(&Context { time: end, ..*ctx })?;
+        Ok(Status::Ok)
+    }
 
     /// The model's part of a serialized FMU state, as stored (its layout:
     /// [`Payload::visit`]).
@@ -111,4 +211,12 @@ pub trait Model: Clone + Sized + 'static {
     /// have saved it (each field must pass the check of the call that sets
     /// it); `ctx` is the validated envelope.
     fn restored(&self, payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
+}
+
+/// The default of an access a model does not give: refused in the layer's
+/// words (only an empty call succeeds).
+#[cold]
+fn refuse_type<M: Model>(vrs: &[u32], ty: ValueType, access: Access) -> CallResult {
+    M::VARIABLES.none_of_type(vrs, ty, access)?;
+    Ok(Status::Ok)
 }

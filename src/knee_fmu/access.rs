@@ -5,31 +5,20 @@
 //! any other, and a message naming the variable, the value and the reason
 //! for every refusal.
 
+use super::dispatch::{self, INPUT_BLOCK, REAL_ACCESS, REAL_SETTERS, RealAccess, RealSetters};
+use super::variables::{
+    self, DERIVATIVE_SOURCE, DerivativeSource, Kind, Storage, TABLE, VARIABLES, Variable,
+};
 use super::{Knee, derivative_source};
-use crate::fmi::instance::{CallResult, Failure, Function, InterfaceType, Status};
-use crate::fmi::model::Context;
+use crate::fmi::model::{Context, Phase};
+use crate::fmi::status::{CallResult, Failure, Status};
+use crate::fmi::variables::Access;
 use crate::model::Inputs;
 use crate::model::input_index::{THETA1, THETA2};
-use crate::variables::{
-    self, CHOICES, Causality, DERIVATIVE_SOURCE, DerivativeSource, Kind, REAL_ACCESS, REAL_SETTERS,
-    RealAccess, RealSetters, Storage, VARIABLES, Variability, Variable,
-};
 
 /// "name (value reference n)".
 pub(super) fn describe(vr: u32) -> String {
-    match variables::by_value_reference(vr) {
-        Some(v) => format!("{} (value reference {vr})", v.name),
-        None => format!("value reference {vr}"),
-    }
-}
-
-#[cold]
-pub(super) fn unknown(f: Function, vr: u32) -> Failure {
-    Failure::error(format!(
-        "{}: unknown value reference {vr} (this FMU has value references 0 to {})",
-        f.name(),
-        VARIABLES.len() - 1
-    ))
+    TABLE.describe(vr)
 }
 
 /// How many values a remembered fmi2SetReal call may have.
@@ -75,7 +64,7 @@ impl CallShape {
         if !(2..=SHAPE_CAPACITY).contains(&vrs.len()) {
             return;
         }
-        let setters = &REAL_SETTERS[variables::INITIALIZED];
+        let setters = &REAL_SETTERS[dispatch::INITIALIZED];
         for (j, &vr) in vrs.iter().enumerate() {
             let row = RealSetters::row(vr);
             self.value_references[j] = vr;
@@ -116,30 +105,19 @@ impl PartialEq for CallShape {
 /// What fmi2GetReal reads where no output was asked for.
 static NOT_COMPUTED: [f64; crate::Outputs::COUNT] = [f64::NAN; crate::Outputs::COUNT];
 
-/// fmi2GetReal of a value reference that is not a Real variable.
+/// A read or write of a value reference that is not a variable of the
+/// type: the layer's words.
 #[cold]
 #[inline(never)]
-fn not_real(f: Function, vr: u32) -> Failure {
-    match variables::by_value_reference(vr) {
-        Some(v) => wrong_type(f, v, "fmi2GetInteger"),
-        None => unknown(f, vr),
+fn not_of_type(vr: u32, access: Access) -> Failure {
+    match TABLE.get(vr) {
+        Some(v) => TABLE.wrong_type(v, access),
+        None => TABLE.unknown(vr),
     }
 }
 
-pub(super) fn variable(f: Function, vr: u32) -> CallResult<&'static Variable> {
-    variables::by_value_reference(vr).ok_or_else(|| unknown(f, vr))
-}
-
-fn wrong_type(f: Function, v: &Variable, use_instead: &str) -> Failure {
-    let kind = match v.kind {
-        Kind::Real(_) => "a Real",
-        Kind::Choice { .. } => "an Integer",
-    };
-    Failure::error(format!(
-        "{}: {} is {kind} variable: use {use_instead}",
-        f.name(),
-        describe(v.value_reference())
-    ))
+pub(super) fn variable(vr: u32) -> CallResult<&'static Variable> {
+    TABLE.variable(vr)
 }
 
 pub(super) fn describe_inputs(x: &Inputs) -> String {
@@ -151,41 +129,24 @@ pub(super) fn describe_inputs(x: &Inputs) -> String {
         .join(", ")
 }
 
-/// fmi2GetBoolean, fmi2SetBoolean, fmi2GetString, fmi2SetString: this FMU
-/// has no such variables, so only the empty call succeeds.
-pub(super) fn no_variables_of_type(f: Function, vrs: &[u32]) -> CallResult {
-    match vrs.first() {
-        None => Ok(Status::Ok),
-        Some(&vr) => {
-            let v = variable(f, vr)?;
-            let right = if v.real().is_some() {
-                "fmi2GetReal/fmi2SetReal"
-            } else {
-                "fmi2GetInteger/fmi2SetInteger"
-            };
-            Err(wrong_type(f, v, right))
-        }
-    }
-}
-
 /// fmi2SetReal's tables for the instance's phase.
 #[inline(always)]
 fn setters(ctx: &Context) -> &'static RealSetters {
-    if ctx.state.before_initialized() {
-        &REAL_SETTERS[variables::BEFORE_INITIALIZED]
+    if ctx.phase.parameters_settable() {
+        &REAL_SETTERS[dispatch::BEFORE_INITIALIZED]
     } else {
-        &REAL_SETTERS[variables::INITIALIZED]
+        &REAL_SETTERS[dispatch::INITIALIZED]
     }
 }
 
 impl Knee {
-    /// Computes and caches the outputs of the current inputs (in
-    /// Initialization Mode with the parameters as set so far). They may be
-    /// non-finite: each read says so for the outputs it asks for.
+    /// Computes the outputs of the current inputs (in Initialization Mode
+    /// with the parameters as set so far), when the layer finds them stale.
+    /// They may be non-finite: each read says so for the outputs it asks for.
     #[inline(never)]
-    fn compute_outputs(&mut self, ctx: &Context, f: Function) -> CallResult<()> {
-        if ctx.state == crate::fmi::instance::ModelState::InitializationMode {
-            self.refresh_params_for_initialization(f)?;
+    pub(super) fn compute_outputs(&mut self, ctx: &Context) -> CallResult<()> {
+        if ctx.phase == Phase::Initialization {
+            self.refresh_params_for_initialization()?;
         }
         let x = self.effective_inputs();
         self.outputs = Some(self.evaluate(&x).to_array());
@@ -195,17 +156,10 @@ impl Knee {
     #[inline(always)]
     pub(super) fn read_reals(
         &mut self,
-        ctx: &Context,
         vrs: &[u32],
         values: &mut [f64],
     ) -> CallResult {
-        let f = Function::GetReal;
-        // Outputs are computed (once) when they are asked for and the inputs
-        // changed since they were (Model Exchange, or fmi2SetReal after a step).
-        let wants_output = |vr: u32| REAL_ACCESS[RealSetters::row(vr)].target == RealAccess::OUTPUT;
-        if self.outputs.is_none() && vrs.iter().any(|&vr| wants_output(vr)) {
-            self.compute_outputs(ctx, f)?;
-        }
+        // The layer has brought the outputs up to date if the call asks for one.
         let outputs = self.outputs.as_ref().unwrap_or(&NOT_COMPUTED);
         // One pass. On an error the importer's array may be partly written
         // (the standard leaves it undefined); the instance never changes.
@@ -219,30 +173,25 @@ impl Knee {
                 RealAccess::INPUT => self.inputs[i],
                 RealAccess::PARAMETER => self.parameters[i],
                 RealAccess::OUTPUT => outputs[i],
-                _ => return Err(not_real(f, vr)),
+                _ => return Err(not_of_type(vr, Access::Get)),
             };
             finite &= value.is_finite();
         }
         if !finite {
-            return Err(self.non_finite_read(ctx, f, "", vrs, values));
+            return Err(self.non_finite_read("", vrs, values));
         }
         Ok(Status::Ok)
     }
 
     /// A read whose values include a non-finite output: every value is
-    /// written; the status says the inputs are outside the model's domain.
-    /// fmi2GetReal in Model Exchange returns fmi2Discard (the standard's case
-    /// of a function outside its domain: the integrator retries with a
-    /// smaller step). Everything else returns fmi2Warning: FMI 2.0.4 section
-    /// 2.1.3 lists the functions that may return fmi2Discard, and
-    /// fmi2GetDirectionalDerivative is not among them; in Co-Simulation it
-    /// leaves fmi2Discard to fmi2DoStep, which discards the step.
+    /// written; a Discard says the inputs are outside the model's domain.
+    /// The layer returns it where the function may (Model Exchange's
+    /// fmi2GetReal: the integrator retries with a smaller step) and as a
+    /// warning elsewhere (`Failure::as_returned_by`).
     #[cold]
     #[inline(never)]
     pub(super) fn non_finite_read(
         &self,
-        ctx: &Context,
-        f: Function,
         what: &str,
         vrs: &[u32],
         values: &[f64],
@@ -252,24 +201,18 @@ impl Knee {
             .zip(values)
             .find(|(_, v)| !v.is_finite())
             .map_or((0, f64::NAN), |(vr, v)| (*vr, *v));
-        let message = format!(
-            "{}: {what}{} = {value:?} is not finite: the inputs are outside the model's domain ({}); every requested value is written, the finite ones are valid",
-            f.name(),
+        Failure::discard(format!(
+            "{what}{} = {value:?} is not finite: the inputs are outside the model's domain ({}); every requested value is written, the finite ones are valid",
             describe(vr),
             describe_inputs(&self.effective_inputs())
-        );
-        match (ctx.interface, f) {
-            (InterfaceType::ModelExchange, Function::GetReal) => Failure::discard(message),
-            _ => Failure::warning(message),
-        }
+        ))
     }
 
     pub(super) fn read_integers(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        let f = Function::GetInteger;
         for &vr in vrs {
-            let v = variable(f, vr)?;
+            let v = variable(vr)?;
             if !matches!(v.storage, Storage::Choice(_)) {
-                return Err(wrong_type(f, v, "fmi2GetReal"));
+                return Err(TABLE.wrong_type(v, Access::Get));
             }
         }
         for (value, &vr) in values.iter_mut().zip(vrs) {
@@ -280,31 +223,6 @@ impl Knee {
         Ok(Status::Ok)
     }
 
-    /// Why a variable cannot be set now, if it cannot.
-    fn settable(ctx: &Context, f: Function, v: &Variable) -> CallResult<()> {
-        let state = ctx.state;
-        match v.causality {
-            Causality::Output => Err(Failure::error(format!(
-                "{}: {} is an output: it is computed by the FMU and cannot be set",
-                f.name(),
-                v.name
-            ))),
-            Causality::Parameter => {
-                debug_assert_eq!(v.variability, Variability::Fixed);
-                if state.before_initialized() {
-                    Ok(())
-                } else {
-                    Err(Failure::error(format!(
-                        "{}: {} is a fixed parameter: it can be set only before fmi2ExitInitializationMode (state is {state})",
-                        f.name(),
-                        v.name
-                    )))
-                }
-            }
-            Causality::Input => Ok(()),
-        }
-    }
-
     #[inline(always)]
     pub(super) fn write_reals(&mut self, ctx: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
         if let (Ok(vrs), Ok(values)) = (
@@ -313,20 +231,19 @@ impl Knee {
         ) {
             // The usual call, all inputs in their order: fixed-size compares
             // without branches, then one copy.
-            let block = &variables::INPUT_BLOCK;
+            let block = &INPUT_BLOCK;
             let differs = (vrs.iter().zip(&block.value_references))
                 .fold(0, |differs, (vr, input)| differs | (vr ^ input));
             if differs == 0 && block.accepts(values) {
                 let replaced = self.theta();
                 self.inputs = *values;
-                self.outputs = None;
                 self.theta_set(ctx.time, replaced);
                 return Ok(Status::Ok);
             }
             // Another set of variables, or a rejected value: the general path.
         }
         let shape = &self.call_shape;
-        if vrs.len() == shape.len && !ctx.state.before_initialized() {
+        if vrs.len() == shape.len && !ctx.phase.parameters_settable() {
             // The call made last time: its value references compared and
             // its values checked against contiguous ranges, then stored.
             // (Only calls of two or more values are remembered: a one-value
@@ -355,7 +272,7 @@ impl Knee {
             }
         }
         self.write_any_reals(ctx, vrs, values)?;
-        if !ctx.state.before_initialized() {
+        if !ctx.phase.parameters_settable() {
             self.call_shape.remember(vrs);
         }
         Ok(Status::Ok)
@@ -386,14 +303,11 @@ impl Knee {
         Ok(Status::Ok)
     }
 
-    /// After an accepted fmi2SetReal of `vrs` (θ was `replaced`): the outputs
-    /// are stale, and in the `differentiate` mode a call that sets θ1 or θ2
-    /// makes a sample.
+    /// After an accepted fmi2SetReal of `vrs` (θ was `replaced`): in the
+    /// `differentiate` mode a call that sets θ1 or θ2 makes a sample (the
+    /// outputs' staleness is the layer's).
     #[inline(always)]
     fn inputs_written(&mut self, ctx: &Context, vrs: &[u32], replaced: [f64; 2]) {
-        if !vrs.is_empty() {
-            self.outputs = None;
-        }
         if self.derivative_source == DerivativeSource::Differentiate {
             self.theta_written(ctx.time, vrs, replaced);
         }
@@ -425,39 +339,21 @@ impl Knee {
         self.rejected_real(ctx, vr, value)
     }
 
-    /// Why fmi2SetReal rejects `value` for `vr`.
+    /// Why fmi2SetReal rejects `value` for `vr`, in the layer's words.
     #[cold]
     #[inline(never)]
     fn rejected_real(&self, ctx: &Context, vr: u32, value: f64) -> Failure {
-        let f = Function::SetReal;
-        let v = match variable(f, vr) {
+        let v = match variable(vr) {
             Ok(v) => v,
             Err(failure) => return failure,
         };
-        let Some(r) = v.real() else {
-            return wrong_type(f, v, "fmi2SetInteger");
-        };
-        if let Err(failure) = Self::settable(ctx, f, v) {
+        if v.real().is_none() {
+            return TABLE.wrong_type(v, Access::Set);
+        }
+        if let Err(failure) = TABLE.settable(v, ctx.phase) {
             return failure;
         }
-        if !value.is_finite() {
-            return Failure::error(format!(
-                "{}: {} = {value:?} rejected: the value must be finite; {} keeps {:?}",
-                f.name(),
-                v.name,
-                v.name,
-                self.stored_real(v)
-            ));
-        }
-        Failure::error(format!(
-            "{}: {} = {value:?} {} rejected: outside {}; {} keeps {:?}",
-            f.name(),
-            v.name,
-            r.unit,
-            r.range(),
-            v.name,
-            self.stored_real(v)
-        ))
+        TABLE.rejected_real(v, value, self.stored_real(v))
     }
 
     fn stored_real(&self, v: &Variable) -> f64 {
@@ -474,37 +370,23 @@ impl Knee {
         vrs: &[u32],
         values: &[i32],
     ) -> CallResult {
-        let f = Function::SetInteger;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = variable(f, vr)?;
-            let Kind::Choice { type_index, .. } = v.kind else {
-                return Err(wrong_type(f, v, "fmi2SetReal"));
+            let v = variable(vr)?;
+            let Kind::Choice { .. } = v.kind else {
+                return Err(TABLE.wrong_type(v, Access::Set));
             };
-            Self::settable(ctx, f, v)?;
-            let items = CHOICES[type_index].items;
+            TABLE.settable(v, ctx.phase)?;
             if v.storage == Storage::Choice(DERIVATIVE_SOURCE)
                 && let Some(why) = DerivativeSource::from_item(value)
                     .and_then(|source| derivative_source::source_unavailable(ctx.interface, source))
             {
                 return Err(Failure::error(format!(
-                    "{}: {why}; derivative_source keeps {}",
-                    f.name(),
+                    "{why}; derivative_source keeps {}",
                     self.derivative_source as i32
                 )));
             }
-            if value < 1 || value as usize > items.len() {
-                let list: Vec<String> = items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (name, _))| format!("{} = {name}", i + 1))
-                    .collect();
-                return Err(Failure::error(format!(
-                    "{}: {} = {value} rejected: not a code of {} ({})",
-                    f.name(),
-                    v.name,
-                    CHOICES[type_index].name,
-                    list.join(", ")
-                )));
+            if !TABLE.choice_type(v).is_some_and(|codes| codes.has(value)) {
+                return Err(TABLE.not_a_code(v, value));
             }
         }
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -514,9 +396,6 @@ impl Knee {
             let set = self.set_choice(i, value);
             debug_assert!(set, "checked above: a code of the parameter");
         }
-        if !vrs.is_empty() {
-            self.outputs = None;
-        }
         Ok(Status::Ok)
     }
 }
@@ -524,20 +403,21 @@ impl Knee {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::instance::ModelState;
+    use crate::fmi::instance::InterfaceType;
+    use crate::knee_fmu::variables::KneeVariable;
 
-    fn ctx(interface: InterfaceType, state: ModelState) -> Context {
+    fn ctx(interface: InterfaceType, phase: Phase) -> Context {
         Context {
             interface,
-            state,
+            phase,
             time: 0.0,
         }
     }
 
     #[test]
     fn the_usual_call_and_the_general_path_store_the_same() {
-        let c = ctx(InterfaceType::CoSimulation, ModelState::StepComplete);
-        let vrs = variables::INPUT_BLOCK.value_references;
+        let c = ctx(InterfaceType::CoSimulation, Phase::Running);
+        let vrs = INPUT_BLOCK.value_references;
         let values: [f64; Inputs::COUNT] = std::array::from_fn(|i| 0.1 * i as f64 + 0.05);
         let mut fast = Knee::new();
         fast.write_reals(&c, &vrs, &values).unwrap();
@@ -551,7 +431,7 @@ mod tests {
 
     #[test]
     fn a_refused_value_names_the_variable_and_changes_nothing() {
-        let c = ctx(InterfaceType::CoSimulation, ModelState::StepComplete);
+        let c = ctx(InterfaceType::CoSimulation, Phase::Running);
         let mut knee = Knee::new();
         let beta2 = variables::by_name("beta2").unwrap().value_reference();
         let theta1 = variables::by_name("theta1").unwrap().value_reference();
@@ -573,7 +453,7 @@ mod tests {
 
     #[test]
     fn model_exchange_refuses_the_co_simulation_sources_when_set() {
-        let c = ctx(InterfaceType::ModelExchange, ModelState::InitializationMode);
+        let c = ctx(InterfaceType::ModelExchange, Phase::Initialization);
         let mut knee = Knee::new();
         let source = variables::by_name("derivative_source")
             .unwrap()
@@ -581,7 +461,7 @@ mod tests {
         let failure = knee.write_integers(&c, &[source], &[3]).unwrap_err();
         assert!(failure.message.contains("Co-Simulation only"));
         assert_eq!(knee.derivative_source, DerivativeSource::Inputs);
-        let cs = ctx(InterfaceType::CoSimulation, ModelState::InitializationMode);
+        let cs = ctx(InterfaceType::CoSimulation, Phase::Initialization);
         knee.write_integers(&cs, &[source], &[3]).unwrap();
         assert_eq!(knee.derivative_source, DerivativeSource::Differentiate);
     }

@@ -8,7 +8,7 @@ use super::Knee;
 use crate::fmi::instance::InterfaceType;
 use crate::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
 use crate::model::{Inputs, Outputs};
-use crate::variables::{CHOICES, DERIVATIVE_SOURCE, DerivativeSource};
+use super::variables::{CHOICES, DERIVATIVE_SOURCE, DerivativeSource};
 use nalgebra::SMatrix;
 
 /// The inputs that carry a derivative of another: (θ, ω, α) per segment.

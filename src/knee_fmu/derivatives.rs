@@ -5,10 +5,9 @@
 
 use super::Knee;
 use super::access::{describe, variable};
-use crate::fmi::instance::Failure;
-use crate::fmi::instance::{CallResult, Function, ModelState, Status};
-use crate::fmi::model::Context;
-use crate::variables::{self, Storage};
+use super::variables::{self, Storage};
+use crate::fmi::model::{Context, Phase};
+use crate::fmi::status::{CallResult, Failure, Status};
 
 /// A column of the derivative: an input or a real parameter.
 #[derive(Clone, Copy)]
@@ -26,16 +25,14 @@ impl Knee {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> CallResult {
-        let f = Function::GetDirectionalDerivative;
-        let initializing = ctx.state == ModelState::InitializationMode;
+        let initializing = ctx.phase == Phase::Initialization;
         let mut rows = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
-            match variable(f, vr)?.storage {
+            match variable(vr)?.storage {
                 Storage::Output(i) => rows.push(i),
                 _ => {
                     return Err(Failure::error(format!(
-                        "{}: unknown {} is not an output; directional derivatives are of outputs with respect to inputs",
-                        f.name(),
+                        "unknown {} is not an output; directional derivatives are of outputs with respect to inputs",
                         describe(vr)
                     )));
                 }
@@ -43,21 +40,19 @@ impl Knee {
         }
         let mut columns = Vec::with_capacity(knowns.len());
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
-            let v = variable(f, vr)?;
+            let v = variable(vr)?;
             match v.storage {
                 Storage::Input(j) => columns.push(Known::Input(j)),
                 Storage::Parameter(j) if initializing => columns.push(Known::Parameter(j)),
                 Storage::Parameter(_) => {
                     return Err(Failure::error(format!(
-                        "{}: known {} is a parameter: parameters are fixed after initialization, so derivatives with respect to them are given in Initialization Mode only; the knowns now are the inputs",
-                        f.name(),
+                        "known {} is a parameter: parameters are fixed after initialization, so derivatives with respect to them are given in Initialization Mode only; the knowns now are the inputs",
                         describe(vr)
                     )));
                 }
                 _ => {
                     return Err(Failure::error(format!(
-                        "{}: known {} is not a Real input{}: directional derivatives are with respect to Real inputs{}",
-                        f.name(),
+                        "known {} is not a Real input{}: directional derivatives are with respect to Real inputs{}",
                         describe(vr),
                         if initializing { " or parameter" } else { "" },
                         if initializing { " and parameters" } else { "" },
@@ -66,14 +61,13 @@ impl Knee {
             }
             if !dv.is_finite() {
                 return Err(Failure::error(format!(
-                    "{}: seed for {} is {dv}: it must be finite",
-                    f.name(),
+                    "seed for {} is {dv}: it must be finite",
                     describe(vr)
                 )));
             }
         }
         if initializing {
-            self.refresh_params_for_initialization(f)?;
+            self.refresh_params_for_initialization()?;
         }
         let jac = self.effective_jacobian();
         let parameter_jac = columns
@@ -101,7 +95,7 @@ impl Knee {
                 .iter()
                 .map(|&i| variables::output_value_reference(i))
                 .collect();
-            return Err(self.non_finite_read(ctx, f, "the derivative of ", &names, dv_unknown));
+            return Err(self.non_finite_read("the derivative of ", &names, dv_unknown));
         }
         Ok(Status::Ok)
     }
@@ -112,6 +106,7 @@ mod tests {
     use super::*;
     use crate::fmi::instance::InterfaceType;
     use crate::fmi::model::Model;
+    use crate::knee_fmu::variables::KneeVariable;
 
     fn vr(name: &str) -> u32 {
         variables::by_name(name).unwrap().value_reference()
@@ -121,7 +116,7 @@ mod tests {
     fn derivatives_with_closed_forms() {
         let ctx = Context {
             interface: InterfaceType::CoSimulation,
-            state: ModelState::StepComplete,
+            phase: Phase::Running,
             time: 0.0,
         };
         let mut knee = Knee::new();
@@ -144,7 +139,7 @@ mod tests {
             .unwrap_err();
         assert!(failure.message.contains("Initialization Mode only"));
         let init = Context {
-            state: ModelState::InitializationMode,
+            phase: Phase::Initialization,
             ..ctx
         };
         knee.derivative(&init, &[vr("tau2_grf")], &[vr("L2")], &[1.0], &mut out[..1])
@@ -156,22 +151,21 @@ mod tests {
     /// An overflowing derivative is a Warning in both interfaces: FMI 2.0.4
     /// section 2.1.3 does not list fmi2GetDirectionalDerivative among the
     /// functions that may return fmi2Discard. fmi2GetReal in Model Exchange
-    /// may, and does.
+    /// may, and does. (The model says Discard, outside its domain; the layer
+    /// returns what each function may: through an instance.)
     #[test]
     fn an_overflowing_derivative_is_a_warning_in_either_interface() {
+        use crate::fmi::instance::Instance;
         for interface in [InterfaceType::ModelExchange, InterfaceType::CoSimulation] {
-            let ctx = Context {
-                interface,
-                state: ModelState::EventMode,
-                time: 0.0,
-            };
-            let mut knee = Knee::new();
-            knee.exit_initialization(&ctx).unwrap();
-            knee.inputs[crate::model::input_index::THETA1] = 0.5;
-            knee.inputs[crate::model::input_index::OMEGA1] = 1e200;
+            let mut i = Instance::<Knee>::new("test", interface, false, Box::new(|_, _, _| {}));
+            i.setup_experiment(None, 0.0, None).unwrap();
+            i.enter_initialization_mode().unwrap();
+            i.exit_initialization_mode().unwrap();
+            i.set_real(&[vr("theta1"), vr("omega1")], &[0.5, 1e200])
+                .unwrap();
             let mut out = [0.0];
-            let failure = knee
-                .derivative(&ctx, &[vr("tau2")], &[vr("omega1")], &[1e300], &mut out)
+            let failure = i
+                .get_directional_derivative(&[vr("tau2")], &[vr("omega1")], &[1e300], &mut out)
                 .unwrap_err();
             assert_eq!(failure.status, Status::Warning, "{interface:?}");
             assert!(
@@ -180,7 +174,7 @@ mod tests {
                 failure.message
             );
             let mut value = [0.0];
-            let read = knee.get_real(&ctx, &[vr("tau2")], &mut value).unwrap_err();
+            let read = i.get_real(&[vr("tau2")], &mut value).unwrap_err();
             let expected = match interface {
                 InterfaceType::ModelExchange => Status::Discard,
                 InterfaceType::CoSimulation => Status::Warning,

@@ -4,7 +4,9 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `access.rs` | fmi2Get/Set through the variable table ([`crate::variables`]), the fast path of the master's usual call |
+//! | `variables.rs` | the variable table, the single source of truth ([`variables`]) |
+//! | `dispatch.rs` | the get/set tables derived from it at compile time |
+//! | `access.rs` | get/set through those tables, the fast path of the master's usual call; refusals in the layer's words |
 //! | `derivative_source.rs` | where ω and α come from (inputs, input derivatives, differences of θ): the one place |
 //! | `derivatives.rs` | directional derivatives (inputs; parameters in Initialization Mode) |
 //! | `step.rs` | the Co-Simulation step, input and output derivatives |
@@ -15,18 +17,21 @@
 mod access;
 mod derivative_source;
 mod derivatives;
+mod dispatch;
 mod saved_state;
 mod step;
+pub mod variables;
 
 pub use derivative_source::History;
 pub use saved_state::KneePayload;
 
-use crate::fmi::instance::{CallResult, Failure, Function};
 use crate::fmi::model::{Capabilities, Context, Model};
+use crate::fmi::status::{CallResult, Failure};
+use crate::fmi::variables::VariableTable;
 use crate::model::{
     Coefficients, FrictionModel, GrfPoint, Inputs, Outputs, Params, parameter_index,
 };
-use crate::variables::{self, DerivativeSource, Kind, Storage, VARIABLES};
+use variables::{DerivativeSource, Kind, Storage, VARIABLES};
 
 /// The knee FMU's capabilities (modelDescription.xml, the documentation and
 /// the code read them here).
@@ -64,7 +69,8 @@ pub struct Knee {
     params: Params,
     /// Their products, for the evaluations ([`Params::coefficients`]).
     coefficients: Coefficients,
-    /// Outputs of the current inputs, when computed.
+    /// Outputs of the inputs when they were last computed (whether they
+    /// are current is the FMI layer's dirty flag).
     outputs: Option<[f64; Outputs::COUNT]>,
     /// The last fmi2SetReal call, for the next (a cache, not state).
     call_shape: access::CallShape,
@@ -121,14 +127,13 @@ impl Knee {
     }
 
     /// In Initialization Mode, results use the parameters as set so far.
-    fn refresh_params_for_initialization(&mut self, f: Function) -> CallResult<()> {
+    fn refresh_params_for_initialization(&mut self) -> CallResult<()> {
         let params = self.stored_params();
         params
             .validate()
-            .map_err(|e| Failure::error(format!("{}: cannot compute outputs: {e}", f.name())))?;
+            .map_err(|e| Failure::error(format!("cannot compute outputs: {e}")))?;
         if params != self.params {
             self.use_params(params);
-            self.outputs = None;
         }
         Ok(())
     }
@@ -175,10 +180,13 @@ impl Default for Knee {
 }
 
 impl Model for Knee {
+    const VARIABLES: VariableTable = variables::TABLE;
+    const CAPABILITIES: Capabilities = CAPABILITIES;
+    /// The knee checks its calls with compile-time tables (`dispatch.rs`).
+    const CHECKS_ACCESS: bool = true;
     fn guid() -> &'static str {
         variables::guid()
     }
-    const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
         Ok(Knee::new())
@@ -201,22 +209,25 @@ impl Model for Knee {
     fn exit_initialization(&mut self, ctx: &Context) -> CallResult<()> {
         let params = self.stored_params();
         params.validate().map_err(|e| {
-            Failure::error(format!("fmi2ExitInitializationMode: {e}; still in initialization mode, set a valid value and call again"))
+            Failure::error(format!("{e}; still in initialization mode, set a valid value and call again"))
         })?;
         // fmi2SetInteger refuses the Co-Simulation-only sources in Model Exchange.
         debug_assert!(
             derivative_source::source_unavailable(ctx.interface, self.derivative_source).is_none()
         );
         self.use_params(params);
-        self.outputs = None;
         // The differentiated run starts here: θ as set now is its first sample.
         self.history = History::starting_at(ctx.time);
         Ok(())
     }
 
+    fn calculate_outputs(&mut self, ctx: &Context) -> CallResult<()> {
+        self.compute_outputs(ctx)
+    }
+
     #[inline(always)]
-    fn get_real(&mut self, ctx: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
-        self.read_reals(ctx, vrs, values)
+    fn get_real(&mut self, _: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        self.read_reals(vrs, values)
     }
 
     #[inline(always)]
@@ -230,10 +241,6 @@ impl Model for Knee {
 
     fn set_integer(&mut self, ctx: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
         self.write_integers(ctx, vrs, values)
-    }
-
-    fn access_other(&mut self, _: &Context, f: Function, vrs: &[u32]) -> CallResult {
-        access::no_variables_of_type(f, vrs)
     }
 
     fn directional_derivative(
@@ -255,16 +262,6 @@ impl Model for Knee {
         values: &[f64],
     ) -> CallResult {
         self.write_input_derivatives(vrs, orders, values)
-    }
-
-    fn get_real_output_derivatives(
-        &mut self,
-        _: &Context,
-        vrs: &[u32],
-        orders: &[i32],
-        _values: &mut [f64],
-    ) -> CallResult {
-        step::no_output_derivatives(vrs, orders)
     }
 
     #[inline(always)]

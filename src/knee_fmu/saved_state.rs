@@ -6,11 +6,12 @@
 //! initialization.
 
 use super::{History, Knee, derivative_source};
-use crate::fmi::instance::{InterfaceType, ModelState};
-use crate::fmi::model::Context;
+use super::dispatch::{self, REAL_SETTERS};
+use super::variables::{CHOICE_COUNT, Storage, VARIABLES};
+use crate::fmi::instance::InterfaceType;
+use crate::fmi::model::{Context, Phase};
 use crate::fmi::saved_state::{FieldIo, Payload};
 use crate::model::{Inputs, parameter_index};
-use crate::variables::{self, CHOICE_COUNT, REAL_SETTERS, Storage, VARIABLES};
 
 /// The knee's fields as stored.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -75,7 +76,7 @@ impl KneePayload {
     pub fn validated(&self, ctx: &Context) -> Result<Knee, String> {
         let interface = ctx.interface;
         // Inputs and real parameters: the ranges fmi2SetReal applies.
-        let setters = &REAL_SETTERS[variables::BEFORE_INITIALIZED];
+        let setters = &REAL_SETTERS[dispatch::BEFORE_INITIALIZED];
         for (vr, v) in VARIABLES.iter().enumerate() {
             let value = match v.storage {
                 Storage::Input(i) => self.inputs[i],
@@ -129,7 +130,7 @@ impl KneePayload {
         // before initialization fmi2SetupExperiment may move the time back.
         let why = match interface {
             InterfaceType::CoSimulation => {
-                history.invalid_reason((ctx.state != ModelState::Instantiated).then_some(ctx.time))
+                history.invalid_reason((ctx.phase != Phase::Instantiated).then_some(ctx.time))
             }
             InterfaceType::ModelExchange => history.invalid_reason(None).or_else(|| {
                 (history.len != 0).then(|| "θ samples in a Model Exchange state".into())
@@ -142,7 +143,7 @@ impl KneePayload {
         knee.parameters = self.parameters;
         knee.history = history;
         knee.set_input_derivatives(self.input_derivatives);
-        if !ctx.state.before_initialized() {
+        if !ctx.phase.parameters_settable() {
             let params = knee.stored_params();
             params
                 .validate()

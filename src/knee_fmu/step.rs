@@ -3,32 +3,18 @@
 //! the outputs are computed; a non-finite result discards the step and
 //! changes nothing. Also the input and output derivatives of the standard.
 
-use super::access::{describe, describe_inputs, variable};
-use super::{CAPABILITIES, Knee, derivative_source};
-use crate::fmi::instance::{CallResult, Failure, Function, Status};
+use super::access::describe_inputs;
+use super::dispatch::INPUT_BLOCK;
+use super::variables::{self, DerivativeSource, Storage, VARIABLES};
+use super::{Knee, derivative_source};
+use crate::fmi::status::{CallResult, Failure, Status};
 use crate::model::Inputs;
 use crate::model::input_index::{THETA1, THETA2};
-use crate::variables::{self, DerivativeSource, INPUT_BLOCK, Storage, VARIABLES};
 
 /// True when every value is finite; branch-free, so it vectorizes.
 #[inline]
 fn all_finite<const N: usize>(values: &[f64; N]) -> bool {
     values.iter().fold(true, |ok, v| ok & v.is_finite())
-}
-
-/// fmi2GetRealOutputDerivatives: this FMU gives no output derivatives, so
-/// only the empty request succeeds.
-pub(super) fn no_output_derivatives(vrs: &[u32], orders: &[i32]) -> CallResult {
-    let f = Function::GetRealOutputDerivatives;
-    match vrs.iter().zip(orders).next() {
-        None => Ok(Status::Ok),
-        Some((&vr, &order)) => Err(Failure::error(format!(
-            "{}: derivative of order {order} of {} requested: this FMU provides no output derivatives (maxOutputDerivativeOrder = {})",
-            f.name(),
-            describe(vr),
-            CAPABILITIES.max_output_derivative_order
-        ))),
-    }
 }
 
 /// An input that the step would take outside its declared range (β2 below
@@ -52,8 +38,7 @@ fn out_of_range(x: &Inputs, h: f64, end: f64) -> Failure {
         .expect("inputs are real")
         .range();
     Failure::discard(format!(
-        "{}: {} would be {:?} at the step's end t = {end:?} (extrapolated by its input derivatives over h = {h:?}), outside its range {range}: the step is discarded and nothing changed; roll back and take a shorter step, or set input derivatives that keep it in range",
-        Function::DoStep.name(),
+        "{} would be {:?} at the step's end t = {end:?} (extrapolated by its input derivatives over h = {h:?}), outside its range {range}: the step is discarded and nothing changed; roll back and take a shorter step, or set input derivatives that keep it in range",
         Inputs::NAMES[i],
         values[i],
     ))
@@ -82,7 +67,6 @@ impl Knee {
     /// (884 -> 881 instructions per step, benches/instructions.sh).
     #[inline(never)]
     fn step_extrapolating(&mut self, h: f64, end: f64) -> CallResult {
-        let f = Function::DoStep;
         let mut inputs = self.inputs;
         let mut derivatives = self.input_derivatives;
         for i in 0..Inputs::COUNT {
@@ -92,8 +76,7 @@ impl Knee {
                 let rate = d1 + h * d2;
                 if !value.is_finite() || !rate.is_finite() {
                     return Err(Failure::discard(format!(
-                        "{}: input {} extrapolated over the step is not finite ({value:?})",
-                        f.name(),
+                        "input {} extrapolated over the step is not finite ({value:?})",
                         Inputs::NAMES[i]
                     )));
                 }
@@ -136,46 +119,17 @@ impl Knee {
             Err(e) => e.to_string(),
             Ok(()) => "an output is not finite".into(),
         };
-        Failure::discard(format!(
-            "{}: {reason}: {}",
-            Function::DoStep.name(),
-            describe_inputs(x)
-        ))
+        Failure::discard(format!("{reason}: {}", describe_inputs(x)))
     }
 
+    /// Stores input derivatives the layer has checked (inputs, orders 1 to
+    /// `max_input_derivative_order`, finite values).
     pub(super) fn write_input_derivatives(
         &mut self,
         vrs: &[u32],
         orders: &[i32],
         values: &[f64],
     ) -> CallResult {
-        let f = Function::SetRealInputDerivatives;
-        let max_order = CAPABILITIES.max_input_derivative_order as i32;
-        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
-            let v = variable(f, vr)?;
-            let Storage::Input(_) = v.storage else {
-                return Err(Failure::error(format!(
-                    "{}: {} is not an input: derivatives can be set for inputs only",
-                    f.name(),
-                    describe(vr)
-                )));
-            };
-            if !(1..=max_order).contains(&order) {
-                return Err(Failure::error(format!(
-                    "{}: order {order} for {} rejected: this FMU takes orders 1 to {max_order} (maxOutputDerivativeOrder is {}; input derivatives up to {max_order})",
-                    f.name(),
-                    v.name,
-                    CAPABILITIES.max_output_derivative_order
-                )));
-            }
-            if !value.is_finite() {
-                return Err(Failure::error(format!(
-                    "{}: derivative of order {order} of {} = {value:?} rejected: must be finite",
-                    f.name(),
-                    v.name
-                )));
-            }
-        }
         let mut derivatives = self.input_derivatives;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             if let Storage::Input(i) = VARIABLES[vr as usize].storage {
@@ -183,9 +137,6 @@ impl Knee {
             }
         }
         self.set_input_derivatives(derivatives);
-        if !vrs.is_empty() {
-            self.outputs = None;
-        }
         Ok(Status::Ok)
     }
 }
@@ -193,15 +144,15 @@ impl Knee {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::instance::{InterfaceType, ModelState};
-    use crate::fmi::model::{Context, Model};
+    use crate::fmi::instance::InterfaceType;
+    use crate::fmi::model::{Context, Model, Phase};
     use crate::model::input_index::{OMEGA1, THETA1};
 
     /// A knee after initialization in Co-Simulation.
     fn stepping() -> Knee {
         let ctx = Context {
             interface: InterfaceType::CoSimulation,
-            state: ModelState::StepComplete,
+            phase: Phase::Running,
             time: 0.0,
         };
         let mut knee = Knee::new();
@@ -258,12 +209,5 @@ mod tests {
         // A step short enough stays in range: to 0.0 exactly.
         knee.step(0.3, 0.3).unwrap();
         assert!(knee.inputs[BETA2].abs() < 1e-15);
-    }
-
-    #[test]
-    fn only_the_empty_output_derivative_request_succeeds() {
-        assert!(no_output_derivatives(&[], &[]).is_ok());
-        let failure = no_output_derivatives(&[1], &[1]).unwrap_err();
-        assert!(failure.message.contains("maxOutputDerivativeOrder = 0"));
     }
 }

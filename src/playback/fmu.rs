@@ -4,11 +4,12 @@
 //! fmi2GetRealOutputDerivatives gives the interpolant's first and second
 //! derivatives for masters that extrapolate between communication points.
 
-use super::variables::{self as table, INTERPOLATION_CODES, INTERPOLATION_VR, SIGNALS};
+use super::variables::{self as table, INTERPOLATION_VR, TABLE};
 use super::{Interpolation, Record};
-use crate::fmi::instance::{CallResult, Failure, Function, ModelState, Status};
 use crate::fmi::model::{Capabilities, Context, Model};
 use crate::fmi::saved_state::{FieldIo, Payload};
+use crate::fmi::status::{CallResult, Status};
+use crate::fmi::variables::VariableTable;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -48,28 +49,8 @@ impl Payload for PlaybackPayload {
     }
 }
 
-fn name_of(vr: u32) -> String {
-    match SIGNALS.get(vr as usize) {
-        Some(s) => s.name.to_owned(),
-        None if vr == INTERPOLATION_VR => "interpolation".into(),
-        None => format!("value reference {vr}"),
-    }
-}
-
-fn unknown(f: Function, vr: u32) -> Failure {
-    Failure::error(format!(
-        "{}: value reference {vr} is not a variable of GaitPlayback (0 to {INTERPOLATION_VR})",
-        f.name()
-    ))
-}
-
 fn codes() -> String {
-    INTERPOLATION_CODES
-        .iter()
-        .enumerate()
-        .map(|(i, (name, _))| format!("{} = {name}", i + 1))
-        .collect::<Vec<_>>()
-        .join(", ")
+    table::CHOICES[0].codes()
 }
 
 impl GaitPlayback {
@@ -82,11 +63,17 @@ impl GaitPlayback {
     }
 }
 
+/// The playback writes what it has: the record at the time, its output
+/// derivatives, the interpolation code. The layer checks every call against
+/// its table (value references, types, the fixed parameter's phase, the
+/// orders of the output derivatives) and refuses what it lacks (inputs,
+/// Model Exchange, directional derivatives).
 impl Model for GaitPlayback {
+    const VARIABLES: VariableTable = TABLE;
+    const CAPABILITIES: Capabilities = CAPABILITIES;
     fn guid() -> &'static str {
         table::guid()
     }
-    const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn instantiate(resources: Option<&Path>) -> Result<Self, String> {
         let dir = resources.ok_or_else(|| {
@@ -100,139 +87,29 @@ impl Model for GaitPlayback {
         self.interpolation = Interpolation::from_code(table::INTERPOLATION_START).expect("a code");
     }
 
-    fn enter_initialization(&mut self, _: &Context) {}
-
-    fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
-        Ok(())
-    }
-
+    /// Every Real is a played signal (checked by the layer).
     fn get_real(&mut self, ctx: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
-        let f = Function::GetReal;
-        for &vr in vrs {
-            if vr as usize >= SIGNALS.len() {
-                return Err(if vr == INTERPOLATION_VR {
-                    Failure::error(format!(
-                        "{}: interpolation is an Integer: read it with fmi2GetInteger",
-                        f.name()
-                    ))
-                } else {
-                    unknown(f, vr)
-                });
-            }
-        }
         for (v, &vr) in values.iter_mut().zip(vrs) {
             *v = self.record.at(vr as usize, ctx.time, self.interpolation)[0];
         }
         Ok(Status::Ok)
     }
 
-    fn set_real(&mut self, _: &Context, vrs: &[u32], _: &[f64]) -> CallResult {
-        match vrs.first() {
-            None => Ok(Status::Ok),
-            Some(&vr) if (vr as usize) < SIGNALS.len() => Err(Failure::error(format!(
-                "fmi2SetReal: {} is an output of GaitPlayback (it has no Real inputs or parameters); nothing was set",
-                name_of(vr)
-            ))),
-            Some(&vr) if vr == INTERPOLATION_VR => Err(Failure::error(
-                "fmi2SetReal: interpolation is an Integer: set it with fmi2SetInteger; nothing was set",
-            )),
-            Some(&vr) => Err(unknown(Function::SetReal, vr)),
-        }
-    }
-
+    /// The one Integer is `interpolation` (checked by the layer).
     fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        for &vr in vrs {
-            if vr != INTERPOLATION_VR {
-                return Err(if (vr as usize) < SIGNALS.len() {
-                    Failure::error(format!(
-                        "fmi2GetInteger: {} is a Real: read it with fmi2GetReal",
-                        name_of(vr)
-                    ))
-                } else {
-                    unknown(Function::GetInteger, vr)
-                });
-            }
-        }
-        values.fill(self.interpolation.code());
+        debug_assert!(vrs.iter().all(|&vr| vr == INTERPOLATION_VR));
+        values[..vrs.len()].fill(self.interpolation.code());
         Ok(Status::Ok)
     }
 
-    fn set_integer(&mut self, ctx: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
-        let f = Function::SetInteger;
+    fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
         let mut chosen = self.interpolation;
-        for (&vr, &code) in vrs.iter().zip(values) {
-            if vr != INTERPOLATION_VR {
-                return Err(if (vr as usize) < SIGNALS.len() {
-                    Failure::error(format!(
-                        "{}: {} is a Real output; nothing was set",
-                        f.name(),
-                        name_of(vr)
-                    ))
-                } else {
-                    unknown(f, vr)
-                });
-            }
-            if !matches!(
-                ctx.state,
-                ModelState::Instantiated | ModelState::InitializationMode
-            ) {
-                return Err(Failure::error(format!(
-                    "{}: interpolation is a fixed parameter: it can be set before fmi2ExitInitializationMode only; it stays {}",
-                    f.name(),
-                    self.interpolation.code()
-                )));
-            }
-            chosen = Interpolation::from_code(code).ok_or_else(|| {
-                Failure::error(format!(
-                    "{}: interpolation = {code} rejected: not a code ({}); it stays {}",
-                    f.name(),
-                    codes(),
-                    self.interpolation.code()
-                ))
-            })?;
+        for &code in &values[..vrs.len()] {
+            chosen = Interpolation::from_code(code)
+                .ok_or_else(|| TABLE.not_a_code(&table::VARIABLES[INTERPOLATION_VR as usize], code))?;
         }
         self.interpolation = chosen;
         Ok(Status::Ok)
-    }
-
-    fn access_other(&mut self, _: &Context, f: Function, vrs: &[u32]) -> CallResult {
-        match vrs.first() {
-            None => Ok(Status::Ok),
-            Some(&vr) => Err(Failure::error(format!(
-                "{}: GaitPlayback has no variables of that type ({} is not one)",
-                f.name(),
-                name_of(vr)
-            ))),
-        }
-    }
-
-    fn directional_derivative(
-        &mut self,
-        _: &Context,
-        _: &[u32],
-        _: &[u32],
-        _: &[f64],
-        _: &mut [f64],
-    ) -> CallResult {
-        Err(Failure::error(
-            "fmi2GetDirectionalDerivative: GaitPlayback has no inputs (providesDirectionalDerivative is false)",
-        ))
-    }
-
-    fn set_real_input_derivatives(
-        &mut self,
-        _: &Context,
-        vrs: &[u32],
-        _: &[i32],
-        _: &[f64],
-    ) -> CallResult {
-        match vrs.first() {
-            None => Ok(Status::Ok),
-            Some(&vr) => Err(Failure::error(format!(
-                "fmi2SetRealInputDerivatives: GaitPlayback has no inputs ({} is not one)",
-                name_of(vr)
-            ))),
-        }
     }
 
     fn get_real_output_derivatives(
@@ -242,31 +119,14 @@ impl Model for GaitPlayback {
         orders: &[i32],
         values: &mut [f64],
     ) -> CallResult {
-        let f = Function::GetRealOutputDerivatives;
-        for (&vr, &order) in vrs.iter().zip(orders) {
-            if vr as usize >= SIGNALS.len() {
-                return Err(unknown(f, vr));
-            }
-            if !(1..=2).contains(&order) {
-                return Err(Failure::error(format!(
-                    "{}: order {order} of {}: the orders are 1 and 2 (maxOutputDerivativeOrder = 2)",
-                    f.name(),
-                    name_of(vr)
-                )));
-            }
-        }
         for ((v, &vr), &order) in values.iter_mut().zip(vrs).zip(orders) {
             *v = self.record.at(vr as usize, ctx.time, self.interpolation)[order as usize];
         }
         Ok(Status::Ok)
     }
 
-    fn do_step(&mut self, _: &Context, _: f64, _: f64) -> CallResult {
-        // The outputs are the record at the FMU's time, which the layer
-        // moves to the step's end.
-        Ok(Status::Ok)
-    }
-
+    /// The outputs are the record at the FMU's time, which the layer moves
+    /// to the step's end: nothing to do (the default).
     type Payload = PlaybackPayload;
 
     fn payload(&self) -> PlaybackPayload {

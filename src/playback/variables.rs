@@ -6,6 +6,11 @@
 
 use crate::variables as knee;
 
+use crate::fmi::variables::{
+    Causality, ChoiceType, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
+};
+use crate::model::input_index::*;
+
 /// One played signal: a knee input.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Signal {
@@ -20,8 +25,6 @@ const fn signal(knee_input: usize) -> Signal {
         knee_input,
     }
 }
-
-use crate::model::input_index::*;
 
 /// The outputs, value references 0 to 11.
 pub const SIGNALS: [Signal; 12] = [
@@ -57,6 +60,97 @@ pub const INTERPOLATION_CODES: [(&str, &str); 3] = [
 
 /// The start code of `interpolation`: linear.
 pub const INTERPOLATION_START: i32 = 2;
+
+/// The code list of `interpolation`.
+pub static CHOICES: [ChoiceType; 1] = [ChoiceType {
+    name: "Interpolation",
+    description: "How the outputs are made between the record's samples",
+    items: &INTERPOLATION_CODES,
+}];
+
+/// A played signal as an output: the knee input's name, unit and display
+/// unit (taken from the knee's table at compile time); its description is
+/// the knee input's, prefixed, written out because a constant cannot be
+/// formatted (a test holds the two together).
+const fn played(knee_input: usize, description: &'static str) -> Variable {
+    let knee = &knee::ROWS[knee_input_row(knee_input)];
+    let Kind::Real(r) = knee.kind else {
+        panic!("a knee input is real")
+    };
+    Variable {
+        name: knee.name,
+        description,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        kind: Kind::Real(RealAttributes {
+            unit: r.unit,
+            display_unit: r.display_unit,
+            min: None,
+            max: None,
+            start: None,
+        }),
+        storage: Storage::Output(knee_input_index(knee_input)),
+    }
+}
+
+/// The knee table's row of knee input `i`.
+const fn knee_input_row(i: usize) -> usize {
+    let mut row = 0;
+    while row < knee::ROWS.len() {
+        if let Storage::Input(k) = knee::ROWS[row].storage
+            && k == i
+        {
+            return row;
+        }
+        row += 1;
+    }
+    panic!("every knee input has a row")
+}
+
+/// The output index (the signal) that plays knee input `i`.
+const fn knee_input_index(i: usize) -> usize {
+    let mut s = 0;
+    while s < SIGNALS.len() {
+        if SIGNALS[s].knee_input == i {
+            return s;
+        }
+        s += 1;
+    }
+    panic!("a played knee input")
+}
+
+/// GaitPlayback's variables; the value reference is the index.
+pub static VARIABLES: [Variable; 13] = [
+    played(THETA1, "Played from the record: Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip"),
+    played(THETA2, "Played from the record: Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee"),
+    played(OMEGA1, "Played from the record: Thigh angular velocity d(theta1)/dt"),
+    played(OMEGA2, "Played from the record: Shank angular velocity d(theta2)/dt"),
+    played(ALPHA1, "Played from the record: Thigh angular acceleration d2(theta1)/dt2"),
+    played(ALPHA2, "Played from the record: Shank angular acceleration d2(theta2)/dt2"),
+    played(HIP_AX, "Played from the record: Horizontal (forward) acceleration of the hip joint"),
+    played(HIP_AY, "Played from the record: Vertical (upward) acceleration of the hip joint"),
+    played(F1, "Played from the record: Horizontal ground reaction force on the foot, positive forward"),
+    played(F2, "Played from the record: Vertical ground reaction force on the foot, positive upward"),
+    played(COP_DX, "Played from the record: Horizontal distance from the knee joint centre to where the ground reaction force acts (+ forward), used when grf_point = inputs"),
+    played(COP_DY, "Played from the record: Vertical distance from the knee joint centre to where the ground reaction force acts (+ up; negative below the knee), used when grf_point = inputs"),
+    Variable {
+        name: "interpolation",
+        description: "How the outputs are made between the record's samples",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Choice {
+            type_index: 0,
+            start: INTERPOLATION_START,
+        },
+        storage: Storage::Choice(0),
+    },
+];
+
+/// The table as the FMI layer reads it.
+pub const TABLE: VariableTable = VariableTable {
+    variables: &VARIABLES,
+    choices: &CHOICES,
+};
 
 /// The model identifier.
 pub const MODEL_IDENTIFIER: &str = "GaitPlayback";

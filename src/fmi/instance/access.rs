@@ -1,43 +1,122 @@
-//! fmi2Get/Set of every type: the state machine has allowed the call; the
-//! model checks the value references and the values against its variables.
+//! fmi2Get/Set of every type: the state machine has allowed the call. A
+//! model that checks its own calls (`Model::CHECKS_ACCESS`, the knee's
+//! compile-time tables) is called straight away; for any other the layer
+//! checks value references, types and the phase against its variable table
+//! first. Boolean and String variables no model here has: the layer refuses
+//! them in one place. Outputs are computed before a read that asks for one
+//! when anything they depend on changed.
 
-use super::{CallResult, Function, Instance};
+use super::{CallResult, Function, Instance, Status};
 use crate::fmi::model::Model;
+use crate::fmi::variables::{Access, Causality, ValueType};
 
 impl<M: Model> Instance<M> {
+    /// The general check of a call, for a model that does not check its own.
+    #[inline(always)]
+    fn checked(&self, f: Function, vrs: &[u32], ty: ValueType, access: Access) -> CallResult<()> {
+        if M::CHECKS_ACCESS {
+            return Ok(());
+        }
+        M::VARIABLES
+            .check(vrs, ty, access, self.ctx.phase)
+            .map_err(|e| e.in_call(f))
+    }
+
+    /// Brings the outputs up to date before a read of `vrs`, if it asks for
+    /// an output and they are stale.
+    #[inline(always)]
+    pub(super) fn outputs_for(&mut self, f: Function, vrs: &[u32]) -> CallResult<()> {
+        if !self.outputs_current
+            && vrs.iter().any(|&vr| {
+                M::VARIABLES
+                    .get(vr)
+                    .is_some_and(|v| v.causality == Causality::Output)
+            })
+        {
+            self.update_outputs(f)?;
+        }
+        Ok(())
+    }
+
+    #[inline(never)]
+    fn update_outputs(&mut self, f: Function) -> CallResult<()> {
+        self.model
+            .calculate_outputs(&self.ctx)
+            .map_err(|e| e.in_call(f).as_returned_by(f, self.ctx.interface))?;
+        self.outputs_current = true;
+        Ok(())
+    }
+
     #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        let f = Function::GetReal;
+        self.checked(f, vrs, ValueType::Real, Access::Get)?;
+        self.outputs_for(f, vrs)?;
         let ctx = &self.ctx;
-        self.model.get_real(ctx, vrs, values)
+        self.model
+            .get_real(ctx, vrs, values)
+            .map_err(|e| e.in_call(f).as_returned_by(f, ctx.interface))
     }
 
     #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        let f = Function::SetReal;
+        self.checked(f, vrs, ValueType::Real, Access::Set)?;
         let ctx = &self.ctx;
-        self.model.set_real(ctx, vrs, values)
+        let status = self
+            .model
+            .set_real(ctx, vrs, values)
+            .map_err(|e| e.in_call(f))?;
+        if !vrs.is_empty() {
+            self.outputs_changed();
+        }
+        Ok(status)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        let f = Function::GetInteger;
+        self.checked(f, vrs, ValueType::Integer, Access::Get)?;
+        self.outputs_for(f, vrs)?;
         let ctx = &self.ctx;
-        self.model.get_integer(ctx, vrs, values)
+        self.model
+            .get_integer(ctx, vrs, values)
+            .map_err(|e| e.in_call(f).as_returned_by(f, ctx.interface))
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        let f = Function::SetInteger;
+        self.checked(f, vrs, ValueType::Integer, Access::Set)?;
         let ctx = &self.ctx;
-        self.model.set_integer(ctx, vrs, values)
+        let status = self
+            .model
+            .set_integer(ctx, vrs, values)
+            .map_err(|e| e.in_call(f))?;
+        if !vrs.is_empty() {
+            self.outputs_changed();
+        }
+        Ok(status)
     }
 
-    /// fmi2GetBoolean, fmi2SetBoolean, fmi2GetString and fmi2SetString.
+    /// fmi2GetBoolean, fmi2SetBoolean, fmi2GetString and fmi2SetString: no
+    /// model here has such variables, so only the empty call succeeds.
     pub fn access_other(&mut self, f: Function, vrs: &[u32]) -> CallResult {
-        let ctx = &self.ctx;
-        self.model.access_other(ctx, f, vrs)
+        let (ty, access) = match f {
+            Function::GetBoolean => (ValueType::Boolean, Access::Get),
+            Function::SetBoolean => (ValueType::Boolean, Access::Set),
+            Function::GetString => (ValueType::String, Access::Get),
+            _ => (ValueType::String, Access::Set),
+        };
+        M::VARIABLES
+            .none_of_type(vrs, ty, access)
+            .map_err(|e| e.in_call(f))?;
+        Ok(Status::Ok)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::test_model::instance;
-    use super::super::{InterfaceType, Status};
+    use super::super::{Function, InterfaceType, Status};
 
     #[test]
     fn access_goes_to_the_model_which_checks_it() {
@@ -48,5 +127,45 @@ mod tests {
         assert_eq!(out, [1.5, 3.0]);
         assert_eq!(i.set_real(&[1], &[1.0]).unwrap_err().status, Status::Error);
         assert_eq!(i.model().u, 1.5);
+    }
+
+    /// The layer checks for a model that does not: the type, the causality,
+    /// unknown value references, and Booleans nobody has, each with the
+    /// function's name in front.
+    #[test]
+    fn the_layer_refuses_in_its_own_words_for_the_model() {
+        let (mut i, _) = instance(InterfaceType::CoSimulation);
+        let e = i.set_real(&[1], &[1.0]).unwrap_err();
+        assert_eq!(
+            e.message,
+            "fmi2SetReal: y is an output: it is computed by the FMU and cannot be set"
+        );
+        let e = i.get_integer(&[0], &mut [0]).unwrap_err();
+        assert_eq!(
+            e.message,
+            "fmi2GetInteger: u (value reference 0) is a Real variable: use fmi2GetReal"
+        );
+        let e = i.get_real(&[7], &mut [0.0]).unwrap_err();
+        assert!(e.message.starts_with("fmi2GetReal: unknown value reference 7"));
+        let e = i.access_other(Function::SetBoolean, &[0]).unwrap_err();
+        assert!(e.message.starts_with("fmi2SetBoolean: u (value reference 0)"));
+        i.access_other(Function::GetString, &[]).unwrap();
+    }
+
+    /// The outputs are computed once after their inputs change, and only
+    /// for a read that asks for one.
+    #[test]
+    fn outputs_are_computed_when_stale_and_asked_for() {
+        let (mut i, _) = instance(InterfaceType::ModelExchange);
+        i.set_real(&[0], &[2.0]).unwrap();
+        let mut out = [0.0];
+        i.get_real(&[0], &mut out).unwrap();
+        assert_eq!(i.model().calculations, 0);
+        i.get_real(&[1], &mut out).unwrap();
+        i.get_real(&[1], &mut out).unwrap();
+        assert_eq!((out[0], i.model().calculations), (4.0, 1));
+        i.set_real(&[0], &[3.0]).unwrap();
+        i.get_real(&[1], &mut out).unwrap();
+        assert_eq!((out[0], i.model().calculations), (6.0, 2));
     }
 }

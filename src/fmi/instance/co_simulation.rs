@@ -4,6 +4,7 @@
 
 use super::{CallResult, Failure, Function, Instance, ModelState, Status, time_tolerance};
 use crate::fmi::model::Model;
+use crate::fmi::variables::Causality;
 
 /// fmi2StatusKind values.
 pub const DO_STEP_STATUS: i32 = 0;
@@ -54,6 +55,7 @@ impl<M: Model> Instance<M> {
             Ok(status) => {
                 self.ctx.time = end;
                 self.last_step = Status::Ok;
+                self.outputs_current = true;
                 Ok(status)
             }
             Err(failure) => Err(self.failed_step(failure)),
@@ -66,9 +68,9 @@ impl<M: Model> Instance<M> {
     fn failed_step(&mut self, failure: Failure) -> Failure {
         if failure.status == Status::Discard {
             self.last_step = Status::Discard;
-            self.ctx.state = ModelState::StepFailed;
+            self.set_state(ModelState::StepFailed);
         }
-        failure
+        failure.in_call(Function::DoStep)
     }
 
     /// Why fmi2DoStep refuses the step from `t` by `h`.
@@ -101,26 +103,115 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// fmi2SetRealInputDerivatives: the layer checks the value references
+    /// (inputs), the orders (1 to the declared maximum) and the values
+    /// (finite) before the model stores them.
     pub fn set_real_input_derivatives(
         &mut self,
         vrs: &[u32],
         orders: &[i32],
         values: &[f64],
     ) -> CallResult {
+        let f = Function::SetRealInputDerivatives;
+        self.input_derivatives_accepted(vrs, orders, values)
+            .map_err(|e| e.in_call(f))?;
+        if vrs.is_empty() {
+            return Ok(Status::Ok);
+        }
         let ctx = &self.ctx;
-        self.model
+        let status = self
+            .model
             .set_real_input_derivatives(ctx, vrs, orders, values)
+            .map_err(|e| e.in_call(f))?;
+        self.outputs_changed();
+        Ok(status)
     }
 
+    fn input_derivatives_accepted(
+        &self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> CallResult<()> {
+        let table = &M::VARIABLES;
+        let c = M::CAPABILITIES;
+        let max_order = c.max_input_derivative_order as i32;
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let v = table.variable(vr)?;
+            if v.causality != Causality::Input || v.real().is_none() {
+                return Err(Failure::error(format!(
+                    "{} is not an input: derivatives can be set for inputs only",
+                    table.describe(vr)
+                )));
+            }
+            if max_order == 0 {
+                return Err(Failure::error(format!(
+                    "derivative of order {order} of {} rejected: this FMU takes no input derivatives (canInterpolateInputs is false)",
+                    v.name
+                )));
+            }
+            if !(1..=max_order).contains(&order) {
+                return Err(Failure::error(format!(
+                    "order {order} for {} rejected: this FMU takes orders 1 to {max_order} (maxOutputDerivativeOrder is {}; input derivatives up to {max_order})",
+                    v.name, c.max_output_derivative_order
+                )));
+            }
+            if !value.is_finite() {
+                return Err(Failure::error(format!(
+                    "derivative of order {order} of {} = {value:?} rejected: must be finite",
+                    v.name
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2GetRealOutputDerivatives: the layer checks the value references
+    /// (outputs) and the orders (1 to maxOutputDerivativeOrder) before the
+    /// model is asked.
     pub fn get_real_output_derivatives(
         &mut self,
         vrs: &[u32],
         orders: &[i32],
         values: &mut [f64],
     ) -> CallResult {
+        let f = Function::GetRealOutputDerivatives;
+        self.output_derivatives_asked(vrs, orders)
+            .map_err(|e| e.in_call(f))?;
+        if vrs.is_empty() {
+            return Ok(Status::Ok);
+        }
         let ctx = &self.ctx;
         self.model
             .get_real_output_derivatives(ctx, vrs, orders, values)
+            .map_err(|e| e.in_call(f).as_returned_by(f, ctx.interface))
+    }
+
+    fn output_derivatives_asked(&self, vrs: &[u32], orders: &[i32]) -> CallResult<()> {
+        let table = &M::VARIABLES;
+        let max_order = M::CAPABILITIES.max_output_derivative_order as i32;
+        for (&vr, &order) in vrs.iter().zip(orders) {
+            let v = table.variable(vr)?;
+            if v.causality != Causality::Output || v.real().is_none() {
+                return Err(Failure::error(format!(
+                    "{} is not a Real output: derivatives are given of Real outputs only",
+                    table.describe(vr)
+                )));
+            }
+            if max_order == 0 {
+                return Err(Failure::error(format!(
+                    "derivative of order {order} of {} requested: this FMU provides no output derivatives (maxOutputDerivativeOrder = 0)",
+                    table.describe(vr)
+                )));
+            }
+            if !(1..=max_order).contains(&order) {
+                return Err(Failure::error(format!(
+                    "order {order} of {}: the orders are 1 to {max_order} (maxOutputDerivativeOrder = {max_order})",
+                    v.name
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// fmi2GetStatus: the status of the last step.
@@ -211,6 +302,29 @@ mod tests {
         i.do_step(0.0, 0.1).unwrap();
         i.do_step(0.1 + 1e-17, 0.1).unwrap();
         assert_eq!(i.state(), ModelState::StepComplete);
+    }
+
+    /// A model that declares no output or input derivatives is not asked:
+    /// the layer refuses any but the empty request, naming the variable.
+    #[test]
+    fn derivatives_the_model_does_not_declare_are_refused_by_the_layer() {
+        let mut i = stepping();
+        i.get_real_output_derivatives(&[], &[], &mut []).unwrap();
+        let failure = i
+            .get_real_output_derivatives(&[1], &[1], &mut [0.0])
+            .unwrap_err();
+        assert_eq!(
+            failure.message,
+            "fmi2GetRealOutputDerivatives: derivative of order 1 of y (value reference 1) requested: this FMU provides no output derivatives (maxOutputDerivativeOrder = 0)"
+        );
+        let failure = i
+            .set_real_input_derivatives(&[0], &[1], &[1.0])
+            .unwrap_err();
+        assert!(failure.message.contains("takes no input derivatives"));
+        let failure = i
+            .set_real_input_derivatives(&[1], &[1], &[1.0])
+            .unwrap_err();
+        assert!(failure.message.contains("y (value reference 1) is not an input"));
     }
 
     #[test]

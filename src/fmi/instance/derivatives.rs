@@ -1,6 +1,6 @@
 //! fmi2GetDirectionalDerivative: the model gives ∂unknowns/∂knowns · seed.
 
-use super::{CallResult, Instance};
+use super::{CallResult, Failure, Function, Instance};
 use crate::fmi::model::Model;
 
 impl<M: Model> Instance<M> {
@@ -11,9 +11,17 @@ impl<M: Model> Instance<M> {
         seeds: &[f64],
         out: &mut [f64],
     ) -> CallResult {
+        let f = Function::GetDirectionalDerivative;
+        if !M::CAPABILITIES.provides_directional_derivative {
+            return Err(Failure::error(
+                "this FMU provides no directional derivatives (providesDirectionalDerivative is false)",
+            )
+            .in_call(f));
+        }
         let ctx = &self.ctx;
         self.model
             .directional_derivative(ctx, unknowns, knowns, seeds, out)
+            .map_err(|e| e.in_call(f).as_returned_by(f, ctx.interface))
     }
 }
 

@@ -6,7 +6,7 @@
 use super::{
     CallResult, Failure, Function, Instance, InterfaceType, ModelState, Status, time_tolerance,
 };
-use crate::fmi::model::{Context, Model};
+use crate::fmi::model::{Context, Model, Phase};
 use crate::fmi::saved_state::{self, RawState};
 
 /// An FMU state saved by fmi2GetFMUstate.
@@ -24,7 +24,7 @@ impl<M: Model> Instance<M> {
     pub fn get_fmu_state(&self) -> SavedState<M> {
         SavedState {
             interface: self.ctx.interface,
-            state: self.ctx.state,
+            state: self.state,
             time: self.ctx.time,
             stop_time: self.stop_time,
             last_step: self.last_step,
@@ -46,7 +46,8 @@ impl<M: Model> Instance<M> {
                 "{f}: the state is of a failed instance"
             )));
         }
-        self.ctx.state = saved.state;
+        self.set_state(saved.state);
+        self.outputs_changed();
         self.ctx.time = saved.time;
         self.stop_time = saved.stop_time;
         self.last_step = saved.last_step;
@@ -111,7 +112,7 @@ impl<M: Model> Instance<M> {
         let envelope = validated_envelope::<M>(&raw, interface).map_err(bad)?;
         let ctx = Context {
             interface,
-            state: envelope.state,
+            phase: Phase::of(envelope.state),
             time: envelope.time,
         };
         Ok(SavedState {

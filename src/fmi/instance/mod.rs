@@ -40,7 +40,7 @@ pub use super::state_machine::{
 };
 pub use super::status::{CallResult, Failure, Status};
 
-use super::model::{Context, Model};
+use super::model::{Context, Model, Phase};
 
 /// Relative tolerance of time comparisons (communication points, the stop
 /// time): rounding of an importer's time grid, relative to the time scale.
@@ -67,9 +67,15 @@ pub struct Instance<M: Model> {
     logger: Logger,
     logging_on: bool,
     categories: [bool; LOG_CATEGORIES.len()],
-    /// The interface, the state and the time: what the model is told, kept
+    /// The state machine's state (the model is told its [`Phase`]).
+    state: ModelState,
+    /// The interface, the phase and the time: what the model is told, kept
     /// as the model reads it (no copy per call).
     ctx: Context,
+    /// Whether the model's outputs are those of its current inputs,
+    /// parameters and time: the dirty flag of every model, kept here once
+    /// ([`Model::calculate_outputs`]).
+    outputs_current: bool,
     stop_time: Option<f64>,
     /// Status of the last fmi2DoStep.
     last_step: Status,
@@ -97,11 +103,13 @@ impl<M: Model> Instance<M> {
             logger,
             logging_on,
             categories: [true; LOG_CATEGORIES.len()],
+            state: ModelState::Instantiated,
             ctx: Context {
                 interface,
-                state: ModelState::Instantiated,
+                phase: Phase::Instantiated,
                 time: 0.0,
             },
+            outputs_current: false,
             stop_time: None,
             last_step: Status::Ok,
             model,
@@ -112,7 +120,20 @@ impl<M: Model> Instance<M> {
 
     /// The state machine's state.
     pub fn state(&self) -> ModelState {
-        self.ctx.state
+        self.state
+    }
+
+    /// Moves the state machine to `state`, and the model's phase with it.
+    #[inline]
+    fn set_state(&mut self, state: ModelState) {
+        self.state = state;
+        self.ctx.phase = Phase::of(state);
+    }
+
+    /// Something the outputs depend on changed.
+    #[inline(always)]
+    fn outputs_changed(&mut self) {
+        self.outputs_current = false;
     }
 
     /// The FMU's time.
@@ -152,32 +173,39 @@ impl<M: Model> Instance<M> {
         }
         self.ctx.time = start;
         self.stop_time = stop;
+        self.outputs_changed();
         self.model.experiment_set_up(&self.ctx);
         Ok(Status::Ok)
     }
 
     pub fn enter_initialization_mode(&mut self) -> CallResult {
-        self.ctx.state = ModelState::InitializationMode;
+        self.set_state(ModelState::InitializationMode);
+        self.outputs_changed();
         self.model.enter_initialization(&self.ctx);
         Ok(Status::Ok)
     }
 
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        self.model.exit_initialization(&self.ctx)?;
-        self.ctx.state = match self.ctx.interface {
+        let f = Function::ExitInitializationMode;
+        self.model
+            .exit_initialization(&self.ctx)
+            .map_err(|e| e.in_call(f))?;
+        self.outputs_changed();
+        self.set_state(match self.ctx.interface {
             InterfaceType::ModelExchange => ModelState::EventMode,
             InterfaceType::CoSimulation => ModelState::StepComplete,
-        };
+        });
         Ok(Status::Ok)
     }
 
     pub fn terminate(&mut self) -> CallResult {
-        self.ctx.state = ModelState::Terminated;
+        self.set_state(ModelState::Terminated);
         Ok(Status::Ok)
     }
 
     pub fn reset(&mut self) -> CallResult {
-        self.ctx.state = ModelState::Instantiated;
+        self.set_state(ModelState::Instantiated);
+        self.outputs_changed();
         self.ctx.time = 0.0;
         self.stop_time = None;
         self.last_step = Status::Ok;
@@ -191,7 +219,7 @@ impl<M: Model> Instance<M> {
     /// constant `f` one mask test and one compare (the step path's check).
     #[inline]
     pub fn may_call(&self, f: Function) -> bool {
-        f.allowed_states().contains(self.ctx.state)
+        f.allowed_states().contains(self.state)
             && f.interface().is_none_or(|i| i == self.ctx.interface)
     }
 
@@ -209,14 +237,14 @@ impl<M: Model> Instance<M> {
             _ => Failure::error(format!(
                 "{}: illegal call sequence: not allowed in state {}",
                 f.name(),
-                self.ctx.state
+                self.state
             )),
         }
     }
 
     /// Marks the instance unusable after an internal fault.
     pub fn set_fatal(&mut self) {
-        self.ctx.state = ModelState::Fatal;
+        self.set_state(ModelState::Fatal);
     }
 }
 

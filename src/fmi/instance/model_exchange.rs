@@ -19,16 +19,17 @@ impl<M: Model> Instance<M> {
             )));
         }
         self.ctx.time = time;
+        self.outputs_changed();
         Ok(Status::Ok)
     }
 
     pub fn enter_event_mode(&mut self) -> CallResult {
-        self.ctx.state = ModelState::EventMode;
+        self.set_state(ModelState::EventMode);
         Ok(Status::Ok)
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> CallResult {
-        self.ctx.state = ModelState::ContinuousTimeMode;
+        self.set_state(ModelState::ContinuousTimeMode);
         Ok(Status::Ok)
     }
 

@@ -2,18 +2,52 @@
 //! input `u` (value reference 0) and one output `y = 2 u` (1). It shows what
 //! the layer asks of a model, and that the layer works without the knee.
 
-use super::{CallResult, Failure, Function, Status};
+use super::{CallResult, Failure, Status};
 use crate::fmi::model::{Capabilities, Context, Model};
 use crate::fmi::saved_state::{FieldIo, Payload};
+use crate::fmi::variables::{
+    Causality, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Doubler {
     pub u: f64,
+    y: f64,
     /// How many steps were taken (to see that a discarded one is not).
     pub steps: u32,
+    /// How many times the outputs were computed.
+    pub calculations: u32,
 }
 
+const fn real(name: &'static str, causality: Causality, storage: Storage) -> Variable {
+    Variable {
+        name,
+        description: "",
+        causality,
+        variability: Variability::Continuous,
+        kind: Kind::Real(RealAttributes {
+            unit: "1",
+            display_unit: None,
+            min: None,
+            max: None,
+            start: None,
+        }),
+        storage,
+    }
+}
+
+const ROWS: [Variable; 2] = [
+    real("u", Causality::Input, Storage::Input(0)),
+    real("y", Causality::Output, Storage::Output(0)),
+];
+
+/// The model writes what it has: its variables, its equation, its step and
+/// its payload; the layer checks every call against the table.
 impl Model for Doubler {
+    const VARIABLES: VariableTable = VariableTable {
+        variables: &ROWS,
+        choices: &[],
+    };
     fn guid() -> &'static str {
         "{00000000-0000-4000-8000-000000000002}"
     }
@@ -35,37 +69,22 @@ impl Model for Doubler {
     fn reset(&mut self) {
         *self = Doubler::default();
     }
-    fn enter_initialization(&mut self, _: &Context) {}
-    fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
+    fn calculate_outputs(&mut self, _: &Context) -> CallResult<()> {
+        self.y = 2.0 * self.u;
+        self.calculations += 1;
         Ok(())
     }
     fn get_real(&mut self, _: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
         for (v, &vr) in values.iter_mut().zip(vrs) {
-            *v = match vr {
-                0 => self.u,
-                1 => 2.0 * self.u,
-                _ => return Err(Failure::error(format!("fmi2GetReal: unknown {vr}"))),
-            };
+            *v = if vr == 0 { self.u } else { self.y };
         }
         Ok(Status::Ok)
     }
-    fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
-        match (vrs, values) {
-            ([0], [u]) if u.is_finite() => {
-                self.u = *u;
-                Ok(Status::Ok)
-            }
-            _ => Err(Failure::error("fmi2SetReal: u only, finite")),
+    fn set_real(&mut self, _: &Context, _: &[u32], values: &[f64]) -> CallResult {
+        if let Some(&u) = values.last() {
+            self.u = u;
         }
-    }
-    fn get_integer(&mut self, _: &Context, vrs: &[u32], _: &mut [i32]) -> CallResult {
-        none(vrs)
-    }
-    fn set_integer(&mut self, _: &Context, vrs: &[u32], _: &[i32]) -> CallResult {
-        none(vrs)
-    }
-    fn access_other(&mut self, _: &Context, _: Function, vrs: &[u32]) -> CallResult {
-        none(vrs)
+        Ok(Status::Ok)
     }
     fn directional_derivative(
         &mut self,
@@ -78,29 +97,12 @@ impl Model for Doubler {
         out[0] = 2.0 * seeds[0];
         Ok(Status::Ok)
     }
-    fn set_real_input_derivatives(
-        &mut self,
-        _: &Context,
-        vrs: &[u32],
-        _: &[i32],
-        _: &[f64],
-    ) -> CallResult {
-        none(vrs)
-    }
-    fn get_real_output_derivatives(
-        &mut self,
-        _: &Context,
-        vrs: &[u32],
-        _: &[i32],
-        _: &mut [f64],
-    ) -> CallResult {
-        none(vrs)
-    }
     /// Discards a step when u is huge (the model's domain ends there).
-    fn do_step(&mut self, _: &Context, _: f64, _: f64) -> CallResult {
+    fn do_step(&mut self, ctx: &Context, _: f64, _: f64) -> CallResult {
         if self.u.abs() > 1e6 {
-            return Err(Failure::discard("fmi2DoStep: u is outside the domain"));
+            return Err(Failure::discard("u is outside the domain"));
         }
+        self.calculate_outputs(ctx)?;
         self.steps += 1;
         Ok(Status::Ok)
     }
@@ -115,14 +117,6 @@ impl Model for Doubler {
         } else {
             Err(format!("u = {} must be finite", payload.u))
         }
-    }
-}
-
-fn none(vrs: &[u32]) -> CallResult {
-    if vrs.is_empty() {
-        Ok(Status::Ok)
-    } else {
-        Err(Failure::error("no such variables"))
     }
 }
 
@@ -148,8 +142,12 @@ impl Payload for Doubler {
 
     fn visit(&mut self, io: &mut impl FieldIo) {
         io.f64("u", 0, &mut self.u);
+        io.f64("y", 0, &mut self.y);
         let mut steps = self.steps as i32;
         io.i32("steps", 0, &mut steps);
         self.steps = steps as u32;
+        let mut calculations = self.calculations as i32;
+        io.i32("calculations", 0, &mut calculations);
+        self.calculations = calculations as u32;
     }
 }

@@ -4,7 +4,7 @@
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use transfemoral_knee::fmi::*;
-use transfemoral_knee::variables;
+use transfemoral_knee::variables::{self, KneeVariable};
 use transfemoral_knee_fmu::*;
 
 /// Callbacks without a logger or memory functions.

@@ -5,144 +5,31 @@
 
 use crate::model::{DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Outputs, Params};
 
-/// FMI 2.0 causality.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    Input,
-    Output,
-}
+pub use crate::fmi::variables::{
+    Causality, ChoiceType, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
+};
 
-impl Causality {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        }
-    }
-}
+/// The knee's table as the FMI layer reads it.
+pub const TABLE: VariableTable = VariableTable {
+    variables: &VARIABLES,
+    choices: &CHOICES,
+};
 
-/// FMI 2.0 variability (the ones this FMU uses).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    /// Set before the end of initialization, constant afterwards.
-    Fixed,
-    Continuous,
-}
-
-impl Variability {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Fixed => "fixed",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// Where a variable's value lives in an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Storage {
-    /// Index into the model inputs ([`Inputs::NAMES`] order).
-    Input(usize),
-    /// Index into the model outputs ([`Outputs::NAMES`] order).
-    Output(usize),
-    /// Index into the real parameters ([`PARAMETER_NAMES`] order).
-    Parameter(usize),
-    /// Index into the choice parameters ([`CHOICES`] order).
-    Choice(usize),
-}
-
-/// A real variable's attributes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RealAttributes {
-    pub unit: &'static str,
-    pub display_unit: Option<&'static str>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    /// Start value (inputs and parameters; outputs are calculated).
-    pub start: Option<f64>,
-}
-
-impl RealAttributes {
-    /// The accepted range as messages write it: `[min, max]`, `-inf` and
-    /// `inf` where the table has no bound.
-    pub fn range(&self) -> String {
-        format!(
-            "[{}, {}]",
-            self.min.map_or("-inf".into(), |m| format!("{m:?}")),
-            self.max.map_or("inf".into(), |m| format!("{m:?}"))
-        )
-    }
-}
-
-/// The codes of a choice parameter: 1, 2, … in the order of `items`. A
-/// choice parameter is an FMI Integer with min 1 and max the number of
-/// codes, each code's meaning in its description (not an FMI Enumeration:
-/// system-simulation tools such as libcosim and Ecos cannot set those).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChoiceType {
-    pub name: &'static str,
-    pub description: &'static str,
-    /// (name, description) per item.
-    pub items: &'static [(&'static str, &'static str)],
-}
-
-/// The type of a variable.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Kind {
-    Real(RealAttributes),
-    /// A choice parameter (an FMI Integer) with its codes (index into
-    /// [`CHOICES`]) and start code.
-    Choice {
-        type_index: usize,
-        start: i32,
-    },
-}
-
-/// One scalar variable of the FMU.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Variable {
-    pub name: &'static str,
-    pub description: &'static str,
-    pub causality: Causality,
-    pub variability: Variability,
-    pub kind: Kind,
-    pub storage: Storage,
-}
-
-impl Variable {
+/// What the knee's variables say of themselves through their table.
+pub trait KneeVariable {
     /// The value reference (the index in [`VARIABLES`]).
-    pub fn value_reference(&self) -> u32 {
-        VARIABLES
-            .iter()
-            .position(|v| v.name == self.name)
-            .expect("a variable of the table") as u32
-    }
-
+    fn value_reference(&self) -> u32;
     /// The description as the model description states it: for a choice
     /// parameter with the meaning of each code.
-    pub fn full_description(&self) -> String {
-        match self.kind {
-            Kind::Real(_) => self.description.to_owned(),
-            Kind::Choice { type_index, .. } => {
-                let codes: Vec<String> = CHOICES[type_index]
-                    .items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (name, meaning))| format!("{} = {name}: {meaning}", i + 1))
-                    .collect();
-                format!("{}. Codes: {}", self.description, codes.join("; "))
-            }
-        }
-    }
+    fn full_description(&self) -> String;
+}
 
-    /// The real attributes, if a real variable.
-    pub fn real(&self) -> Option<&RealAttributes> {
-        match &self.kind {
-            Kind::Real(r) => Some(r),
-            Kind::Choice { .. } => None,
-        }
+impl KneeVariable for Variable {
+    fn value_reference(&self) -> u32 {
+        TABLE.value_reference(self)
+    }
+    fn full_description(&self) -> String {
+        TABLE.full_description(self)
     }
 }
 
@@ -349,9 +236,10 @@ const P: Params = Params::DEFAULT;
 pub const VARIABLE_COUNT: usize = 37;
 
 /// Every variable of the FMU; the value reference is the index.
-pub static VARIABLES: [Variable; VARIABLE_COUNT] = TABLE;
+pub static VARIABLES: [Variable; VARIABLE_COUNT] = ROWS;
 
-const TABLE: [Variable; VARIABLE_COUNT] = [
+/// The rows, as a constant for the compile-time tables ([`super::dispatch`]).
+pub(crate) const ROWS: [Variable; VARIABLE_COUNT] = [
     input(
         0,
         "Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
@@ -594,175 +482,6 @@ const TABLE: [Variable; VARIABLE_COUNT] = [
     ),
 ];
 
-/// What fmi2GetReal needs of a variable, packed for the step path: derived
-/// at compile time from [`VARIABLES`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RealAccess {
-    /// Where the value lives ([`RealAccess::NOT_REAL`] for choice parameters).
-    pub target: u8,
-    /// Index into that storage.
-    pub index: u8,
-}
-
-impl RealAccess {
-    pub const NOT_REAL: u8 = 0;
-    pub const INPUT: u8 = 1;
-    pub const PARAMETER: u8 = 2;
-    pub const OUTPUT: u8 = 3;
-}
-
-const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABLE_COUNT + 1] {
-    let mut out = [RealAccess {
-        target: RealAccess::NOT_REAL,
-        index: 0,
-    }; VARIABLE_COUNT + 1];
-    let mut i = 0;
-    while i < table.len() {
-        if let Kind::Real(_) = &table[i].kind {
-            let (target, index) = match table[i].storage {
-                Storage::Input(k) => (RealAccess::INPUT, k),
-                Storage::Parameter(k) => (RealAccess::PARAMETER, k),
-                Storage::Output(k) => (RealAccess::OUTPUT, k),
-                Storage::Choice(k) => (RealAccess::NOT_REAL, k),
-            };
-            out[i] = RealAccess {
-                target,
-                index: index as u8,
-            };
-        }
-        i += 1;
-    }
-    out
-}
-
-/// [`RealAccess`] per value reference, and past the table one row
-/// ([`RealSetters::row`]) that is not real.
-pub static REAL_ACCESS: [RealAccess; VARIABLE_COUNT + 1] = real_access(&TABLE);
-
-/// Number of reals fmi2SetReal can store: the inputs, then the real parameters.
-pub const SETTABLE_REALS: usize = Inputs::COUNT + PARAMETER_NAMES.len();
-
-/// What fmi2SetReal needs of the variables in one phase of the instance,
-/// per value reference, derived at compile time from [`VARIABLES`]; columns
-/// rather than records, so that a run of values is checked in vector
-/// registers. One row more than there are variables: a value reference past
-/// the table reads that row ([`RealSetters::row`]), which no value passes,
-/// so that a call is checked without a branch per value.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RealSetters {
-    /// Accepted range: the table's bounds, or ±`f64::MAX` where it has none,
-    /// so that `min <= v && v <= max` also rejects NaN and ±∞. NaN for a
-    /// variable that cannot be set in this phase: no value passes.
-    pub min: [f64; VARIABLE_COUNT + 1],
-    pub max: [f64; VARIABLE_COUNT + 1],
-    /// Slot in the inputs followed by the real parameters
-    /// ([`SETTABLE_REALS`] of them); 0 where no value passes.
-    pub slot: [u8; VARIABLE_COUNT + 1],
-}
-
-impl RealSetters {
-    /// The row of value reference `vr`: its own, or past the table the
-    /// last, which accepts nothing.
-    #[inline]
-    pub fn row(vr: u32) -> usize {
-        (vr as usize).min(VARIABLE_COUNT)
-    }
-
-    /// Whether fmi2SetReal accepts `value` for value reference `vr`: two
-    /// compares, false for NaN and for a variable not settable now.
-    #[inline]
-    pub fn accepts(&self, vr: u32, value: f64) -> bool {
-        let row = Self::row(vr);
-        (self.min[row] <= value) & (value <= self.max[row])
-    }
-}
-
-/// The two phases of fmi2SetReal: parameters are settable until
-/// fmi2ExitInitializationMode, inputs always.
-pub const BEFORE_INITIALIZED: usize = 0;
-pub const INITIALIZED: usize = 1;
-
-const fn real_setters(
-    table: &[Variable; VARIABLE_COUNT],
-    parameters_settable: bool,
-) -> RealSetters {
-    let mut out = RealSetters {
-        min: [f64::NAN; VARIABLE_COUNT + 1],
-        max: [f64::NAN; VARIABLE_COUNT + 1],
-        slot: [0; VARIABLE_COUNT + 1],
-    };
-    let mut i = 0;
-    while i < table.len() {
-        if let Kind::Real(r) = &table[i].kind {
-            let slot = match table[i].storage {
-                Storage::Input(k) => Some(k),
-                Storage::Parameter(k) if parameters_settable => Some(Inputs::COUNT + k),
-                _ => None,
-            };
-            if let Some(slot) = slot {
-                out.min[i] = match r.min {
-                    Some(m) => m,
-                    None => f64::MIN,
-                };
-                out.max[i] = match r.max {
-                    Some(m) => m,
-                    None => f64::MAX,
-                };
-                out.slot[i] = slot as u8;
-            }
-        }
-        i += 1;
-    }
-    out
-}
-
-/// [`RealSetters`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]).
-pub static REAL_SETTERS: [RealSetters; 2] =
-    [real_setters(&TABLE, true), real_setters(&TABLE, false)];
-
-/// The inputs' value references and accepted ranges in [`Inputs::NAMES`]
-/// order, for the usual fmi2SetReal call that sets all inputs at once.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InputBlock {
-    pub value_references: [u32; Inputs::COUNT],
-    /// As in [`RealSetters`]: ±`f64::MAX` where the table has no bound.
-    pub min: [f64; Inputs::COUNT],
-    pub max: [f64; Inputs::COUNT],
-}
-
-const fn input_block(table: &[Variable; VARIABLE_COUNT]) -> InputBlock {
-    let setters = real_setters(table, false);
-    let mut out = InputBlock {
-        value_references: [u32::MAX; Inputs::COUNT],
-        min: [f64::NAN; Inputs::COUNT],
-        max: [f64::NAN; Inputs::COUNT],
-    };
-    let mut vr = 0;
-    while vr < table.len() {
-        if let Storage::Input(i) = table[vr].storage {
-            out.value_references[i] = vr as u32;
-            out.min[i] = setters.min[vr];
-            out.max[i] = setters.max[vr];
-        }
-        vr += 1;
-    }
-    out
-}
-
-impl InputBlock {
-    /// Whether every input value lies in its range (false for NaN and ±∞):
-    /// fixed-size compares without branches, for the step path.
-    #[inline(always)]
-    pub fn accepts(&self, values: &[f64; Inputs::COUNT]) -> bool {
-        (self.min.iter().zip(&self.max).zip(values)).fold(true, |ok, ((min, max), value)| {
-            ok & (min <= value) & (value <= max)
-        })
-    }
-}
-
-/// [`InputBlock`] of this FMU.
-pub static INPUT_BLOCK: InputBlock = input_block(&TABLE);
-
 /// The variable with a value reference.
 pub fn by_value_reference(vr: u32) -> Option<&'static Variable> {
     VARIABLES.get(vr as usize)
@@ -846,55 +565,6 @@ fn guid_of(variables: &[Variable], enumerations: &[ChoiceType], version: &str) -
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The compile-time tables of fmi2SetReal say what the variable table says.
-    #[test]
-    fn set_real_tables_follow_the_variable_table() {
-        for (phase, parameters_settable) in [(BEFORE_INITIALIZED, true), (INITIALIZED, false)] {
-            let setters = &REAL_SETTERS[phase];
-            for (vr, v) in VARIABLES.iter().enumerate() {
-                let settable = match v.storage {
-                    Storage::Input(_) => true,
-                    Storage::Parameter(_) => parameters_settable,
-                    _ => false,
-                };
-                if !settable {
-                    assert!(
-                        setters.min[vr].is_nan() && setters.max[vr].is_nan(),
-                        "{}",
-                        v.name
-                    );
-                    continue;
-                }
-                let r = v.real().unwrap();
-                assert_eq!(setters.min[vr], r.min.unwrap_or(f64::MIN), "{}", v.name);
-                assert_eq!(setters.max[vr], r.max.unwrap_or(f64::MAX), "{}", v.name);
-                let slot = match v.storage {
-                    Storage::Input(i) => i,
-                    Storage::Parameter(i) => Inputs::COUNT + i,
-                    _ => unreachable!(),
-                };
-                assert_eq!(setters.slot[vr] as usize, slot, "{}", v.name);
-            }
-            // Past the table: nothing is accepted.
-            assert!(setters.min[VARIABLE_COUNT].is_nan() && setters.max[VARIABLE_COUNT].is_nan());
-            for vr in [VARIABLE_COUNT as u32, u32::MAX] {
-                assert!(!setters.accepts(vr, 0.0));
-            }
-        }
-        for (i, name) in Inputs::NAMES.iter().enumerate() {
-            let vr = input_value_reference(i);
-            assert_eq!(INPUT_BLOCK.value_references[i], vr, "{name}");
-            assert_eq!(
-                INPUT_BLOCK.min[i],
-                REAL_SETTERS[INITIALIZED].min[vr as usize]
-            );
-            assert_eq!(
-                INPUT_BLOCK.max[i],
-                REAL_SETTERS[INITIALIZED].max[vr as usize]
-            );
-        }
-    }
 
     #[test]
     fn storage_indices_cover_every_model_quantity_once() {

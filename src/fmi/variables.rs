@@ -1,0 +1,458 @@
+//! The layer's variables: what a model declares of each variable
+//! ([`Variable`] rows in a [`VariableTable`]), looked up by value reference,
+//! and the refusals of an access that does not fit them, worded here once
+//! for every model and for the FMI version the layer speaks.
+//!
+//! A model's table is the single source of its value references (a
+//! variable's value reference is its row), its modelDescription.xml, its C
+//! header and its get/set dispatch. Refusal messages carry no function
+//! name: the instance puts the FMI function's name in front.
+
+use super::model::Phase;
+use super::status::Failure;
+
+/// Causality (FMI 2.0 section 2.2.7; FMI 3.0 keeps these three).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// Variability (the ones the models here use).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Set before the end of initialization, constant afterwards.
+    Fixed,
+    Continuous,
+}
+
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// Where a variable's value lives in a model: an index into the model's
+/// inputs, outputs, real parameters or choice parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Storage {
+    Input(usize),
+    Output(usize),
+    Parameter(usize),
+    /// Index into the choice parameters ([`VariableTable::choices`] order).
+    Choice(usize),
+}
+
+/// A real variable's attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealAttributes {
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Start value (inputs and parameters; outputs are calculated).
+    pub start: Option<f64>,
+}
+
+impl RealAttributes {
+    /// The accepted range as messages write it: `[min, max]`, `-inf` and
+    /// `inf` where the table has no bound.
+    pub fn range(&self) -> String {
+        format!(
+            "[{}, {}]",
+            self.min.map_or("-inf".into(), |m| format!("{m:?}")),
+            self.max.map_or("inf".into(), |m| format!("{m:?}"))
+        )
+    }
+}
+
+/// The codes of a choice parameter: 1, 2, … in the order of `items`. A
+/// choice parameter is an FMI Integer with min 1 and max the number of
+/// codes, each code's meaning in its description (not an FMI Enumeration:
+/// system-simulation tools such as libcosim and Ecos cannot set those).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChoiceType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (name, description) per item.
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+impl ChoiceType {
+    /// "1 = a, 2 = b", as messages list the codes.
+    pub fn codes(&self) -> String {
+        self.items
+            .iter()
+            .enumerate()
+            .map(|(i, (name, _))| format!("{} = {name}", i + 1))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Whether `code` is one of the codes.
+    pub fn has(&self, code: i32) -> bool {
+        code >= 1 && code as usize <= self.items.len()
+    }
+}
+
+/// The type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    Real(RealAttributes),
+    /// A choice parameter (an FMI Integer) with its codes (index into the
+    /// table's [`VariableTable::choices`]) and start code.
+    Choice { type_index: usize, start: i32 },
+}
+
+/// One scalar variable of a model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub kind: Kind,
+    pub storage: Storage,
+}
+
+impl Variable {
+    /// The real attributes, if a real variable.
+    pub fn real(&self) -> Option<&RealAttributes> {
+        match &self.kind {
+            Kind::Real(r) => Some(r),
+            Kind::Choice { .. } => None,
+        }
+    }
+
+    /// The value type of the FMI functions that get and set it.
+    pub fn value_type(&self) -> ValueType {
+        match self.kind {
+            Kind::Real(_) => ValueType::Real,
+            Kind::Choice { .. } => ValueType::Integer,
+        }
+    }
+}
+
+/// The value types of the get/set functions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl ValueType {
+    /// The FMI 2.0 names of the functions that read and write this type.
+    fn functions(self) -> (&'static str, &'static str) {
+        match self {
+            ValueType::Real => ("fmi2GetReal", "fmi2SetReal"),
+            ValueType::Integer => ("fmi2GetInteger", "fmi2SetInteger"),
+            ValueType::Boolean => ("fmi2GetBoolean", "fmi2SetBoolean"),
+            ValueType::String => ("fmi2GetString", "fmi2SetString"),
+        }
+    }
+
+    fn article(self) -> &'static str {
+        match self {
+            ValueType::Real => "a Real",
+            ValueType::Integer => "an Integer",
+            ValueType::Boolean => "a Boolean",
+            ValueType::String => "a String",
+        }
+    }
+}
+
+/// Reading or writing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    Get,
+    Set,
+}
+
+/// A model's variables: the rows (value reference = row) and the code
+/// lists of its choice parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct VariableTable {
+    pub variables: &'static [Variable],
+    pub choices: &'static [ChoiceType],
+}
+
+impl VariableTable {
+    /// The variable with a value reference.
+    #[inline]
+    pub fn get(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// The variable with a name.
+    pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The value reference of a variable of the table.
+    pub fn value_reference(&self, v: &Variable) -> u32 {
+        self.variables
+            .iter()
+            .position(|row| row.name == v.name)
+            .expect("a variable of the table") as u32
+    }
+
+    /// The code list of a choice parameter.
+    pub fn choice_type(&self, v: &Variable) -> Option<&'static ChoiceType> {
+        match v.kind {
+            Kind::Choice { type_index, .. } => self.choices.get(type_index),
+            Kind::Real(_) => None,
+        }
+    }
+
+    /// The description as the model description states it: for a choice
+    /// parameter with the meaning of each code.
+    pub fn full_description(&self, v: &Variable) -> String {
+        match self.choice_type(v) {
+            None => v.description.to_owned(),
+            Some(choice) => {
+                let codes: Vec<String> = choice
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (name, meaning))| format!("{} = {name}: {meaning}", i + 1))
+                    .collect();
+                format!("{}. Codes: {}", v.description, codes.join("; "))
+            }
+        }
+    }
+
+    /// "name (value reference n)", or the bare value reference.
+    pub fn describe(&self, vr: u32) -> String {
+        match self.get(vr) {
+            Some(v) => format!("{} (value reference {vr})", v.name),
+            None => format!("value reference {vr}"),
+        }
+    }
+
+    /// The variable of `vr`, or the refusal of an unknown value reference.
+    pub fn variable(&self, vr: u32) -> Result<&'static Variable, Failure> {
+        self.get(vr).ok_or_else(|| self.unknown(vr))
+    }
+
+    /// A value reference that is not in the table.
+    #[cold]
+    pub fn unknown(&self, vr: u32) -> Failure {
+        Failure::error(format!(
+            "unknown value reference {vr} (this FMU has value references 0 to {})",
+            self.variables.len().saturating_sub(1)
+        ))
+    }
+
+    /// A variable reached with the functions of another type.
+    #[cold]
+    pub fn wrong_type(&self, v: &Variable, access: Access) -> Failure {
+        let (get, set) = v.value_type().functions();
+        let use_instead = match access {
+            Access::Get => get,
+            Access::Set => set,
+        };
+        Failure::error(format!(
+            "{} is {} variable: use {use_instead}",
+            self.describe(self.value_reference(v)),
+            v.value_type().article()
+        ))
+    }
+
+    /// Why `v` cannot be set in `phase`, if it cannot.
+    pub fn settable(&self, v: &Variable, phase: Phase) -> Result<(), Failure> {
+        match v.causality {
+            Causality::Output => Err(Failure::error(format!(
+                "{} is an output: it is computed by the FMU and cannot be set",
+                v.name
+            ))),
+            Causality::Parameter if !phase.parameters_settable() => {
+                debug_assert_eq!(v.variability, Variability::Fixed);
+                Err(Failure::error(format!(
+                    "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode (the instance is {phase})",
+                    v.name
+                )))
+            }
+            Causality::Parameter | Causality::Input => Ok(()),
+        }
+    }
+
+    /// The general check of a get or set of `ty`: every value reference is
+    /// a variable of that type and, for a set, settable in `phase`. The
+    /// first that is not is refused.
+    pub fn check(&self, vrs: &[u32], ty: ValueType, access: Access, phase: Phase) -> Result<(), Failure> {
+        for &vr in vrs {
+            let v = self.variable(vr)?;
+            if v.value_type() != ty {
+                return Err(self.wrong_type(v, access));
+            }
+            if access == Access::Set {
+                self.settable(v, phase)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A get or set of a type of which the model has no variables: only the
+    /// empty call succeeds.
+    #[cold]
+    pub fn none_of_type(&self, vrs: &[u32], ty: ValueType, access: Access) -> Result<(), Failure> {
+        match vrs.first() {
+            None => Ok(()),
+            Some(&vr) => {
+                let v = self.variable(vr)?;
+                if v.value_type() == ty {
+                    // A table row of the type without the model's access to
+                    // it: the model and its table disagree.
+                    return Err(Failure::error(format!(
+                        "{} is {} variable, and the model gives no access to it",
+                        self.describe(vr),
+                        ty.article()
+                    )));
+                }
+                Err(self.wrong_type(v, access))
+            }
+        }
+    }
+
+    /// A choice parameter set to a value that is not one of its codes.
+    #[cold]
+    pub fn not_a_code(&self, v: &Variable, value: i32) -> Failure {
+        let choice = self.choice_type(v).expect("a choice parameter");
+        Failure::error(format!(
+            "{} = {value} rejected: not a code of {} ({})",
+            v.name,
+            choice.name,
+            choice.codes()
+        ))
+    }
+
+    /// A real value outside the variable's range (or not finite), with the
+    /// value the variable keeps.
+    #[cold]
+    pub fn rejected_real(&self, v: &Variable, value: f64, kept: f64) -> Failure {
+        let Some(r) = v.real() else {
+            return self.wrong_type(v, Access::Set);
+        };
+        if !value.is_finite() {
+            return Failure::error(format!(
+                "{} = {value:?} rejected: the value must be finite; {} keeps {kept:?}",
+                v.name, v.name
+            ));
+        }
+        Failure::error(format!(
+            "{} = {value:?} {} rejected: outside {}; {} keeps {kept:?}",
+            v.name,
+            r.unit,
+            r.range(),
+            v.name
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CODES: [ChoiceType; 1] = [ChoiceType {
+        name: "Mode",
+        description: "how",
+        items: &[("a", "first"), ("b", "second")],
+    }];
+    const ROWS: [Variable; 3] = [
+        Variable {
+            name: "u",
+            description: "input",
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            kind: Kind::Real(RealAttributes {
+                unit: "m",
+                display_unit: None,
+                min: Some(0.0),
+                max: None,
+                start: Some(1.0),
+            }),
+            storage: Storage::Input(0),
+        },
+        Variable {
+            name: "y",
+            description: "output",
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            kind: Kind::Real(RealAttributes {
+                unit: "m",
+                display_unit: None,
+                min: None,
+                max: None,
+                start: None,
+            }),
+            storage: Storage::Output(0),
+        },
+        Variable {
+            name: "mode",
+            description: "the mode",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            kind: Kind::Choice {
+                type_index: 0,
+                start: 1,
+            },
+            storage: Storage::Choice(0),
+        },
+    ];
+    const TABLE: VariableTable = VariableTable {
+        variables: &ROWS,
+        choices: &CODES,
+    };
+
+    #[test]
+    fn the_refusals_name_the_variable_and_what_to_use() {
+        let e = TABLE.check(&[0, 9], ValueType::Real, Access::Get, Phase::Running);
+        assert!(e.unwrap_err().message.contains("unknown value reference 9 (this FMU has value references 0 to 2)"));
+        let e = TABLE.check(&[2], ValueType::Real, Access::Set, Phase::Running);
+        assert_eq!(
+            e.unwrap_err().message,
+            "mode (value reference 2) is an Integer variable: use fmi2SetInteger"
+        );
+        let e = TABLE.check(&[1], ValueType::Real, Access::Set, Phase::Instantiated);
+        assert!(e.unwrap_err().message.contains("y is an output"));
+        let e = TABLE.check(&[2], ValueType::Integer, Access::Set, Phase::Running);
+        assert!(e.unwrap_err().message.contains("mode is a fixed parameter"));
+        TABLE
+            .check(&[2], ValueType::Integer, Access::Set, Phase::Initialization)
+            .unwrap();
+        let e = TABLE.none_of_type(&[0], ValueType::Boolean, Access::Get);
+        assert!(e.unwrap_err().message.ends_with("use fmi2GetReal"));
+        TABLE.none_of_type(&[], ValueType::String, Access::Set).unwrap();
+    }
+
+    #[test]
+    fn values_are_refused_with_the_range_and_the_value_kept() {
+        let e = TABLE.rejected_real(&ROWS[0], -1.0, 1.0);
+        assert_eq!(e.message, "u = -1.0 m rejected: outside [0.0, inf]; u keeps 1.0");
+        let e = TABLE.rejected_real(&ROWS[0], f64::NAN, 1.0);
+        assert!(e.message.contains("must be finite"));
+        let e = TABLE.not_a_code(&ROWS[2], 3);
+        assert_eq!(e.message, "mode = 3 rejected: not a code of Mode (1 = a, 2 = b)");
+        assert!(CODES[0].has(2) && !CODES[0].has(0) && !CODES[0].has(3));
+        assert_eq!(
+            TABLE.full_description(&ROWS[2]),
+            "the mode. Codes: 1 = a: first; 2 = b: second"
+        );
+    }
+}
