@@ -148,7 +148,12 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
     interfaces::<M>(&mut w, model_identifier);
 
     open(&mut w, "UnitDefinitions", &[]);
-    let used = |name: &str| table.variables.iter().any(|v| v.real().is_some_and(|r| r.unit == name));
+    let used = |name: &str| {
+        table
+            .variables
+            .iter()
+            .any(|v| v.real().is_some_and(|r| r.unit == name))
+    };
     for u in UNITS.iter().filter(|u| used(u.name)) {
         unit_element(&mut w, u, "", true);
     }

@@ -104,52 +104,6 @@ impl StateSet {
     }
 }
 
-/// The FMI 2.0 functions that take an instance, in the order of [`FUNCTIONS`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Function {
-    SetDebugLogging,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFMUstate,
-    SetFMUstate,
-    FreeFMUstate,
-    SerializedFMUstateSize,
-    SerializeFMUstate,
-    DeSerializeFMUstate,
-    GetDirectionalDerivative,
-    EnterEventMode,
-    NewDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetDerivatives,
-    GetNominalsOfContinuousStates,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
-}
-
 /// What the standard says of one function.
 #[derive(Debug, Clone, Copy)]
 pub struct FunctionFacts {
@@ -164,20 +118,6 @@ pub struct FunctionFacts {
 
 use InterfaceType::{CoSimulation as CS, ModelExchange as ME};
 use ModelState::*;
-
-const fn facts(
-    function: Function,
-    name: &'static str,
-    interface: Option<InterfaceType>,
-    allowed: StateSet,
-) -> FunctionFacts {
-    FunctionFacts {
-        function,
-        name,
-        interface,
-        allowed,
-    }
-}
 
 const ANY_LIVE: StateSet = StateSet::of(&[
     Instantiated,
@@ -217,168 +157,81 @@ const ME_EVALUATION: StateSet = StateSet::of(&[
     Error,
 ]);
 const CS_RESULTS: StateSet = StateSet::of(&[StepComplete, StepFailed, Terminated]);
+const ONLY_INSTANTIATED: StateSet = StateSet::of(&[Instantiated]);
+const EVENT_OR_CONTINUOUS: StateSet = StateSet::of(&[EventMode, ContinuousTimeMode]);
+const EVENT: StateSet = StateSet::of(&[EventMode]);
+const CONTINUOUS: StateSet = StateSet::of(&[ContinuousTimeMode]);
 
-/// Every function, once: the FMI 2.0 state tables of Model Exchange and
-/// Co-Simulation, merged (a state belongs to one interface only).
-/// `FreeInstance` is also accepted in `Fatal`, so that an importer can always
-/// release the memory.
-pub const FUNCTIONS: [FunctionFacts; 41] = {
-    use Function::*;
-    [
-        facts(SetDebugLogging, "fmi2SetDebugLogging", None, ANY_LIVE),
-        facts(
-            FreeInstance,
-            "fmi2FreeInstance",
-            None,
-            ANY_LIVE.with(StateSet::of(&[Fatal])),
-        ),
-        facts(
-            SetupExperiment,
-            "fmi2SetupExperiment",
-            None,
-            StateSet::of(&[Instantiated]),
-        ),
-        facts(
-            EnterInitializationMode,
-            "fmi2EnterInitializationMode",
-            None,
-            StateSet::of(&[Instantiated]),
-        ),
-        facts(
-            ExitInitializationMode,
-            "fmi2ExitInitializationMode",
-            None,
-            StateSet::of(&[InitializationMode]),
-        ),
-        facts(Terminate, "fmi2Terminate", None, STEPPING_OR_FAILED),
-        facts(Reset, "fmi2Reset", None, ANY_LIVE),
-        facts(GetReal, "fmi2GetReal", None, AFTER_INSTANTIATED),
-        facts(GetInteger, "fmi2GetInteger", None, AFTER_INSTANTIATED),
-        facts(GetBoolean, "fmi2GetBoolean", None, AFTER_INSTANTIATED),
-        facts(GetString, "fmi2GetString", None, AFTER_INSTANTIATED),
-        facts(SetReal, "fmi2SetReal", None, SET_REAL),
-        facts(SetInteger, "fmi2SetInteger", None, SET_DISCRETE),
-        facts(SetBoolean, "fmi2SetBoolean", None, SET_DISCRETE),
-        facts(SetString, "fmi2SetString", None, SET_DISCRETE),
-        facts(GetFMUstate, "fmi2GetFMUstate", None, ANY_LIVE),
-        facts(SetFMUstate, "fmi2SetFMUstate", None, ANY_LIVE),
-        facts(FreeFMUstate, "fmi2FreeFMUstate", None, ANY_LIVE),
-        facts(
-            SerializedFMUstateSize,
-            "fmi2SerializedFMUstateSize",
-            None,
-            ANY_LIVE,
-        ),
-        facts(SerializeFMUstate, "fmi2SerializeFMUstate", None, ANY_LIVE),
-        facts(
-            DeSerializeFMUstate,
-            "fmi2DeSerializeFMUstate",
-            None,
-            ANY_LIVE,
-        ),
-        facts(
-            GetDirectionalDerivative,
-            "fmi2GetDirectionalDerivative",
-            None,
-            AFTER_INSTANTIATED,
-        ),
-        facts(
-            EnterEventMode,
-            "fmi2EnterEventMode",
-            Some(ME),
-            StateSet::of(&[EventMode, ContinuousTimeMode]),
-        ),
-        facts(
-            NewDiscreteStates,
-            "fmi2NewDiscreteStates",
-            Some(ME),
-            StateSet::of(&[EventMode]),
-        ),
-        facts(
-            EnterContinuousTimeMode,
-            "fmi2EnterContinuousTimeMode",
-            Some(ME),
-            StateSet::of(&[EventMode]),
-        ),
-        facts(
-            CompletedIntegratorStep,
-            "fmi2CompletedIntegratorStep",
-            Some(ME),
-            StateSet::of(&[ContinuousTimeMode]),
-        ),
-        facts(
-            SetTime,
-            "fmi2SetTime",
-            Some(ME),
-            StateSet::of(&[EventMode, ContinuousTimeMode]),
-        ),
-        facts(
-            SetContinuousStates,
-            "fmi2SetContinuousStates",
-            Some(ME),
-            StateSet::of(&[ContinuousTimeMode]),
-        ),
-        facts(
-            GetEventIndicators,
-            "fmi2GetEventIndicators",
-            Some(ME),
-            ME_EVALUATION,
-        ),
-        facts(
-            GetContinuousStates,
-            "fmi2GetContinuousStates",
-            Some(ME),
-            ME_EVALUATION,
-        ),
-        facts(
-            GetDerivatives,
-            "fmi2GetDerivatives",
-            Some(ME),
-            ME_EVALUATION,
-        ),
-        facts(
-            GetNominalsOfContinuousStates,
-            "fmi2GetNominalsOfContinuousStates",
-            Some(ME),
-            ME_EVALUATION.with(StateSet::of(&[Instantiated])),
-        ),
-        facts(
-            SetRealInputDerivatives,
-            "fmi2SetRealInputDerivatives",
-            Some(CS),
-            StateSet::of(&[Instantiated, InitializationMode, StepComplete]),
-        ),
-        facts(
-            GetRealOutputDerivatives,
-            "fmi2GetRealOutputDerivatives",
-            Some(CS),
-            StateSet::of(&[StepComplete, StepFailed, Terminated, Error]),
-        ),
-        facts(
-            DoStep,
-            "fmi2DoStep",
-            Some(CS),
-            StateSet::of(&[StepComplete]),
-        ),
-        // Steps are never asynchronous here: there is no step in progress to cancel.
-        facts(CancelStep, "fmi2CancelStep", Some(CS), StateSet::NONE),
-        facts(GetStatus, "fmi2GetStatus", Some(CS), CS_RESULTS),
-        facts(GetRealStatus, "fmi2GetRealStatus", Some(CS), CS_RESULTS),
-        facts(
-            GetIntegerStatus,
-            "fmi2GetIntegerStatus",
-            Some(CS),
-            CS_RESULTS,
-        ),
-        facts(
-            GetBooleanStatus,
-            "fmi2GetBooleanStatus",
-            Some(CS),
-            CS_RESULTS,
-        ),
-        facts(GetStringStatus, "fmi2GetStringStatus", Some(CS), CS_RESULTS),
-    ]
-};
+/// One line per function: the variant of [`Function`], its C name, its
+/// interface and the states in which the standard allows it, emitted
+/// together as the enum and the [`FUNCTIONS`] table in the same order.
+macro_rules! functions {
+    ($($variant:ident $name:literal $interface:expr, $allowed:expr;)*) => {
+        /// The FMI 2.0 functions that take an instance, in the order of [`FUNCTIONS`].
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Function {
+            $($variant,)*
+        }
+
+        /// Every function, once: the FMI 2.0 state tables of Model Exchange
+        /// and Co-Simulation, merged (a state belongs to one interface
+        /// only). `FreeInstance` is also accepted in `Fatal`, so that an
+        /// importer can always release the memory; `CancelStep` in no state,
+        /// since steps are never asynchronous here.
+        pub const FUNCTIONS: [FunctionFacts; [$(stringify!($variant)),*].len()] = [
+            $(FunctionFacts {
+                function: Function::$variant,
+                name: $name,
+                interface: $interface,
+                allowed: $allowed,
+            },)*
+        ];
+    };
+}
+
+functions! {
+    SetDebugLogging "fmi2SetDebugLogging" None, ANY_LIVE;
+    FreeInstance "fmi2FreeInstance" None, ANY_LIVE.with(StateSet::of(&[Fatal]));
+    SetupExperiment "fmi2SetupExperiment" None, ONLY_INSTANTIATED;
+    EnterInitializationMode "fmi2EnterInitializationMode" None, ONLY_INSTANTIATED;
+    ExitInitializationMode "fmi2ExitInitializationMode" None, StateSet::of(&[InitializationMode]);
+    Terminate "fmi2Terminate" None, STEPPING_OR_FAILED;
+    Reset "fmi2Reset" None, ANY_LIVE;
+    GetReal "fmi2GetReal" None, AFTER_INSTANTIATED;
+    GetInteger "fmi2GetInteger" None, AFTER_INSTANTIATED;
+    GetBoolean "fmi2GetBoolean" None, AFTER_INSTANTIATED;
+    GetString "fmi2GetString" None, AFTER_INSTANTIATED;
+    SetReal "fmi2SetReal" None, SET_REAL;
+    SetInteger "fmi2SetInteger" None, SET_DISCRETE;
+    SetBoolean "fmi2SetBoolean" None, SET_DISCRETE;
+    SetString "fmi2SetString" None, SET_DISCRETE;
+    GetFMUstate "fmi2GetFMUstate" None, ANY_LIVE;
+    SetFMUstate "fmi2SetFMUstate" None, ANY_LIVE;
+    FreeFMUstate "fmi2FreeFMUstate" None, ANY_LIVE;
+    SerializedFMUstateSize "fmi2SerializedFMUstateSize" None, ANY_LIVE;
+    SerializeFMUstate "fmi2SerializeFMUstate" None, ANY_LIVE;
+    DeSerializeFMUstate "fmi2DeSerializeFMUstate" None, ANY_LIVE;
+    GetDirectionalDerivative "fmi2GetDirectionalDerivative" None, AFTER_INSTANTIATED;
+    EnterEventMode "fmi2EnterEventMode" Some(ME), EVENT_OR_CONTINUOUS;
+    NewDiscreteStates "fmi2NewDiscreteStates" Some(ME), EVENT;
+    EnterContinuousTimeMode "fmi2EnterContinuousTimeMode" Some(ME), EVENT;
+    CompletedIntegratorStep "fmi2CompletedIntegratorStep" Some(ME), CONTINUOUS;
+    SetTime "fmi2SetTime" Some(ME), EVENT_OR_CONTINUOUS;
+    SetContinuousStates "fmi2SetContinuousStates" Some(ME), CONTINUOUS;
+    GetEventIndicators "fmi2GetEventIndicators" Some(ME), ME_EVALUATION;
+    GetContinuousStates "fmi2GetContinuousStates" Some(ME), ME_EVALUATION;
+    GetDerivatives "fmi2GetDerivatives" Some(ME), ME_EVALUATION;
+    GetNominalsOfContinuousStates "fmi2GetNominalsOfContinuousStates" Some(ME), ME_EVALUATION.with(ONLY_INSTANTIATED);
+    SetRealInputDerivatives "fmi2SetRealInputDerivatives" Some(CS), StateSet::of(&[Instantiated, InitializationMode, StepComplete]);
+    GetRealOutputDerivatives "fmi2GetRealOutputDerivatives" Some(CS), StateSet::of(&[StepComplete, StepFailed, Terminated, Error]);
+    DoStep "fmi2DoStep" Some(CS), StateSet::of(&[StepComplete]);
+    CancelStep "fmi2CancelStep" Some(CS), StateSet::NONE;
+    GetStatus "fmi2GetStatus" Some(CS), CS_RESULTS;
+    GetRealStatus "fmi2GetRealStatus" Some(CS), CS_RESULTS;
+    GetIntegerStatus "fmi2GetIntegerStatus" Some(CS), CS_RESULTS;
+    GetBooleanStatus "fmi2GetBooleanStatus" Some(CS), CS_RESULTS;
+    GetStringStatus "fmi2GetStringStatus" Some(CS), CS_RESULTS;
+}
 
 impl Function {
     /// The standard's facts of this function.

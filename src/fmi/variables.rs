@@ -115,7 +115,10 @@ pub enum Kind {
     Real(RealAttributes),
     /// A choice parameter (an FMI Integer) with its codes (index into the
     /// table's [`VariableTable::choices`]) and start code.
-    Choice { type_index: usize, start: i32 },
+    Choice {
+        type_index: usize,
+        start: i32,
+    },
 }
 
 /// One scalar variable of a model.
@@ -295,7 +298,13 @@ impl VariableTable {
     /// The general check of a get or set of `ty`: every value reference is
     /// a variable of that type and, for a set, settable in `phase`. The
     /// first that is not is refused.
-    pub fn check(&self, vrs: &[u32], ty: ValueType, access: Access, phase: Phase) -> Result<(), Failure> {
+    pub fn check(
+        &self,
+        vrs: &[u32],
+        ty: ValueType,
+        access: Access,
+        phase: Phase,
+    ) -> Result<(), Failure> {
         for &vr in vrs {
             let v = self.variable(vr)?;
             if v.value_type() != ty {
@@ -423,7 +432,11 @@ mod tests {
     #[test]
     fn the_refusals_name_the_variable_and_what_to_use() {
         let e = TABLE.check(&[0, 9], ValueType::Real, Access::Get, Phase::Running);
-        assert!(e.unwrap_err().message.contains("unknown value reference 9 (this FMU has value references 0 to 2)"));
+        assert!(
+            e.unwrap_err()
+                .message
+                .contains("unknown value reference 9 (this FMU has value references 0 to 2)")
+        );
         let e = TABLE.check(&[2], ValueType::Real, Access::Set, Phase::Running);
         assert_eq!(
             e.unwrap_err().message,
@@ -438,17 +451,25 @@ mod tests {
             .unwrap();
         let e = TABLE.none_of_type(&[0], ValueType::Boolean, Access::Get);
         assert!(e.unwrap_err().message.ends_with("use fmi2GetReal"));
-        TABLE.none_of_type(&[], ValueType::String, Access::Set).unwrap();
+        TABLE
+            .none_of_type(&[], ValueType::String, Access::Set)
+            .unwrap();
     }
 
     #[test]
     fn values_are_refused_with_the_range_and_the_value_kept() {
         let e = TABLE.rejected_real(&ROWS[0], -1.0, 1.0);
-        assert_eq!(e.message, "u = -1.0 m rejected: outside [0.0, inf]; u keeps 1.0");
+        assert_eq!(
+            e.message,
+            "u = -1.0 m rejected: outside [0.0, inf]; u keeps 1.0"
+        );
         let e = TABLE.rejected_real(&ROWS[0], f64::NAN, 1.0);
         assert!(e.message.contains("must be finite"));
         let e = TABLE.not_a_code(&ROWS[2], 3);
-        assert_eq!(e.message, "mode = 3 rejected: not a code of Mode (1 = a, 2 = b)");
+        assert_eq!(
+            e.message,
+            "mode = 3 rejected: not a code of Mode (1 = a, 2 = b)"
+        );
         assert!(CODES[0].has(2) && !CODES[0].has(0) && !CODES[0].has(3));
         assert_eq!(
             TABLE.full_description(&ROWS[2]),

@@ -102,9 +102,6 @@ impl PartialEq for CallShape {
     }
 }
 
-/// What fmi2GetReal reads where no output was asked for.
-static NOT_COMPUTED: [f64; crate::Outputs::COUNT] = [f64::NAN; crate::Outputs::COUNT];
-
 /// A read or write of a value reference that is not a variable of the
 /// type: the layer's words.
 #[cold]
@@ -149,18 +146,14 @@ impl Knee {
             self.refresh_params_for_initialization()?;
         }
         let x = self.effective_inputs();
-        self.outputs = Some(self.evaluate(&x).to_array());
+        self.outputs.0 = self.evaluate(&x).to_array();
         Ok(())
     }
 
     #[inline(always)]
-    pub(super) fn read_reals(
-        &mut self,
-        vrs: &[u32],
-        values: &mut [f64],
-    ) -> CallResult {
+    pub(super) fn read_reals(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
         // The layer has brought the outputs up to date if the call asks for one.
-        let outputs = self.outputs.as_ref().unwrap_or(&NOT_COMPUTED);
+        let outputs = &self.outputs.0;
         // One pass. On an error the importer's array may be partly written
         // (the standard leaves it undefined); the instance never changes.
         // Inputs and parameters are always finite, so only outputs can fail
@@ -190,12 +183,7 @@ impl Knee {
     /// warning elsewhere (`Failure::as_returned_by`).
     #[cold]
     #[inline(never)]
-    pub(super) fn non_finite_read(
-        &self,
-        what: &str,
-        vrs: &[u32],
-        values: &[f64],
-    ) -> Failure {
+    pub(super) fn non_finite_read(&self, what: &str, vrs: &[u32], values: &[f64]) -> Failure {
         let (vr, value) = vrs
             .iter()
             .zip(values)

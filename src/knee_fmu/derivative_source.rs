@@ -5,10 +5,10 @@
 //! the chain rule of the Jacobian both follow from here.
 
 use super::Knee;
+use super::variables::{CHOICES, DERIVATIVE_SOURCE, DerivativeSource};
 use crate::fmi::instance::InterfaceType;
 use crate::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
 use crate::model::{Inputs, Outputs};
-use super::variables::{CHOICES, DERIVATIVE_SOURCE, DerivativeSource};
 use nalgebra::SMatrix;
 
 /// The inputs that carry a derivative of another: (θ, ω, α) per segment.

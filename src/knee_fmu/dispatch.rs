@@ -128,8 +128,7 @@ const fn real_setters(
 }
 
 /// [`RealSetters`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]).
-pub static REAL_SETTERS: [RealSetters; 2] =
-    [real_setters(&ROWS, true), real_setters(&ROWS, false)];
+pub static REAL_SETTERS: [RealSetters; 2] = [real_setters(&ROWS, true), real_setters(&ROWS, false)];
 
 /// The inputs' value references and accepted ranges in [`Inputs::NAMES`]
 /// order, for the usual fmi2SetReal call that sets all inputs at once.
@@ -173,7 +172,6 @@ impl InputBlock {
 
 /// [`InputBlock`] of this FMU.
 pub static INPUT_BLOCK: InputBlock = input_block(&ROWS);
-
 
 #[cfg(test)]
 mod tests {
@@ -228,5 +226,4 @@ mod tests {
             );
         }
     }
-
 }

@@ -71,9 +71,22 @@ pub struct Knee {
     coefficients: Coefficients,
     /// Outputs of the inputs when they were last computed (whether they
     /// are current is the FMI layer's dirty flag).
-    outputs: Option<[f64; Outputs::COUNT]>,
+    outputs: OutputCache,
     /// The last fmi2SetReal call, for the next (a cache, not state).
     call_shape: access::CallShape,
+}
+
+/// The outputs as last computed: a cache of what the inputs and parameters
+/// determine, read only when the layer's dirty flag says it is current.
+#[derive(Debug, Clone, Copy)]
+struct OutputCache([f64; Outputs::COUNT]);
+
+/// A cache: two knees with the same state are equal whatever they computed
+/// last (the outputs may be NaN outside the model's domain).
+impl PartialEq for OutputCache {
+    fn eq(&self, _: &OutputCache) -> bool {
+        true
+    }
 }
 
 impl Knee {
@@ -167,7 +180,7 @@ impl Knee {
             history: History::default(),
             params: Params::default(),
             coefficients: Params::default().coefficients(),
-            outputs: None,
+            outputs: OutputCache([f64::NAN; Outputs::COUNT]),
             call_shape: access::CallShape::EMPTY,
         }
     }
@@ -209,7 +222,9 @@ impl Model for Knee {
     fn exit_initialization(&mut self, ctx: &Context) -> CallResult<()> {
         let params = self.stored_params();
         params.validate().map_err(|e| {
-            Failure::error(format!("{e}; still in initialization mode, set a valid value and call again"))
+            Failure::error(format!(
+                "{e}; still in initialization mode, set a valid value and call again"
+            ))
         })?;
         // fmi2SetInteger refuses the Co-Simulation-only sources in Model Exchange.
         debug_assert!(

@@ -5,9 +5,9 @@
 //! interface's derivative sources), and the parameters fit together after
 //! initialization.
 
-use super::{History, Knee, derivative_source};
 use super::dispatch::{self, REAL_SETTERS};
 use super::variables::{CHOICE_COUNT, Storage, VARIABLES};
+use super::{History, Knee, derivative_source};
 use crate::fmi::instance::InterfaceType;
 use crate::fmi::model::{Context, Phase};
 use crate::fmi::saved_state::{FieldIo, Payload};

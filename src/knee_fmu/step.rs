@@ -54,7 +54,7 @@ impl Knee {
             if !all_finite(&out) {
                 return Err(self.non_finite_step(&self.effective_inputs()));
             }
-            self.outputs = Some(out);
+            self.outputs.0 = out;
             return Ok(Status::Ok);
         }
         self.step_extrapolating(h, end)
@@ -107,7 +107,7 @@ impl Knee {
         self.inputs = inputs;
         self.set_input_derivatives(derivatives);
         self.history = history;
-        self.outputs = Some(out);
+        self.outputs.0 = out;
         Ok(Status::Ok)
     }
 

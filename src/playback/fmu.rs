@@ -105,8 +105,9 @@ impl Model for GaitPlayback {
     fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
         let mut chosen = self.interpolation;
         for &code in &values[..vrs.len()] {
-            chosen = Interpolation::from_code(code)
-                .ok_or_else(|| TABLE.not_a_code(&table::VARIABLES[INTERPOLATION_VR as usize], code))?;
+            chosen = Interpolation::from_code(code).ok_or_else(|| {
+                TABLE.not_a_code(&table::VARIABLES[INTERPOLATION_VR as usize], code)
+            })?;
         }
         self.interpolation = chosen;
         Ok(Status::Ok)

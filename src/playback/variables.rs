@@ -121,18 +121,54 @@ const fn knee_input_index(i: usize) -> usize {
 
 /// GaitPlayback's variables; the value reference is the index.
 pub static VARIABLES: [Variable; 13] = [
-    played(THETA1, "Played from the record: Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip"),
-    played(THETA2, "Played from the record: Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee"),
-    played(OMEGA1, "Played from the record: Thigh angular velocity d(theta1)/dt"),
-    played(OMEGA2, "Played from the record: Shank angular velocity d(theta2)/dt"),
-    played(ALPHA1, "Played from the record: Thigh angular acceleration d2(theta1)/dt2"),
-    played(ALPHA2, "Played from the record: Shank angular acceleration d2(theta2)/dt2"),
-    played(HIP_AX, "Played from the record: Horizontal (forward) acceleration of the hip joint"),
-    played(HIP_AY, "Played from the record: Vertical (upward) acceleration of the hip joint"),
-    played(F1, "Played from the record: Horizontal ground reaction force on the foot, positive forward"),
-    played(F2, "Played from the record: Vertical ground reaction force on the foot, positive upward"),
-    played(COP_DX, "Played from the record: Horizontal distance from the knee joint centre to where the ground reaction force acts (+ forward), used when grf_point = inputs"),
-    played(COP_DY, "Played from the record: Vertical distance from the knee joint centre to where the ground reaction force acts (+ up; negative below the knee), used when grf_point = inputs"),
+    played(
+        THETA1,
+        "Played from the record: Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
+    ),
+    played(
+        THETA2,
+        "Played from the record: Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee",
+    ),
+    played(
+        OMEGA1,
+        "Played from the record: Thigh angular velocity d(theta1)/dt",
+    ),
+    played(
+        OMEGA2,
+        "Played from the record: Shank angular velocity d(theta2)/dt",
+    ),
+    played(
+        ALPHA1,
+        "Played from the record: Thigh angular acceleration d2(theta1)/dt2",
+    ),
+    played(
+        ALPHA2,
+        "Played from the record: Shank angular acceleration d2(theta2)/dt2",
+    ),
+    played(
+        HIP_AX,
+        "Played from the record: Horizontal (forward) acceleration of the hip joint",
+    ),
+    played(
+        HIP_AY,
+        "Played from the record: Vertical (upward) acceleration of the hip joint",
+    ),
+    played(
+        F1,
+        "Played from the record: Horizontal ground reaction force on the foot, positive forward",
+    ),
+    played(
+        F2,
+        "Played from the record: Vertical ground reaction force on the foot, positive upward",
+    ),
+    played(
+        COP_DX,
+        "Played from the record: Horizontal distance from the knee joint centre to where the ground reaction force acts (+ forward), used when grf_point = inputs",
+    ),
+    played(
+        COP_DY,
+        "Played from the record: Vertical distance from the knee joint centre to where the ground reaction force acts (+ up; negative below the knee), used when grf_point = inputs",
+    ),
     Variable {
         name: "interpolation",
         description: "How the outputs are made between the record's samples",

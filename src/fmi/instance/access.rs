@@ -67,9 +67,9 @@ impl<M: Model> Instance<M> {
             .model
             .set_real(ctx, vrs, values)
             .map_err(|e| e.in_call(f))?;
-        if !vrs.is_empty() {
-            self.outputs_changed();
-        }
+        // Also after an empty call: a branch less on the step path, and
+        // one evaluation more at worst.
+        self.outputs_changed();
         Ok(status)
     }
 
@@ -146,9 +146,15 @@ mod tests {
             "fmi2GetInteger: u (value reference 0) is a Real variable: use fmi2GetReal"
         );
         let e = i.get_real(&[7], &mut [0.0]).unwrap_err();
-        assert!(e.message.starts_with("fmi2GetReal: unknown value reference 7"));
+        assert!(
+            e.message
+                .starts_with("fmi2GetReal: unknown value reference 7")
+        );
         let e = i.access_other(Function::SetBoolean, &[0]).unwrap_err();
-        assert!(e.message.starts_with("fmi2SetBoolean: u (value reference 0)"));
+        assert!(
+            e.message
+                .starts_with("fmi2SetBoolean: u (value reference 0)")
+        );
         i.access_other(Function::GetString, &[]).unwrap();
     }
 

@@ -324,7 +324,11 @@ mod tests {
         let failure = i
             .set_real_input_derivatives(&[1], &[1], &[1.0])
             .unwrap_err();
-        assert!(failure.message.contains("y (value reference 1) is not an input"));
+        assert!(
+            failure
+                .message
+                .contains("y (value reference 1) is not an input")
+        );
     }
 
     #[test]
