@@ -3,7 +3,7 @@
 //! `build-fmu` runs on the packaged binary and by the benchmarks (which call
 //! the stored function pointers directly, as a master's inner loop does).
 //! (Importer-side `unsafe`: calling a C library; the FMU's own `unsafe` is
-//! confined to `src/fmi/exports.rs`.)
+//! confined to `fmu/exports/`.)
 #![allow(unsafe_code)]
 
 use anyhow::{Context, Result, bail};

@@ -22,6 +22,9 @@ struct Args {
     /// Only check that the committed files in modelDescription/ are up to date.
     #[arg(long)]
     check: bool,
+    /// Only write the generated files of modelDescription/ (no build).
+    #[arg(long, conflicts_with = "check")]
+    generate: bool,
     /// Skip the demo run of the packaged FMU.
     #[arg(long)]
     no_demo: bool,
@@ -75,19 +78,7 @@ fn main() -> std::process::ExitCode {
 
 fn build(args: Args) -> Result<()> {
     let root = repository_root();
-    let mut stale = Vec::new();
-    for (path, contents) in generated_files(&root)? {
-        let full = root.join(&path);
-        let current = std::fs::read_to_string(&full).unwrap_or_default();
-        if current != contents {
-            stale.push(path.clone());
-            if !args.check {
-                std::fs::create_dir_all(full.parent().expect("a file in a folder"))?;
-                std::fs::write(&full, &contents)?;
-                println!("updated   {}", path.display());
-            }
-        }
-    }
+    let stale = update_generated_files(&root, !args.check)?;
     if args.check {
         if !stale.is_empty() {
             bail!("stale generated files (run `cargo run --release -p build-fmu`): {stale:?}");
@@ -95,14 +86,15 @@ fn build(args: Args) -> Result<()> {
         println!("generated files are up to date");
         return Ok(());
     }
-
+    if args.generate {
+        return Ok(());
+    }
     let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
-    let mut entries = vec![Entry {
+    let mut knee_entries = vec![Entry {
         path: "modelDescription.xml".into(),
         contents: read("modelDescription/modelDescription.xml")?,
         executable: false,
     }];
-    let mut built = Vec::new();
     let mut playback_entries = vec![
         Entry {
             path: "modelDescription.xml".into(),
@@ -115,14 +107,82 @@ fn build(args: Args) -> Result<()> {
             executable: false,
         },
     ];
-    for name in &args.platforms {
+    let built = build_binaries(
+        &root,
+        &args.platforms,
+        &mut knee_entries,
+        &mut playback_entries,
+    )?;
+    knee_entries.push(Entry {
+        path: "documentation/index.html".into(),
+        contents: read("modelDescription/documentation/index.html")?,
+        executable: false,
+    });
+    let fmu = args.output.unwrap_or_else(|| {
+        cargo::target_dir(&root)
+            .join("fmu")
+            .join(format!("{MODEL_IDENTIFIER}.fmu"))
+    });
+    write_fmu(&fmu, &knee_entries)?;
+    let playback = fmu.with_file_name(format!("{PLAYBACK}.fmu"));
+    write_fmu(&playback, &playback_entries)?;
+    println!(
+        "built     {} ({} kB; FMI 2.0 CS; binaries: {}; record: Winter's, resources/{RECORD_FILE})",
+        playback.display(),
+        std::fs::metadata(&playback)?.len() / 1024,
+        built.join(", ")
+    );
+    package_ssp(&root, &fmu, &playback)?;
+    let size = std::fs::metadata(&fmu)?.len();
+    println!(
+        "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
+        fmu.display(),
+        size / 1024,
+        built.join(", ")
+    );
+    println!("GUID      {}", variables::guid());
+    if !args.no_demo && built.contains(&"linux64") {
+        demo(&fmu)?;
+    }
+    Ok(())
+}
+
+/// Writes the generated files that differ from the committed ones (when
+/// `write`); returns their paths.
+fn update_generated_files(root: &Path, write: bool) -> Result<Vec<PathBuf>> {
+    let mut stale = Vec::new();
+    for (path, contents) in generated_files(root)? {
+        let full = root.join(&path);
+        let current = std::fs::read_to_string(&full).unwrap_or_default();
+        if current != contents {
+            if write {
+                std::fs::create_dir_all(full.parent().expect("a file in a folder"))?;
+                std::fs::write(&full, &contents)?;
+                println!("updated   {}", path.display());
+            }
+            stale.push(path);
+        }
+    }
+    Ok(stale)
+}
+
+/// Builds both FMUs' libraries for each platform whose toolchain is here
+/// or can be installed, into their entries; returns the platforms built.
+fn build_binaries(
+    root: &Path,
+    platforms: &[String],
+    knee_entries: &mut Vec<Entry>,
+    playback_entries: &mut Vec<Entry>,
+) -> Result<Vec<&'static str>> {
+    let mut built = Vec::new();
+    for name in platforms {
         let Some(platform) = toolchain::platform(name) else {
             bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
         };
         let linker = match toolchain::ensure_platform_toolchain(
             &mut Host,
             platform,
-            &cargo::target_dir(&root),
+            &cargo::target_dir(root),
         ) {
             Ok(linker) => linker,
             Err(why) => {
@@ -133,49 +193,31 @@ fn build(args: Args) -> Result<()> {
                 continue;
             }
         };
-        entries.push(Entry {
-            path: format!(
-                "binaries/{}/{}",
-                platform.folder,
-                platform.packaged(KNEE_FMU.model_identifier)
-            ),
-            contents: build_platform(&root, platform, &KNEE_FMU, &linker)?,
-            executable: true,
-        });
-        playback_entries.push(Entry {
-            path: format!(
-                "binaries/{}/{}",
-                platform.folder,
-                platform.packaged(PLAYBACK_FMU.model_identifier)
-            ),
-            contents: build_platform(&root, platform, &PLAYBACK_FMU, &linker)?,
-            executable: true,
-        });
+        for (entries, fmu) in [
+            (&mut *knee_entries, &KNEE_FMU),
+            (&mut *playback_entries, &PLAYBACK_FMU),
+        ] {
+            entries.push(Entry {
+                path: format!(
+                    "binaries/{}/{}",
+                    platform.folder,
+                    platform.packaged(fmu.model_identifier)
+                ),
+                contents: build_platform(root, platform, fmu, &linker)?,
+                executable: true,
+            });
+        }
         built.push(platform.folder);
     }
     if built.is_empty() {
         bail!("no platform was built");
     }
-    entries.push(Entry {
-        path: "documentation/index.html".into(),
-        contents: read("modelDescription/documentation/index.html")?,
-        executable: false,
-    });
-    let fmu = args.output.unwrap_or_else(|| {
-        cargo::target_dir(&root)
-            .join("fmu")
-            .join(format!("{MODEL_IDENTIFIER}.fmu"))
-    });
-    write_fmu(&fmu, &entries)?;
-    let playback = fmu.with_file_name(format!("{PLAYBACK}.fmu"));
-    write_fmu(&playback, &playback_entries)?;
-    println!(
-        "built     {} ({} kB; FMI 2.0 CS; binaries: {}; record: Winter's, resources/{RECORD_FILE})",
-        playback.display(),
-        std::fs::metadata(&playback)?.len() / 1024,
-        built.join(", ")
-    );
-    // The system model: both FMUs, the structure, the parameter sets.
+    Ok(built)
+}
+
+/// The system model: both FMUs, the structure, the parameter sets.
+fn package_ssp(root: &Path, fmu: &Path, playback: &Path) -> Result<()> {
+    let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
     let ssp = fmu.with_extension("ssp");
     let mut ssp_entries = vec![Entry {
         path: "SystemStructure.ssd".into(),
@@ -183,8 +225,8 @@ fn build(args: Args) -> Result<()> {
         executable: false,
     }];
     for (name, file) in [
-        ("TransfemoralKnee.fmu", &fmu),
-        ("GaitPlayback.fmu", &playback),
+        ("TransfemoralKnee.fmu", fmu),
+        ("GaitPlayback.fmu", playback),
     ] {
         ssp_entries.push(Entry {
             path: format!("resources/{name}"),
@@ -192,7 +234,7 @@ fn build(args: Args) -> Result<()> {
             executable: false,
         });
     }
-    for set in build_fmu::ssp::parameter_sets(&root)? {
+    for set in build_fmu::ssp::parameter_sets(root)? {
         let path = format!("resources/{}.ssv", set.name);
         ssp_entries.push(Entry {
             contents: read(&format!("modelDescription/ssp/{path}"))?,
@@ -206,17 +248,6 @@ fn build(args: Args) -> Result<()> {
         ssp.display(),
         ssp_entries.len() - 3
     );
-    let size = std::fs::metadata(&fmu)?.len();
-    println!(
-        "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
-        fmu.display(),
-        size / 1024,
-        built.join(", ")
-    );
-    println!("GUID      {}", variables::guid());
-    if !args.no_demo && built.contains(&"linux64") {
-        demo(&fmu)?;
-    }
     Ok(())
 }
 

@@ -3,7 +3,7 @@
 //! directional derivatives and logging, for any model that implements
 //! [`model::Model`]. It knows no model, and exports no C function: each FMU
 //! crate (`fmu/knee`, `fmu/gait-playback`) compiles the exports
-//! (`fmu/exports.rs`) for its one model.
+//! (`fmu/exports/`) for its one model.
 //!
 //! | module | what | `unsafe` |
 //! |---|---|---|

@@ -1,10 +1,10 @@
 //! TransfemoralKnee.fmu's shared library: the FMI 2.0 C functions
-//! (`fmu/exports.rs`, shared by every FMU crate) for the knee model.
+//! (`fmu/exports/`, shared by every FMU crate) for the knee model.
 
 /// The model this library exports.
 pub type ExportedModel = transfemoral_knee::knee_fmu::Knee;
 
-#[path = "../../exports.rs"]
+#[path = "../../exports/mod.rs"]
 mod exports;
 
 pub use exports::*;

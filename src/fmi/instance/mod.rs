@@ -57,7 +57,7 @@ pub fn time_tolerance(a: f64, b: f64) -> f64 {
 /// ([`crate::fmi::model::Capabilities::model_exchange`]).
 pub fn interface_refusal<M: Model>(interface: InterfaceType) -> Option<String> {
     (interface == InterfaceType::ModelExchange && !M::CAPABILITIES.model_exchange).then(|| {
-        "fmi2Instantiate: fmuType = fmi2ModelExchange, but this FMU is Co-Simulation only (its modelDescription.xml has no <ModelExchange> element): instantiate it as fmi2CoSimulation".to_string()
+        "fmuType = fmi2ModelExchange, but this FMU is Co-Simulation only (its modelDescription.xml has no <ModelExchange> element): instantiate it as fmi2CoSimulation".to_string()
     })
 }
 
@@ -80,6 +80,77 @@ pub struct Instance<M: Model> {
     /// Status of the last fmi2DoStep.
     last_step: Status,
     model: M,
+}
+
+/// What the importer passes to fmi2Instantiate, as read from its pointers
+/// (None for a NULL string).
+pub struct Instantiation<'a> {
+    pub name: Option<&'a str>,
+    pub fmu_type: i32,
+    pub guid: Option<&'a str>,
+    pub resource_location: Option<&'a str>,
+    pub logging_on: bool,
+}
+
+impl<M: Model> Instance<M> {
+    /// fmi2Instantiate: every argument checked (a non-empty name, a known
+    /// interface the model has, this binary's GUID), the resources folder
+    /// found, the model instantiated; or None, with the reason logged
+    /// through `logger`.
+    pub fn instantiate(args: &Instantiation, mut logger: Logger) -> Option<Self> {
+        match Self::instantiated(args) {
+            Ok((name, interface, model)) => Some(Self::with_model(
+                name,
+                interface,
+                args.logging_on,
+                logger,
+                model,
+            )),
+            Err(why) => {
+                logger(
+                    Status::Error,
+                    "logStatusError",
+                    &format!("fmi2Instantiate: {why}"),
+                );
+                None
+            }
+        }
+    }
+
+    fn instantiated<'a>(args: &Instantiation<'a>) -> Result<(&'a str, InterfaceType, M), String> {
+        let name = args.name.ok_or("instanceName is NULL")?;
+        if name.trim().is_empty() {
+            return Err(format!(
+                "instanceName {name:?} is empty: FMI 2.0 requires a non-empty name, which the FMU uses in its messages"
+            ));
+        }
+        let interface = match args.fmu_type {
+            0 => InterfaceType::ModelExchange,
+            1 => InterfaceType::CoSimulation,
+            other => {
+                return Err(format!(
+                    "fmuType = {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ));
+            }
+        };
+        let guid = args.guid.ok_or("fmuGUID is NULL")?;
+        let expected = M::guid();
+        if guid != expected {
+            return Err(format!(
+                "fmuGUID {guid} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds"
+            ));
+        }
+        if let Some(why) = interface_refusal::<M>(interface) {
+            return Err(why);
+        }
+        // The resources folder (None when the importer gives no file URI;
+        // a model that needs it says so).
+        let resources = args
+            .resource_location
+            .and_then(super::resources::resource_path);
+        let model = M::instantiate(resources.as_deref())?;
+        Ok((name, interface, model))
+    }
 }
 
 impl<M: Model> Instance<M> {

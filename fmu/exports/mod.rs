@@ -15,17 +15,35 @@
 //! anything of FMI or of the model. Specification:
 //! <https://fmi-standard.org/docs/2.0.4/>.
 
+//!
+//! # Safety
+//!
+//! Every `unsafe extern "C"` function here has one contract, the FMI 2.0
+//! calling contract, stated once instead of on each: `c` comes from
+//! `fmi2Instantiate` and is not yet freed; every pointer argument is NULL
+//! or valid for its stated length (arrays) or as a NUL-terminated string;
+//! an FMU state comes from `fmi2GetFMUstate` or
+//! `fmi2DeSerializeFMUstate` of this library and is not yet freed. The
+//! helpers that turn the pointers into references ([`boundary`]) check
+//! each for NULL and the component and state pointers for this library's
+//! magic numbers, so that a violation the FMU can detect is an error, not
+//! undefined behaviour.
+
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+#![allow(clippy::missing_safety_doc)] // the contract above, once
+
+mod boundary;
+
+use boundary::*;
 
 use libc::{c_char, size_t};
 use std::ffi::{CStr, CString};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use transfemoral_knee::fmi::abi::*;
 use transfemoral_knee::fmi::instance::{
-    CallResult, Failure, Function, Instance as GenericInstance, InterfaceType, Logger, ModelState,
+    CallResult, Failure, Function, Instance as GenericInstance, Instantiation, Logger, ModelState,
     SavedState, Status,
 };
-use transfemoral_knee::fmi::model::Model;
 
 const fmi2OK: fmi2Status = Status::Ok as fmi2Status;
 const fmi2Error: fmi2Status = Status::Error as fmi2Status;
@@ -38,260 +56,6 @@ const STATE_MAGIC: u64 = 0x544b_4e45_455f_5354; // "TKNEE_ST"
 /// The model this library exports (one per FMU library).
 type Exported = crate::ExportedModel;
 type Instance = GenericInstance<Exported>;
-
-struct Component {
-    magic: u64,
-    instance: Instance,
-}
-
-struct StateBox {
-    magic: u64,
-    saved: SavedState<Exported>,
-}
-
-/// A message for a panic payload.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
-/// The panic boundary and dispatcher of every instance function: checks the
-/// component pointer, the interface and the state machine, runs `body`,
-/// logs a failure through the importer's logger and returns its status.
-///
-/// Inlined into every export: on success it is the pointer and state
-/// checks around `body`; tracing, failures and panics are out of line
-/// ([`traced`], [`failed`]), so that they add nothing to the call's frame.
-#[inline(always)]
-fn call(
-    c: fmi2Component,
-    f: Function,
-    body: impl FnOnce(&mut Instance) -> CallResult,
-) -> fmi2Status {
-    let Some(component) = component(c) else {
-        return fmi2Error;
-    };
-    let instance = &mut component.instance;
-    if !instance.may_call(f) {
-        return refuse(instance, f);
-    }
-    // The status is passed out through a local rather than in the unwind
-    // result, which then stays a pointer: on success nothing else moves.
-    let mut status = fmi2OK;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if instance.tracing() {
-            traced(instance, f);
-        }
-        status = match body(instance) {
-            Ok(ok) => ok as fmi2Status,
-            Err(failure) => failed(instance, failure),
-        };
-    }));
-    match outcome {
-        Ok(()) => status,
-        Err(payload) => panicked(instance, f, payload),
-    }
-}
-
-/// The call trace (category logAll).
-#[cold]
-#[inline(never)]
-fn traced(instance: &mut Instance, f: Function) {
-    instance.trace(f.name());
-}
-
-/// A call that failed: logged; its status.
-#[cold]
-#[inline(never)]
-fn failed(instance: &mut Instance, failure: Failure) -> fmi2Status {
-    instance.log(failure.status, &failure.message);
-    failure.status as fmi2Status
-}
-
-/// A call that panicked: the instance becomes fatal and says why.
-#[cold]
-#[inline(never)]
-fn panicked(
-    instance: &mut Instance,
-    f: Function,
-    payload: Box<dyn std::any::Any + Send>,
-) -> fmi2Status {
-    instance.set_fatal();
-    // Inside a panic boundary too: nothing here may unwind into the importer.
-    let logged = catch_unwind(AssertUnwindSafe(move || {
-        let text = panic_text(payload.as_ref());
-        drop(payload);
-        instance.log(
-            Status::Fatal,
-            &format!(
-                "{}: internal error ({text}); the instance is unusable, free it",
-                f.name()
-            ),
-        );
-    }));
-    // A second payload (a panic while logging the first) is leaked rather than dropped.
-    if let Err(payload) = logged {
-        std::mem::forget(payload);
-    }
-    fmi2Fatal
-}
-
-/// A call the state machine or the interface does not allow: logged and
-/// refused (fmi2Fatal after a fatal error, fmi2Error otherwise).
-#[cold]
-#[inline(never)]
-fn refuse(instance: &mut Instance, f: Function) -> fmi2Status {
-    // Inside a panic boundary too: nothing here may unwind into the importer.
-    catch_unwind(AssertUnwindSafe(|| {
-        if instance.state() == ModelState::Fatal {
-            instance.log(
-                Status::Fatal,
-                &format!(
-                    "{}: the instance had a fatal error before; only fmi2FreeInstance is possible",
-                    f.name()
-                ),
-            );
-            return fmi2Fatal;
-        }
-        if instance.tracing() {
-            instance.trace(f.name());
-        }
-        let failure = instance.refusal(f);
-        instance.log(failure.status, &failure.message);
-        failure.status as fmi2Status
-    }))
-    .unwrap_or_else(|_| {
-        instance.set_fatal();
-        fmi2Fatal
-    })
-}
-
-/// The instance behind a component pointer, or None for NULL or a foreign pointer.
-fn component<'a>(c: fmi2Component) -> Option<&'a mut Component> {
-    if c.is_null() || (c as usize) % std::mem::align_of::<Component>() != 0 {
-        return None;
-    }
-    // SAFETY: a non-NULL, aligned fmi2Component was returned by
-    // fmi2Instantiate (the FMI contract) and is valid until fmi2FreeInstance;
-    // the magic check catches a stale or foreign pointer in most cases.
-    let component = unsafe { &mut *(c as *mut Component) };
-    (component.magic == COMPONENT_MAGIC).then_some(component)
-}
-
-#[cold]
-fn null_array(f: Function, what: &str, n: size_t) -> Failure {
-    Failure::error(format!(
-        "{}: {what} is NULL but its length is {n}",
-        f.name()
-    ))
-}
-
-/// An input array of `n` elements; NULL is allowed only when `n == 0`.
-fn input_slice<'a, T>(f: Function, what: &str, ptr: *const T, n: size_t) -> CallResult<&'a [T]> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if ptr.is_null() {
-        return Err(null_array(f, what, n));
-    }
-    // SAFETY: the importer passes an array of n elements (FMI contract),
-    // checked non-NULL above; it outlives this call.
-    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-}
-
-/// An output array of `n` elements; NULL is allowed only when `n == 0`.
-fn output_slice<'a, T>(f: Function, what: &str, ptr: *mut T, n: size_t) -> CallResult<&'a mut [T]> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if ptr.is_null() {
-        return Err(null_array(f, what, n));
-    }
-    // SAFETY: the importer passes a writable array of n elements (FMI
-    // contract), checked non-NULL above; it outlives this call.
-    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-}
-
-/// A writable single value; NULL is an error naming the argument.
-fn output_ref<'a, T>(f: Function, what: &str, ptr: *mut T) -> CallResult<&'a mut T> {
-    if ptr.is_null() {
-        return Err(Failure::error(format!("{}: {what} is NULL", f.name())));
-    }
-    // SAFETY: non-NULL pointer to a writable T supplied by the importer.
-    Ok(unsafe { &mut *ptr })
-}
-
-/// A C string argument, or an error naming it when NULL.
-fn c_str(f: Function, what: &str, ptr: fmi2String) -> CallResult<String> {
-    if ptr.is_null() {
-        return Err(Failure::error(format!("{}: {what} is NULL", f.name())));
-    }
-    // SAFETY: a non-NULL fmi2String is a NUL-terminated string (FMI contract).
-    Ok(unsafe { CStr::from_ptr(ptr) }
-        .to_string_lossy()
-        .into_owned())
-}
-
-fn state_box<'a>(f: Function, ptr: fmi2FMUstate) -> CallResult<&'a mut StateBox> {
-    if ptr.is_null() {
-        return Err(Failure::error(format!("{}: FMUstate is NULL", f.name())));
-    }
-    if (ptr as usize) % std::mem::align_of::<StateBox>() != 0 {
-        return Err(Failure::error(format!(
-            "{}: FMUstate was not created by this FMU",
-            f.name()
-        )));
-    }
-    // SAFETY: a non-NULL fmi2FMUstate comes from fmi2GetFMUstate or
-    // fmi2DeSerializeFMUstate of this FMU and lives until fmi2FreeFMUstate.
-    let state = unsafe { &mut *(ptr as *mut StateBox) };
-    if state.magic != STATE_MAGIC {
-        return Err(Failure::error(format!(
-            "{}: FMUstate was not created by this FMU or was freed",
-            f.name()
-        )));
-    }
-    Ok(state)
-}
-
-fn new_state(saved: SavedState<Exported>) -> fmi2FMUstate {
-    Box::into_raw(Box::new(StateBox {
-        magic: STATE_MAGIC,
-        saved,
-    })) as fmi2FMUstate
-}
-
-fn bool_arg(b: fmi2Boolean) -> bool {
-    b != fmi2False
-}
-
-/// The logger bridge: calls the importer's logger with `"%s"` and the text.
-fn make_logger(functions: &fmi2CallbackFunctions, instance_name: &str) -> Logger {
-    let logger = functions.logger;
-    let environment = functions.componentEnvironment as usize;
-    let name = CString::new(instance_name.replace('\0', " ")).expect("no NUL left");
-    Box::new(move |status: Status, category: &str, message: &str| {
-        let Some(log) = logger else { return };
-        let category = CString::new(category).expect("category names have no NUL");
-        let message = CString::new(message.replace('\0', " ")).expect("no NUL left");
-        // SAFETY: the logger and environment were supplied by the importer
-        // in fmi2Instantiate and stay valid for the instance's life; all
-        // strings are NUL-terminated and live across the call.
-        unsafe {
-            log(
-                environment as fmi2ComponentEnvironment,
-                name.as_ptr(),
-                status as fmi2Status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            )
-        }
-    })
-}
 
 // ---------------------------------------------------------------------------
 // Common functions (FMI 2.0 section 2.1)
@@ -307,9 +71,6 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -329,9 +90,6 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2Instantiate(
@@ -351,81 +109,28 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // for this call; the function pointers it holds stay valid for the
         // instance's life (FMI contract).
         let functions = unsafe { &*functions };
-        let name = if instanceName.is_null() {
-            None
-        } else {
-            // SAFETY: non-NULL NUL-terminated string (FMI contract).
-            Some(
-                unsafe { CStr::from_ptr(instanceName) }
-                    .to_string_lossy()
-                    .into_owned(),
-            )
+        let name = optional_c_str(instanceName);
+        let guid = optional_c_str(fmuGUID);
+        let resource_location = optional_c_str(fmuResourceLocation);
+        let logger = make_logger(functions, name.as_deref().unwrap_or("(NULL)"));
+        let args = Instantiation {
+            name: name.as_deref(),
+            fmu_type: fmuType,
+            guid: guid.as_deref(),
+            resource_location: resource_location.as_deref(),
+            logging_on: bool_arg(loggingOn),
         };
-        let mut log = make_logger(functions, name.as_deref().unwrap_or("(NULL)"));
-        let mut fail = |message: String| {
-            log(Status::Error, "logStatusError", &message);
-            std::ptr::null_mut()
-        };
-        let Some(name) = name else {
-            return fail("fmi2Instantiate: instanceName is NULL".into());
-        };
-        if name.trim().is_empty() {
-            return fail(format!(
-                "fmi2Instantiate: instanceName {name:?} is empty: FMI 2.0 requires a non-empty name, which the FMU uses in its messages"
-            ));
+        match Instance::instantiate(&args, logger) {
+            Some(instance) => Box::into_raw(Box::new(Component {
+                magic: COMPONENT_MAGIC,
+                instance,
+            })) as fmi2Component,
+            None => std::ptr::null_mut(),
         }
-        let interface = match fmuType {
-            0 => InterfaceType::ModelExchange,
-            1 => InterfaceType::CoSimulation,
-            other => {
-                return fail(format!(
-                    "fmi2Instantiate: fmuType = {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
-                ));
-            }
-        };
-        if fmuGUID.is_null() {
-            return fail("fmi2Instantiate: fmuGUID is NULL".into());
-        }
-        // SAFETY: non-NULL NUL-terminated string (FMI contract).
-        let guid = unsafe { CStr::from_ptr(fmuGUID) }
-            .to_string_lossy()
-            .into_owned();
-        let expected = Exported::guid();
-        if guid != expected {
-            return fail(format!(
-                "fmi2Instantiate: fmuGUID {guid} does not match this binary's GUID {expected}: the modelDescription.xml and the binary are from different builds"
-            ));
-        }
-        if let Some(why) =
-            transfemoral_knee::fmi::instance::interface_refusal::<Exported>(interface)
-        {
-            return fail(why);
-        }
-        // The resources folder (None when the importer gives no file URI;
-        // a model that needs it says so).
-        let resources = if fmuResourceLocation.is_null() {
-            None
-        } else {
-            // SAFETY: non-NULL NUL-terminated string (FMI contract).
-            let uri = unsafe { CStr::from_ptr(fmuResourceLocation) }.to_string_lossy();
-            transfemoral_knee::fmi::resources::resource_path(&uri)
-        };
-        let model = match Exported::instantiate(resources.as_deref()) {
-            Ok(model) => model,
-            Err(why) => return fail(format!("fmi2Instantiate: {why}")),
-        };
-        let instance = Instance::with_model(&name, interface, bool_arg(loggingOn), log, model);
-        Box::into_raw(Box::new(Component {
-            magic: COMPONENT_MAGIC,
-            instance,
-        })) as fmi2Component
     });
     outcome.unwrap_or(std::ptr::null_mut())
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let status = call(c, Function::FreeInstance, |_| Ok(Status::Ok));
@@ -438,9 +143,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
@@ -459,9 +161,6 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     call(
@@ -471,9 +170,6 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
     )
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     call(
@@ -483,25 +179,16 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
     )
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     call(c, Function::Terminate, Instance::terminate)
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     call(c, Function::Reset, Instance::reset)
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -517,9 +204,6 @@ pub unsafe extern "C" fn fmi2GetReal(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -535,9 +219,6 @@ pub unsafe extern "C" fn fmi2GetInteger(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
@@ -553,9 +234,6 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -571,9 +249,6 @@ pub unsafe extern "C" fn fmi2GetString(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -589,9 +264,6 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
@@ -607,9 +279,6 @@ pub unsafe extern "C" fn fmi2SetInteger(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
@@ -625,9 +294,6 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
@@ -643,9 +309,6 @@ pub unsafe extern "C" fn fmi2SetString(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
@@ -665,9 +328,6 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     let f = Function::SetFMUstate;
@@ -677,9 +337,6 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
@@ -701,9 +358,6 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
@@ -718,9 +372,6 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
@@ -749,9 +400,6 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
@@ -773,9 +421,6 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -800,17 +445,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 // Model Exchange (FMI 2.0 chapter 3): no continuous states, no event indicators
 // ---------------------------------------------------------------------------
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
     call(c, Function::EnterEventMode, Instance::enter_event_mode)
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
@@ -831,9 +470,6 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     call(
@@ -843,9 +479,6 @@ pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2St
     )
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
@@ -864,17 +497,11 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
     call(c, Function::SetTime, |inst| inst.set_time(time))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2SetContinuousStates(
@@ -886,9 +513,6 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetDerivatives(
@@ -900,9 +524,6 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetEventIndicators(
@@ -914,9 +535,6 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     call(c, f, |inst| inst.check_no_states(f, "ni", ni))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetContinuousStates(
@@ -928,9 +546,6 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     call(c, f, |inst| inst.check_no_states(f, "nx", nx))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
@@ -946,9 +561,6 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
 // Co-Simulation (FMI 2.0 chapter 4)
 // ---------------------------------------------------------------------------
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
@@ -966,9 +578,6 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
@@ -986,9 +595,6 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 #[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2DoStep(
@@ -1002,9 +608,6 @@ pub unsafe extern "C" fn fmi2DoStep(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // The state table allows no state (steps are synchronous): always an
@@ -1012,9 +615,6 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     call(c, Function::CancelStep, |_| Ok(Status::Ok))
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
@@ -1029,9 +629,6 @@ pub unsafe extern "C" fn fmi2GetStatus(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
@@ -1046,9 +643,6 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
@@ -1063,9 +657,6 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
@@ -1080,9 +671,6 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     })
 }
 
-/// # Safety
-/// The FMI 2.0 calling contract: `c` comes from `fmi2Instantiate` and is not
-/// freed; every pointer is NULL or valid for its stated length.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
