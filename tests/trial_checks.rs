@@ -128,7 +128,8 @@ fn markers_in_the_wrong_unit_are_refused_with_the_unit_to_pass() {
         err.contains("joint_centres.trc")
             && err.contains("RIGHT HIP → RIGHT KNEE")
             && err.contains("far from 0.2–0.7 m")
-            && err.contains("--marker-unit mm"),
+            && err.contains("0.2")
+            && err.contains("if the numbers were in mm: read the marker file in mm"),
         "{err}"
     );
 }
@@ -145,7 +146,7 @@ fn gaps_are_an_error_with_their_time_range_or_filled_on_request() {
     assert!(
         err.contains("joint_centres.trc: RIGHT KNEE:")
             && err.contains("0.8333 to 0.9000 s (5 frames)")
-            && err.contains("--fill-gaps 5"),
+            && err.contains("TrialOptions::fill_gaps to 5"),
         "{err}"
     );
     let options = TrialOptions {
@@ -163,7 +164,7 @@ fn gaps_are_an_error_with_their_time_range_or_filled_on_request() {
     c.ankle[n - 1][1] = f64::NAN;
     let err = trial::build(c, None, &options).unwrap_err().to_string();
     assert!(
-        err.contains("RIGHT ANKLE") && err.contains("--start/--end"),
+        err.contains("RIGHT ANKLE") && err.contains("TrialOptions::start/end"),
         "{err}"
     );
 }
@@ -234,7 +235,7 @@ fn missing_columns_and_markers_name_what_the_file_has() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("with +x as the vertical axis") && err.contains("--vertical"),
+        err.contains("with +x as the vertical axis") && err.contains("TrialOptions::up"),
         "{err}"
     );
 }
@@ -297,7 +298,7 @@ fn the_force_can_be_low_passed_before_resampling() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("off the uniform grid") && err.contains("--grf-lowpass"),
+        err.contains("off the uniform grid") && err.contains("TrialOptions::grf_lowpass"),
         "{err}"
     );
 }

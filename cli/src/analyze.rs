@@ -225,7 +225,8 @@ impl AnalyzeArgs {
                 let centres = JointCentres::from_c3d(
                     &c3d,
                     [names[0].as_str(), names[1].as_str(), names[2].as_str()],
-                )?;
+                )
+                .map_err(crate::wording::flags)?;
                 options.longest_window = true;
                 let events = trial::c3d::events(&c3d, leg);
                 if !events.is_empty() && !self.events_from_force {
@@ -260,7 +261,8 @@ impl AnalyzeArgs {
                         &centres.ankle,
                         other.as_deref(),
                         &plate_options,
-                    )?;
+                    )
+                    .map_err(crate::wording::flags)?;
                     let record = leg_force.as_ref().map(|f| f.record.clone());
                     if let Some(f) = &leg_force {
                         reading_notes.extend(f.notes.iter().cloned());
@@ -290,7 +292,7 @@ impl AnalyzeArgs {
                 (centres, self.force_record(leg)?)
             }
         };
-        let trial = trial::build(centres, force, &options)?;
+        let trial = trial::build(centres, force, &options).map_err(crate::wording::flags)?;
         if trial.force.is_none() && !self.no_force {
             let why = if extension == "c3d" && self.grf.is_none() {
                 "none of the file's force plates gives one (or it has none: FORCE_PLATFORM:USED = 0)"
@@ -303,7 +305,7 @@ impl AnalyzeArgs {
             );
         }
         let mut notes = reading_notes;
-        notes.extend(trial.notes.iter().cloned());
+        notes.extend(trial.notes.iter().map(crate::wording::note));
         // A C3D file's body mass: its own, else from its force plates
         // (estimated, and said, only where the body mass is used).
         let c3d_mass = |notes: &mut Vec<String>| {
@@ -544,11 +546,12 @@ impl AnalyzeArgs {
             }
             trc.unit = unit;
         }
-        Ok(JointCentres::from_trc(
+        JointCentres::from_trc(
             &self.markers,
             &trc,
             [names[0].as_str(), names[1].as_str(), names[2].as_str()],
-        )?)
+        )
+        .map_err(crate::wording::flags)
     }
 
     /// The leg's force set from the GRF file, chosen by the ExternalLoads
@@ -621,9 +624,9 @@ impl AnalyzeArgs {
                 sets.join(", ")
             );
         };
-        Ok(Some(ForceRecord::from_storage(
-            &grf, &storage, &force, &point, &torque,
-        )?))
+        ForceRecord::from_storage(&grf, &storage, &force, &point, &torque)
+            .map(Some)
+            .map_err(crate::wording::flags)
     }
 
     /// The reference knee and hip moments at the frames (None outside the

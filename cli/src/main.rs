@@ -3,6 +3,7 @@
 mod analyze;
 mod figures;
 mod grf;
+mod wording;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};

@@ -203,12 +203,12 @@ pub(super) fn output_ref<'a, T>(f: Function, what: &str, ptr: *mut T) -> CallRes
 
 /// A C string argument that may be NULL.
 pub(super) fn optional_c_str(ptr: fmi2String) -> Option<String> {
-    // SAFETY: NULL, or a NUL-terminated string valid for this call (FMI contract).
-    (!ptr.is_null()).then(|| {
-        unsafe { CStr::from_ptr(ptr) }
-            .to_string_lossy()
-            .into_owned()
-    })
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL, a NUL-terminated string valid for this call (FMI contract).
+    let text = unsafe { CStr::from_ptr(ptr) };
+    Some(text.to_string_lossy().into_owned())
 }
 
 /// A C string argument, or an error naming it when NULL.

@@ -1,0 +1,378 @@
+//! The force of a trial: the record (from a storage file or a C3D's
+//! plates), its low-pass, the force at the kinematics frames with its point
+//! and the free torque folded in, the events it gives, the walking
+//! direction it gives, and the strides whose stance lies on it.
+
+use super::{
+    Axis, Event, Hint, JointCentres, Note, Stride, Trial, TrialError, TrialOptions, data_error,
+    hinted,
+};
+use crate::gait::{EventKind, Markers, Trajectory, ZeroLagLowpass};
+use crate::vec3::{cross, dot};
+use std::path::{Path, PathBuf};
+
+/// One foot's ground reaction force in the lab frame: force on the foot (N),
+/// its point (m) and the free torque (N·m), at the record's own rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceRecord {
+    pub file: PathBuf,
+    /// What the force, point and torque columns are, for the messages.
+    pub columns: [String; 3],
+    pub time: Vec<f64>,
+    pub force: Vec<[f64; 3]>,
+    pub point: Vec<[f64; 3]>,
+    pub torque: Vec<[f64; 3]>,
+}
+
+impl ForceRecord {
+    /// The force set with the given column prefixes (`<prefix>x`, `y`, `z`)
+    /// of a storage file; an empty torque prefix means no free torque.
+    pub fn from_storage(
+        file: &Path,
+        storage: &crate::opensim::Storage,
+        force: &str,
+        point: &str,
+        torque: &str,
+    ) -> Result<Self, TrialError> {
+        let column =
+            |prefix: &str| -> Result<Vec<[f64; 3]>, TrialError> {
+                let mut axes = Vec::new();
+                for a in ["x", "y", "z"] {
+                    let label = format!("{prefix}{a}");
+                    let j = storage.labels.iter().position(|l| *l == label).ok_or_else(|| {
+                    let sets: Vec<String> =
+                        storage.force_sets().into_iter().map(|s| s.force).collect();
+                    data_error(
+                        file,
+                        &label,
+                        format!(
+                            "no such column; the force sets of this file have the prefixes {}",
+                            sets.join(", ")
+                        ),
+                    )
+                })?;
+                    axes.push(j);
+                }
+                let mut out = Vec::with_capacity(storage.rows.len());
+                for row in &storage.rows {
+                    let v = [row[axes[0]], row[axes[1]], row[axes[2]]];
+                    if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                        return Err(data_error(
+                            file,
+                            format!("{prefix}{}", ["x", "y", "z"][k]),
+                            format!(
+                                "no value at time {} s: the force record must be complete",
+                                row[0]
+                            ),
+                        ));
+                    }
+                    out.push(v);
+                }
+                Ok(out)
+            };
+        let time: Vec<f64> = storage.rows.iter().map(|r| r[0]).collect();
+        if time.len() < 2 || time.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(data_error(
+                file,
+                "time",
+                "the force record needs at least two rows at increasing times",
+            ));
+        }
+        Ok(ForceRecord {
+            file: file.to_owned(),
+            columns: [
+                format!("{force}x/y/z"),
+                format!("{point}x/y/z"),
+                format!("{torque}x/y/z"),
+            ],
+            time,
+            force: column(force)?,
+            point: column(point)?,
+            torque: if torque.is_empty() {
+                vec![[0.0; 3]; storage.rows.len()]
+            } else {
+                column(torque)?
+            },
+        })
+    }
+
+    /// Low-passes force, point and torque with the zero-lag Butterworth
+    /// filter (the record must be uniformly sampled).
+    pub fn lowpass(&mut self, cutoff_hz: f64) -> Result<(), TrialError> {
+        let n = self.time.len();
+        let dt = (self.time[n - 1] - self.time[0]) / (n - 1) as f64;
+        // Storage files round their times (subject01's to 0.1 ms at 600 Hz):
+        // a missing or repeated sample is off by a whole interval.
+        if let Some(i) =
+            (1..n).find(|&i| ((self.time[i] - self.time[0]) / dt - i as f64).abs() > 0.25)
+        {
+            return Err(hinted(
+                &self.file,
+                "time",
+                format!(
+                    "time {} s is off the uniform grid of {dt} s: a non-uniform record cannot be low-passed",
+                    self.time[i]
+                ),
+                Hint::NoForceLowpass,
+            ));
+        }
+        let filter = ZeroLagLowpass::butterworth(cutoff_hz, 1.0 / dt)?;
+        for series in [&mut self.force, &mut self.point, &mut self.torque] {
+            for a in 0..3 {
+                let x: Vec<f64> = series.iter().map(|v| v[a]).collect();
+                for (v, y) in series.iter_mut().zip(filter.filtfilt(&x)?) {
+                    v[a] = y;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The linear interpolation of every series at time `t` (inside the record).
+    fn at(&self, t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let k = self
+            .time
+            .partition_point(|&s| s <= t)
+            .clamp(1, self.time.len() - 1);
+        let (t0, t1) = (self.time[k - 1], self.time[k]);
+        let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        let mix = |s: &[[f64; 3]]| {
+            let (a, b) = (s[k - 1], s[k]);
+            [0, 1, 2].map(|i| a[i] + w * (b[i] - a[i]))
+        };
+        (mix(&self.force), mix(&self.point), mix(&self.torque))
+    }
+}
+
+/// The force on the foot at the kinematics frames, in the sagittal frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SagittalForce {
+    /// Forward force on the foot, N.
+    pub f1: Vec<f64>,
+    /// Upward force on the foot, N.
+    pub f2: Vec<f64>,
+    /// Knee joint centre → where the force acts, forward and up, m.
+    pub cop_dx: Vec<f64>,
+    pub cop_dy: Vec<f64>,
+}
+
+/// The force at the trial's frames (cropping the trial to the record's
+/// time, said), and the events of its vertical force. `smoothed` are the
+/// low-passed sagittal joint centres the kinematics come from, from the
+/// first frame of `centres`.
+pub(super) fn add_force(
+    trial: &mut Trial,
+    mut record: ForceRecord,
+    centres: &JointCentres,
+    smoothed: &Markers,
+    options: &TrialOptions,
+) -> Result<(), TrialError> {
+    if let Some(cutoff) = options.grf_lowpass {
+        record.lowpass(cutoff)?;
+    }
+    crop_to_record(trial, &record, &centres.file)?;
+    let (e_f, e_u) = (trial.forward.unit(), trial.up.unit());
+    let lateral = cross(e_f, e_u);
+    // The knee where the kinematics place it (after their low-pass).
+    let (kx, ky) = (&smoothed.knee.x, &smoothed.knee.y);
+    let kinematics = &trial.kinematics;
+    let offset = ((kinematics.time[0] - centres.t0) / centres.dt).round() as usize;
+    let mut f = SagittalForce::default();
+    let mut folded = false;
+    for (i, &t) in kinematics.time.iter().enumerate() {
+        let (force, point, torque) = record.at(t);
+        let (f1, f2) = (dot(force, e_f), dot(force, e_u));
+        let mut dx = dot(point, e_f) - kx[offset + i];
+        let dy = dot(point, e_u) - ky[offset + i];
+        let t_lateral = dot(torque, lateral);
+        if f2.abs() >= 1.0 && t_lateral != 0.0 {
+            // d_x F2 − d_y F1 + T = (d_x + T/F2) F2 − d_y F1
+            dx += t_lateral / f2;
+            folded = true;
+        }
+        f.f1.push(f1);
+        f.f2.push(f2);
+        f.cop_dx.push(dx);
+        f.cop_dy.push(dy);
+    }
+    if folded {
+        trial.notes.push(Note::from(format!(
+            "the free torque's component about the lateral axis ({}) is folded into the point where the force acts",
+            record.columns[2]
+        )));
+    }
+    trial.force = Some(f);
+    // Events from the vertical force, on the record's own samples.
+    let vertical: Vec<f64> = record.force.iter().map(|v| dot(*v, e_u)).collect();
+    trial.events = force_events(&record.time, &vertical, options.force_threshold);
+    Ok(())
+}
+
+/// Keeps the frames the force record covers (said); an error when fewer
+/// than 4 do.
+fn crop_to_record(trial: &mut Trial, record: &ForceRecord, file: &Path) -> Result<(), TrialError> {
+    let kinematics = &trial.kinematics;
+    let (g0, g1) = (record.time[0], record.time[record.time.len() - 1]);
+    let (k0, k1) = (kinematics.time[0], kinematics.time[kinematics.len() - 1]);
+    let inside: Vec<usize> = (0..kinematics.len())
+        .filter(|&i| (g0 - 1e-9..=g1 + 1e-9).contains(&kinematics.time[i]))
+        .collect();
+    if inside.len() < 4 {
+        return Err(data_error(
+            &record.file,
+            "time",
+            format!(
+                "the force record covers {g0} to {g1} s and the joint centres of {} cover {k0} to {k1} s: they do not overlap (by at least 4 frames)",
+                file.display()
+            ),
+        ));
+    }
+    if inside.len() < kinematics.len() {
+        let (a, b) = (inside[0], inside[inside.len() - 1]);
+        trial.notes.push(Note::from(format!(
+            "the force record covers {g0} to {g1} s: analysing the frames from {} to {} s only",
+            kinematics.time[a], kinematics.time[b]
+        )));
+        trial.kinematics = kinematics.window(a..=b);
+        let cut = |t: &Trajectory| Trajectory {
+            x: t.x[a..=b].to_vec(),
+            y: t.y[a..=b].to_vec(),
+        };
+        let markers = &trial.markers;
+        trial.markers = Markers {
+            t0: trial.kinematics.time[0],
+            hip: cut(&markers.hip),
+            knee: cut(&markers.knee),
+            ankle: cut(&markers.ankle),
+            ..markers.clone()
+        };
+    }
+    Ok(())
+}
+
+/// The strides (heel strike, toe-off, heel strike) inside the frames whose
+/// stance lies on the force record; one whose stance does not is left out,
+/// and said. Without a force, no strides.
+pub(super) fn find_strides(trial: &mut Trial, threshold: f64) {
+    let Some(force) = &trial.force else {
+        return;
+    };
+    let time = &trial.kinematics.time;
+    let (t_first, t_last) = (time[0], time[time.len() - 1]);
+    for w in trial.events.windows(3) {
+        if let [a, b, c] = w
+            && a.kind == EventKind::HeelStrike
+            && b.kind == EventKind::ToeOff
+            && c.kind == EventKind::HeelStrike
+            && a.time >= t_first
+            && c.time <= t_last
+        {
+            let stride = Stride {
+                heel_strike: a.time,
+                toe_off: b.time,
+                next_heel_strike: c.time,
+            };
+            match unloaded_in_stance(&stride, time, &force.f2, threshold) {
+                None => trial.strides.push(stride),
+                Some(t) => trial.notes.push(Note::from(format!(
+                    "the stride from {:.3} to {:.3} s is left out: its stance is not on the force record (vertical force below {threshold} N at {t:.3} s, inside the stance from {:.3} to {:.3} s)",
+                    stride.heel_strike,
+                    stride.next_heel_strike,
+                    stride.heel_strike,
+                    stride.toe_off
+                ))),
+            }
+        }
+    }
+}
+
+/// The first frame time in the middle of a stride's stance where the
+/// vertical force is below `threshold`, if any: a stride whose stance is
+/// not on a force plate (the events came from the file, not the force)
+/// would be normalised with no force in stance, a silent wrong result. The
+/// tenth of the stance at each end is left out: a file's events and the
+/// force's threshold crossings differ by a frame or two.
+fn unloaded_in_stance(
+    stride: &Stride,
+    time: &[f64],
+    vertical: &[f64],
+    threshold: f64,
+) -> Option<f64> {
+    let margin = 0.1 * (stride.toe_off - stride.heel_strike);
+    let (from, to) = (stride.heel_strike + margin, stride.toe_off - margin);
+    time.iter()
+        .zip(vertical)
+        .find(|(t, f)| (from..=to).contains(*t) && **f < threshold)
+        .map(|(t, _)| *t)
+}
+
+/// Whether the walking direction is the negative end of the horizontal lab
+/// axis `index`, from the force: in every stance the ground pushes the
+/// foot back first (braking) and forward last (propulsion), in walking and
+/// running, overground and on a treadmill. The force along the axis,
+/// weighted by the time from the stance's middle (−1 at heel strike, +1 at
+/// toe-off), summed over the record's complete stances ([`force_events`])
+/// and divided by the sum of its magnitudes: a clear sign is beyond ±0.2.
+/// None without a complete stance or with no clear sign.
+pub(super) fn direction_from_force(
+    record: &ForceRecord,
+    index: usize,
+    up: Axis,
+    threshold: f64,
+) -> Option<bool> {
+    let e_u = up.unit();
+    let vertical: Vec<f64> = record.force.iter().map(|f| dot(*f, e_u)).collect();
+    let (mut signed, mut magnitude) = (0.0, 0.0);
+    for pair in force_events(&record.time, &vertical, threshold).windows(2) {
+        let [strike, off] = pair else { continue };
+        if strike.kind != EventKind::HeelStrike || off.kind != EventKind::ToeOff {
+            continue;
+        }
+        let (mid, half) = (
+            0.5 * (strike.time + off.time),
+            0.5 * (off.time - strike.time),
+        );
+        let from = record.time.partition_point(|&t| t < strike.time);
+        let to = record.time.partition_point(|&t| t <= off.time);
+        for k in from..to {
+            let weighted = (record.time[k] - mid) / half * record.force[k][index];
+            signed += weighted;
+            magnitude += weighted.abs();
+        }
+    }
+    let cue = signed / magnitude;
+    (magnitude > 0.0 && cue.abs() > 0.2).then_some(cue < 0.0)
+}
+
+/// Heel strikes (the vertical force rises through `threshold`) and toe-offs
+/// (it falls through it), at the linearly interpolated crossing times.
+/// A contact or a swing shorter than 50 ms is noise and is left out.
+pub fn force_events(time: &[f64], vertical: &[f64], threshold: f64) -> Vec<Event> {
+    let mut raw = Vec::new();
+    for i in 1..time.len() {
+        let (a, b) = (vertical[i - 1], vertical[i]);
+        let kind = if a < threshold && b >= threshold {
+            EventKind::HeelStrike
+        } else if a >= threshold && b < threshold {
+            EventKind::ToeOff
+        } else {
+            continue;
+        };
+        let w = (threshold - a) / (b - a);
+        raw.push(Event {
+            kind,
+            time: time[i - 1] + w * (time[i] - time[i - 1]),
+        });
+    }
+    // Drop blips: an event pair closer than 50 ms cancels out.
+    let mut events: Vec<Event> = Vec::new();
+    for e in raw {
+        match events.last() {
+            Some(last) if last.kind != e.kind && e.time - last.time < 0.05 => {
+                events.pop();
+            }
+            _ => events.push(e),
+        }
+    }
+    events
+}

@@ -1,0 +1,121 @@
+//! What the user can change so that a trial reads, or reads otherwise: a
+//! [`Hint`] carried by an error or a note, worded by the library in its own
+//! terms ([`TrialOptions`](super::TrialOptions) and the readers'
+//! arguments) and by a program in its own (the `knee` CLI as its flags):
+//! the library never names a program's flag.
+
+use std::fmt;
+use std::ops::Deref;
+
+/// What to change; each is worded as the end of the sentence it follows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Hint {
+    /// Interpolate gaps of up to `frames` frames, or analyse the frames
+    /// around the gap.
+    FillGaps { frames: usize },
+    /// The record begins or ends in the gap: leave it out with a time window.
+    Window,
+    /// The numbers read in `unit` give `metres` for the segment.
+    MarkerUnit { unit: &'static str, metres: f64 },
+    /// Let the vertical axis be detected instead of the one given.
+    DetectVertical,
+    /// The vertical axis was detected; it can be chosen.
+    ChooseVertical,
+    /// The walking direction was detected; it can be chosen.
+    ChooseForward,
+    /// The walking direction given is the vertical axis.
+    HorizontalForward,
+    /// Name the joint centres as the file names them; `from_pose`: a trial
+    /// without joint-centre markers can get them from a model's pose.
+    NameJointCentres { from_pose: bool },
+    /// Do not low-pass the force record.
+    NoForceLowpass,
+}
+
+/// How hints are worded for the user.
+pub trait Wording {
+    fn hint(&self, hint: &Hint) -> String;
+}
+
+/// The sentence that says where joint centres come from without markers.
+pub const FROM_POSE: &str = "a trial without joint-centre markers gets them from the model's pose: examples/opensim_joint_centres.py runs OpenSim's IK and writes them";
+
+/// The library's words: the fields of `TrialOptions` and the arguments of
+/// the readers.
+pub struct LibraryWords;
+
+impl Wording for LibraryWords {
+    fn hint(&self, hint: &Hint) -> String {
+        match *hint {
+            Hint::FillGaps { frames } => format!(
+                "; set TrialOptions::fill_gaps to {frames} to interpolate gaps of up to {frames} frames, or TrialOptions::start/end to analyse the frames around it"
+            ),
+            Hint::Window => {
+                "; the record begins or ends in the gap: set TrialOptions::start/end to leave it out".into()
+            }
+            Hint::MarkerUnit { unit, metres } => format!(
+                " ({metres:.3} m if the numbers were in {unit}: read the marker file in {unit})"
+            ),
+            Hint::DetectVertical => "; leave TrialOptions::up unset to detect it".into(),
+            Hint::ChooseVertical => "; TrialOptions::up chooses it".into(),
+            Hint::ChooseForward => "; TrialOptions::forward chooses it".into(),
+            Hint::HorizontalForward => " (TrialOptions::forward)".into(),
+            Hint::NameJointCentres { from_pose } => format!(
+                " (name the joint centres as the file names them{})",
+                if from_pose { format!("; {FROM_POSE}") } else { String::new() }
+            ),
+            Hint::NoForceLowpass => " (leave TrialOptions::grf_lowpass unset)".into(),
+        }
+    }
+}
+
+/// A hint worded by the library, or nothing.
+pub(super) fn library_words(hint: &Option<Hint>) -> String {
+    hint.as_ref()
+        .map(|h| LibraryWords.hint(h))
+        .unwrap_or_default()
+}
+
+/// What was detected or changed, one sentence, with what can be changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    pub text: String,
+    pub hint: Option<Hint>,
+}
+
+impl Note {
+    /// The note in `wording`'s words.
+    pub fn worded(&self, wording: &dyn Wording) -> String {
+        match &self.hint {
+            Some(h) => format!("{}{}", self.text, wording.hint(h)),
+            None => self.text.clone(),
+        }
+    }
+
+    pub(super) fn hinted(text: String, hint: Hint) -> Note {
+        Note {
+            text,
+            hint: Some(hint),
+        }
+    }
+}
+
+impl From<String> for Note {
+    fn from(text: String) -> Note {
+        Note { text, hint: None }
+    }
+}
+
+/// The note's sentence (without its hint), as text.
+impl Deref for Note {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.text
+    }
+}
+
+impl fmt::Display for Note {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.worded(&LibraryWords))
+    }
+}
