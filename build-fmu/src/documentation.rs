@@ -12,46 +12,7 @@ fn escape(text: &str) -> String {
 
 /// The documentation page.
 pub fn index_html() -> String {
-    let mut rows = String::new();
-    for (vr, v) in VARIABLES.iter().enumerate() {
-        let (unit, start, range) = match v.kind {
-            Kind::Real(r) => (
-                r.unit.to_owned(),
-                r.start.map_or(String::new(), |s| format!("{s:?}")),
-                match (r.min, r.max) {
-                    (None, None) => String::new(),
-                    (lo, hi) => format!(
-                        "[{}, {}]",
-                        lo.map_or("-inf".into(), |v| format!("{v:?}")),
-                        hi.map_or("inf".into(), |v| format!("{v:?}"))
-                    ),
-                },
-            ),
-            Kind::Choice { type_index, start } => {
-                let e = &CHOICES[type_index];
-                let items: Vec<String> = e
-                    .items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (n, _))| format!("{} = {n}", i + 1))
-                    .collect();
-                (
-                    format!("Integer code ({})", e.name),
-                    start.to_string(),
-                    items.join(", "),
-                )
-            }
-        };
-        rows += &format!(
-            "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            escape(v.name),
-            v.causality.as_str(),
-            escape(&unit),
-            escape(&start),
-            escape(&range),
-            escape(&v.full_description())
-        );
-    }
+    let rows = variable_rows();
     format!(
         r#"<!DOCTYPE html>
 <html lang="en">
@@ -131,4 +92,50 @@ value, and goes to the importer's logger.</p>
         get_set = CAPABILITIES.can_get_and_set_fmu_state,
         serialize = CAPABILITIES.can_serialize_fmu_state,
     )
+}
+
+/// One table row per variable: name, value reference, causality, unit,
+/// start, range and description.
+fn variable_rows() -> String {
+    let mut rows = String::new();
+    for (vr, v) in VARIABLES.iter().enumerate() {
+        let (unit, start, range) = match v.kind {
+            Kind::Real(r) => (
+                r.unit.to_owned(),
+                r.start.map_or(String::new(), |s| format!("{s:?}")),
+                match (r.min, r.max) {
+                    (None, None) => String::new(),
+                    (lo, hi) => format!(
+                        "[{}, {}]",
+                        lo.map_or("-inf".into(), |v| format!("{v:?}")),
+                        hi.map_or("inf".into(), |v| format!("{v:?}"))
+                    ),
+                },
+            ),
+            Kind::Choice { type_index, start } => {
+                let e = &CHOICES[type_index];
+                let items: Vec<String> = e
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (n, _))| format!("{} = {n}", i + 1))
+                    .collect();
+                (
+                    format!("Integer code ({})", e.name),
+                    start.to_string(),
+                    items.join(", "),
+                )
+            }
+        };
+        rows += &format!(
+            "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(v.name),
+            v.causality.as_str(),
+            escape(&unit),
+            escape(&start),
+            escape(&range),
+            escape(&v.full_description())
+        );
+    }
+    rows
 }

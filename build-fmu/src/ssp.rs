@@ -204,94 +204,8 @@ pub fn ssd() -> String {
             ),
         ],
     );
-    open(&mut w, "ssd:Elements", &[]);
-
-    open(
-        &mut w,
-        "ssd:Component",
-        &[
-            ("name", s("playback")),
-            ("type", s("application/x-fmu-sharedlibrary")),
-            ("source", s("resources/GaitPlayback.fmu")),
-        ],
-    );
-    open(&mut w, "ssd:Connectors", &[]);
-    for sig in &SIGNALS {
-        connector(&mut w, sig.name, "output", sig.unit());
-    }
-    close(&mut w, "ssd:Connectors");
-    close(&mut w, "ssd:Component");
-
-    open(
-        &mut w,
-        "ssd:Component",
-        &[
-            ("name", s("knee")),
-            ("type", s("application/x-fmu-sharedlibrary")),
-            ("source", s("resources/TransfemoralKnee.fmu")),
-        ],
-    );
-    open(&mut w, "ssd:Connectors", &[]);
-    // The connected inputs and every output: the other inputs and the
-    // parameters are set by the parameter sets (masters such as FMPy set
-    // every input connector at each step).
-    for v in VARIABLES.iter() {
-        let kind = match v.causality {
-            Causality::Input if CONNECTED.contains(&v.name) => "input",
-            Causality::Output => "output",
-            _ => continue,
-        };
-        let unit = v.real().expect("inputs and outputs are Real").unit;
-        connector(&mut w, v.name, kind, unit);
-    }
-    close(&mut w, "ssd:Connectors");
-    open(&mut w, "ssd:ParameterBindings", &[]);
-    empty(
-        &mut w,
-        "ssd:ParameterBinding",
-        &[
-            ("type", s("application/x-ssp-parameter-set")),
-            ("source", s("resources/base.ssv")),
-        ],
-    );
-    close(&mut w, "ssd:ParameterBindings");
-    close(&mut w, "ssd:Component");
-    close(&mut w, "ssd:Elements");
-
-    open(&mut w, "ssd:Connections", &[]);
-    for name in CONNECTED {
-        empty(
-            &mut w,
-            "ssd:Connection",
-            &[
-                ("startElement", s("playback")),
-                ("startConnector", s(name)),
-                ("endElement", s("knee")),
-                ("endConnector", s(name)),
-            ],
-        );
-    }
-    close(&mut w, "ssd:Connections");
-    // OMSimulator takes the system's kind and master only from its own
-    // annotation (its SSD import reads `oms:SimulationInformation`; without
-    // it OMSimulator 3.0 aborts with `Model "" does not exist in the
-    // scope`). SSP 1.0 allows tool annotations, which other tools ignore.
-    open(&mut w, "ssd:Annotations", &[]);
-    open(&mut w, "ssc:Annotation", &[("type", s("org.openmodelica"))]);
-    open(&mut w, "oms:Annotations", &[]);
-    open(&mut w, "oms:SimulationInformation", &[]);
-    empty(
-        &mut w,
-        "oms:FixedStepMaster",
-        &[
-            ("description", s("oms-ma")),
-            ("stepSize", fmt_real(STEP_SIZE)),
-        ],
-    );
-    close(&mut w, "oms:SimulationInformation");
-    close(&mut w, "oms:Annotations");
-    close(&mut w, "ssc:Annotation");
-    close(&mut w, "ssd:Annotations");
+    elements(&mut w);
+    connections(&mut w);
     close(&mut w, "ssd:System");
 
     let mut used: Vec<&str> = VARIABLES
@@ -310,6 +224,101 @@ pub fn ssd() -> String {
     );
     close(&mut w, "ssd:SystemStructureDescription");
     finish(w)
+}
+
+/// The two components, their connectors and the knee's parameter set.
+fn elements(w: &mut W) {
+    open(w, "ssd:Elements", &[]);
+
+    open(
+        w,
+        "ssd:Component",
+        &[
+            ("name", s("playback")),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", s("resources/GaitPlayback.fmu")),
+        ],
+    );
+    open(w, "ssd:Connectors", &[]);
+    for sig in &SIGNALS {
+        connector(w, sig.name, "output", sig.unit());
+    }
+    close(w, "ssd:Connectors");
+    close(w, "ssd:Component");
+
+    open(
+        w,
+        "ssd:Component",
+        &[
+            ("name", s("knee")),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", s("resources/TransfemoralKnee.fmu")),
+        ],
+    );
+    open(w, "ssd:Connectors", &[]);
+    // The connected inputs and every output: the other inputs and the
+    // parameters are set by the parameter sets (masters such as FMPy set
+    // every input connector at each step).
+    for v in VARIABLES.iter() {
+        let kind = match v.causality {
+            Causality::Input if CONNECTED.contains(&v.name) => "input",
+            Causality::Output => "output",
+            _ => continue,
+        };
+        let unit = v.real().expect("inputs and outputs are Real").unit;
+        connector(w, v.name, kind, unit);
+    }
+    close(w, "ssd:Connectors");
+    open(w, "ssd:ParameterBindings", &[]);
+    empty(
+        w,
+        "ssd:ParameterBinding",
+        &[
+            ("type", s("application/x-ssp-parameter-set")),
+            ("source", s("resources/base.ssv")),
+        ],
+    );
+    close(w, "ssd:ParameterBindings");
+    close(w, "ssd:Component");
+    close(w, "ssd:Elements");
+}
+
+/// The kinematics from the playback to the knee, and OMSimulator's master.
+fn connections(w: &mut W) {
+    open(w, "ssd:Connections", &[]);
+    for name in CONNECTED {
+        empty(
+            w,
+            "ssd:Connection",
+            &[
+                ("startElement", s("playback")),
+                ("startConnector", s(name)),
+                ("endElement", s("knee")),
+                ("endConnector", s(name)),
+            ],
+        );
+    }
+    close(w, "ssd:Connections");
+    // OMSimulator takes the system's kind and master only from its own
+    // annotation (its SSD import reads `oms:SimulationInformation`; without
+    // it OMSimulator 3.0 aborts with `Model "" does not exist in the
+    // scope`). SSP 1.0 allows tool annotations, which other tools ignore.
+    open(w, "ssd:Annotations", &[]);
+    open(w, "ssc:Annotation", &[("type", s("org.openmodelica"))]);
+    open(w, "oms:Annotations", &[]);
+    open(w, "oms:SimulationInformation", &[]);
+    empty(
+        w,
+        "oms:FixedStepMaster",
+        &[
+            ("description", s("oms-ma")),
+            ("stepSize", fmt_real(STEP_SIZE)),
+        ],
+    );
+    close(w, "oms:SimulationInformation");
+    close(w, "oms:Annotations");
+    close(w, "ssc:Annotation");
+    close(w, "ssd:Annotations");
 }
 
 /// The communication step of the system: Winter's sample interval.

@@ -77,6 +77,55 @@ impl fmt::Display for ModelState {
     }
 }
 
+/// Where the instance is in its life, in words every FMI version shares:
+/// the layer maps its state machine's states onto these, so that a model
+/// never names a state of one version.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Instantiated, before initialization.
+    Instantiated,
+    /// Initialization Mode: parameters and inputs may be set, outputs read.
+    Initialization,
+    /// After initialization: steps (Co-Simulation), event and
+    /// continuous-time modes (Model Exchange).
+    Running,
+    /// Terminated, or failed.
+    Terminated,
+}
+
+impl Phase {
+    /// The phase of a state of the FMI 2.0 state machines.
+    #[inline]
+    pub const fn of(state: ModelState) -> Phase {
+        match state {
+            ModelState::Instantiated => Phase::Instantiated,
+            ModelState::InitializationMode => Phase::Initialization,
+            ModelState::EventMode
+            | ModelState::ContinuousTimeMode
+            | ModelState::StepComplete
+            | ModelState::StepFailed => Phase::Running,
+            ModelState::Terminated | ModelState::Error | ModelState::Fatal => Phase::Terminated,
+        }
+    }
+
+    /// Before the end of initialization: parameters can still be set.
+    #[inline]
+    pub const fn parameters_settable(self) -> bool {
+        matches!(self, Phase::Instantiated | Phase::Initialization)
+    }
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Instantiated => "instantiated",
+            Phase::Initialization => "in initialization",
+            Phase::Running => "initialized",
+            Phase::Terminated => "terminated",
+        })
+    }
+}
+
 /// A set of states, one bit each.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StateSet(u32);

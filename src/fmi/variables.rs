@@ -8,7 +8,7 @@
 //! header and its get/set dispatch. Refusal messages carry no function
 //! name: the instance puts the FMI function's name in front.
 
-use super::model::Phase;
+use super::state_machine::Phase;
 use super::status::Failure;
 
 /// Causality (FMI 2.0 section 2.2.7; FMI 3.0 keeps these three).

@@ -168,13 +168,40 @@ pub fn leg_force(
             data_error(&c3d.file, format!("force plate {}", p.number), why)
         })?);
     }
+    let (mine, other, mut notes) = assign_plates(c3d, &records, ankle, other_ankle);
+    let record = combine(c3d, &records, &mine);
+    let impulses = single_contact_impulses(c3d, &records);
+    if mine.is_empty() {
+        notes.push("no force plate carries this foot: the force is zero".into());
+    }
+    notes.push(format!(
+        "forces of plates carrying less than {} N are left out (their centre of pressure is undefined)",
+        options.threshold
+    ));
+    Ok(Some(LegForce {
+        record,
+        plates: mine,
+        other_plates: other,
+        impulses,
+        notes,
+    }))
+}
+
+/// The plates (their numbers) under this foot and under the other, and a
+/// note per plate saying why.
+fn assign_plates(
+    c3d: &C3dFile,
+    records: &[PlateRecord],
+    ankle: &[[f64; 3]],
+    other_ankle: Option<&[[f64; 3]]>,
+) -> (Vec<usize>, Vec<usize>, Vec<String>) {
     let frame_of = |t: f64| -> usize {
         (((t - c3d.frame_time(0)) * c3d.point_rate).round().max(0.0) as usize).min(ankle.len() - 1)
     };
     let mut mine = Vec::new();
     let mut other = Vec::new();
     let mut notes = Vec::new();
-    for r in &records {
+    for r in records {
         let distances = |a: &[[f64; 3]]| -> Vec<f64> {
             r.time
                 .iter()
@@ -202,6 +229,13 @@ pub fn leg_force(
             if mine.last() == Some(&r.number) { "under this foot" } else { "not this foot's" }
         ));
     }
+    (mine, other, notes)
+}
+
+/// Where the leg's plates are loaded: the sum of their forces, at the most
+/// loaded one's centre of pressure, with the others' moments about it and
+/// every free moment as the torque.
+fn combine(c3d: &C3dFile, records: &[PlateRecord], mine: &[usize]) -> ForceRecord {
     let n = records[0].time.len();
     let mut record = ForceRecord {
         file: c3d.file.clone(),
@@ -215,9 +249,6 @@ pub fn leg_force(
         point: vec![[0.0; 3]; n],
         torque: vec![[0.0; 3]; n],
     };
-    // Where the leg's plates are loaded: the sum of their forces, at
-    // the most loaded one's centre of pressure, with the others'
-    // moments about it and every free moment as the torque.
     for i in 0..n {
         let loaded: Vec<&PlateRecord> = records
             .iter()
@@ -250,11 +281,16 @@ pub fn leg_force(
         record.point[i] = p;
         record.torque[i] = t;
     }
-    // One complete contact per plate (unloaded at both ends of the
-    // record): its vertical impulse, for the body mass.
+    record
+}
+
+/// One complete contact per plate (unloaded at both ends of the record):
+/// its vertical impulse, for the body mass.
+fn single_contact_impulses(c3d: &C3dFile, records: &[PlateRecord]) -> Vec<(usize, f64)> {
+    let n = records[0].time.len();
     let dt = 1.0 / c3d.analog_rate;
     let mut impulses = Vec::new();
-    for r in &records {
+    for r in records {
         let loaded: Vec<bool> = r.cop.iter().map(|c| c[0].is_finite()).collect();
         let starts = loaded.windows(2).filter(|w| !w[0] && w[1]).count();
         if starts == 1 && !loaded[0] && !loaded[n - 1] {
@@ -268,20 +304,7 @@ pub fn leg_force(
             impulses.push((r.number, impulse));
         }
     }
-    if mine.is_empty() {
-        notes.push("no force plate carries this foot: the force is zero".into());
-    }
-    notes.push(format!(
-        "forces of plates carrying less than {} N are left out (their centre of pressure is undefined)",
-        options.threshold
-    ));
-    Ok(Some(LegForce {
-        record,
-        plates: mine,
-        other_plates: other,
-        impulses,
-        notes,
-    }))
+    impulses
 }
 
 impl LegForce {

@@ -6,6 +6,15 @@
 use super::*;
 use transfemoral_knee::trial::c3d::LegForce;
 
+/// A C3D's joint centres, the leg's force record, its plates and the
+/// file's body mass.
+type C3dTrial = (
+    JointCentres,
+    Option<ForceRecord>,
+    Option<LegForce>,
+    Option<f64>,
+);
+
 /// A trial read from the files, with what reading it said and what the
 /// body mass may be taken from.
 pub(super) struct Loaded {
@@ -63,68 +72,10 @@ impl AnalyzeArgs {
         let (centres, force) = match extension.as_str() {
             "trc" => (self.trc_centres(&names)?, self.force_record(leg)?),
             "c3d" => {
-                let c3d = C3dFile::read(&self.markers)?;
-                let names = match (&self.hip, &self.knee, &self.ankle) {
-                    (None, None, None) => trial::c3d::default_names(&c3d, leg).with_context(|| {
-                        format!(
-                            "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO): pass --hip, --knee and --ankle; the points are {}",
-                            self.markers.display(),
-                            c3d.point_labels.join(", "),
-                            s = if leg == Leg::Right { "R" } else { "L" },
-                        )
-                    })?,
-                    _ => names.clone(),
-                };
-                reading_notes.push(format!("joint centres: {}", names.join(", ")));
-                let centres = JointCentres::from_c3d(
-                    &c3d,
-                    [names[0].as_str(), names[1].as_str(), names[2].as_str()],
-                )
-                .map_err(crate::wording::flags)?;
-                options.longest_window = true;
-                let events = trial::c3d::events(&c3d, leg);
-                if !events.is_empty() && !self.events_from_force {
-                    reading_notes.push(format!(
-                        "gait events: the file's EVENT group ({} of the {leg} foot; --events-from-force finds them in the force)",
-                        events.len()
-                    ));
-                    options.events = Some(events);
-                }
-                file_mass = c3d.body_mass();
-                for (name, value) in c3d.subject_values() {
-                    reading_notes.push(format!("subject: {name} = {value}"));
-                }
-                let force = if self.grf.is_some() {
-                    self.force_record(leg)?
-                } else {
-                    let other = trial::c3d::other_side(&names[2])
-                        .and_then(|n| c3d.point(&n))
-                        .map(|p| {
-                            p.into_iter()
-                                .map(|v| v.map(|x| x * centres.unit_metres))
-                                .collect::<Vec<_>>()
-                        });
-                    let plate_options = PlateOptions {
-                        threshold: self.force_threshold,
-                        lowpass: self.grf_lowpass,
-                    };
-                    // The plates are filtered here, not again in the trial.
-                    options.grf_lowpass = None;
-                    let leg_force = trial::c3d::leg_force(
-                        &c3d,
-                        &centres.ankle,
-                        other.as_deref(),
-                        &plate_options,
-                    )
-                    .map_err(crate::wording::flags)?;
-                    let record = leg_force.as_ref().map(|f| f.record.clone());
-                    if let Some(f) = &leg_force {
-                        reading_notes.extend(f.notes.iter().cloned());
-                    }
-                    c3d_force = leg_force;
-                    record
-                };
-                (centres, force)
+                let read = self.c3d_trial(leg, &names, &mut options, &mut reading_notes)?;
+                c3d_force = read.2;
+                file_mass = read.3;
+                (read.0, read.1)
             }
             _ => {
                 // Winter's Table A.1 or a CSV of sagittal markers (x forward, y up).
@@ -166,6 +117,76 @@ impl AnalyzeArgs {
             c3d_force,
             file_mass,
         })
+    }
+
+    /// A C3D file's joint centres, events, subject values and, unless
+    /// --grf gives another, the force of the leg's plates (filtered here,
+    /// not again in the trial).
+    fn c3d_trial(
+        &self,
+        leg: Leg,
+        names: &[String; 3],
+        options: &mut TrialOptions,
+        notes: &mut Vec<String>,
+    ) -> Result<C3dTrial> {
+        let c3d = C3dFile::read(&self.markers)?;
+        let names = match (&self.hip, &self.knee, &self.ankle) {
+            (None, None, None) => trial::c3d::default_names(&c3d, leg).with_context(|| {
+                format!(
+                    "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO): pass --hip, --knee and --ankle; the points are {}",
+                    self.markers.display(),
+                    c3d.point_labels.join(", "),
+                    s = if leg == Leg::Right { "R" } else { "L" },
+                )
+            })?,
+            _ => names.clone(),
+        };
+        notes.push(format!("joint centres: {}", names.join(", ")));
+        let centres = JointCentres::from_c3d(
+            &c3d,
+            [names[0].as_str(), names[1].as_str(), names[2].as_str()],
+        )
+        .map_err(crate::wording::flags)?;
+        options.longest_window = true;
+        let events = trial::c3d::events(&c3d, leg);
+        if !events.is_empty() && !self.events_from_force {
+            notes.push(format!(
+                "gait events: the file's EVENT group ({} of the {leg} foot; --events-from-force finds them in the force)",
+                events.len()
+            ));
+            options.events = Some(events);
+        }
+        let file_mass = c3d.body_mass();
+        for (name, value) in c3d.subject_values() {
+            notes.push(format!("subject: {name} = {value}"));
+        }
+        let mut c3d_force = None;
+        let force = if self.grf.is_some() {
+            self.force_record(leg)?
+        } else {
+            let other = trial::c3d::other_side(&names[2])
+                .and_then(|n| c3d.point(&n))
+                .map(|p| {
+                    p.into_iter()
+                        .map(|v| v.map(|x| x * centres.unit_metres))
+                        .collect::<Vec<_>>()
+                });
+            let plate_options = PlateOptions {
+                threshold: self.force_threshold,
+                lowpass: self.grf_lowpass,
+            };
+            // The plates are filtered here, not again in the trial.
+            options.grf_lowpass = None;
+            let leg_force =
+                trial::c3d::leg_force(&c3d, &centres.ankle, other.as_deref(), &plate_options)
+                    .map_err(crate::wording::flags)?;
+            if let Some(f) = &leg_force {
+                notes.extend(f.notes.iter().cloned());
+            }
+            c3d_force = leg_force;
+            c3d_force.as_ref().map(|f| f.record.clone())
+        };
+        Ok((centres, force, c3d_force, file_mass))
     }
 
     /// The joint centres `names` of an OpenSim marker file, in metres.
