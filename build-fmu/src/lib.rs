@@ -1,6 +1,12 @@
 //! Code generation and packaging of `TransfemoralKnee.fmu`: every generated
 //! file comes from the variable table of `transfemoral_knee::variables`.
 
+#![warn(unused_crate_dependencies)]
+
+// clap is the binary's (src/main.rs): the lint counts the package's
+// dependencies against the library alone.
+use clap as _;
+
 #![deny(unsafe_code)]
 
 pub mod cargo;

@@ -1,5 +1,7 @@
 //! `knee`: the transfemoral knee model from the command line.
 
+#![warn(unused_crate_dependencies)]
+
 mod analyze;
 mod args;
 mod data;
