@@ -22,8 +22,8 @@
 //! - [`playback`]: GaitPlayback, a recorded trial played as the knee's
 //!   inputs, the second model of that layer.
 
-#![warn(unused_crate_dependencies)]
-
+// Not in test builds, which see the dev-dependencies too.
+#![cfg_attr(not(test), warn(unused_crate_dependencies))]
 #![forbid(unsafe_code)]
 
 pub mod analysis;

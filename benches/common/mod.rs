@@ -6,7 +6,7 @@ use transfemoral_knee::model::{Inputs, Params};
 use transfemoral_knee::study::Study;
 
 /// Varied inputs (Winter's kinematics with varying forces), cycled through.
-pub fn samples(n: usize) -> Vec<Inputs> {
+pub(crate) fn samples(n: usize) -> Vec<Inputs> {
     let study = Study::winter(Params::default()).unwrap();
     let base = study.kinematics.inputs(0.3, 0.0, 0.0, None);
     (0..n)

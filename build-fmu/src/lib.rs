@@ -1,13 +1,13 @@
 //! Code generation and packaging of `TransfemoralKnee.fmu`: every generated
 //! file comes from the variable table of `transfemoral_knee::variables`.
 
-#![warn(unused_crate_dependencies)]
+// Not in test builds, which see the dev-dependencies too.
+#![cfg_attr(not(test), warn(unused_crate_dependencies))]
+#![deny(unsafe_code)]
 
 // clap is the binary's (src/main.rs): the lint counts the package's
 // dependencies against the library alone.
 use clap as _;
-
-#![deny(unsafe_code)]
 
 pub mod cargo;
 pub mod documentation;

@@ -154,7 +154,7 @@ fn torque_series(
 }
 
 /// Writes every figure into `dir`; returns the paths written.
-pub fn write_all(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+pub(crate) fn write_all(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| StudyError::Window(format!("{}: {e}", dir.display())))?;
     let window = Window::Stride;
@@ -271,13 +271,13 @@ pub fn write_all(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> 
 }
 
 /// One line of a stride chart: a label and a value per percent of the stride.
-pub struct StrideLine {
+pub(crate) struct StrideLine {
     pub label: String,
     pub values: Vec<f64>,
 }
 
 /// A chart over 0–100 % of the stride with a toe-off marker.
-pub fn stride_chart(
+pub(crate) fn stride_chart(
     path: &Path,
     title: &str,
     y_label: &str,

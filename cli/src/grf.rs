@@ -12,7 +12,7 @@ use transfemoral_knee::opensim::Storage;
 
 /// Force plates of a .c3d file (or the force sets of an OpenSim .mot) as CSV.
 #[derive(Args)]
-pub struct GrfArgs {
+pub(crate) struct GrfArgs {
     /// A .c3d file, or an OpenSim .mot/.sto ground reaction force file.
     file: PathBuf,
     /// Output file (default: standard output).
@@ -35,7 +35,7 @@ struct Columns {
 }
 
 impl GrfArgs {
-    pub fn run(self) -> Result<()> {
+    pub(crate) fn run(self) -> Result<()> {
         let extension = crate::extension(&self.file);
         let (time, plates) = match extension.as_str() {
             "c3d" => {

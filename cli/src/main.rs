@@ -1,6 +1,7 @@
 //! `knee`: the transfemoral knee model from the command line.
 
-#![warn(unused_crate_dependencies)]
+// Not in test builds, which see the dev-dependencies too.
+#![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 mod analyze;
 mod args;

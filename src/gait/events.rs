@@ -29,9 +29,9 @@ pub struct GaitEvent {
 
 /// Frames a speed must stay below (after heel strike) or have stayed below
 /// (before toe-off) the threshold.
-pub const EVENT_HOLD_FRAMES: usize = 5;
+pub(super) const EVENT_HOLD_FRAMES: usize = 5;
 /// The threshold as a fraction of the peak forward speed.
-pub const EVENT_SPEED_FRACTION: f64 = 0.10;
+pub(super) const EVENT_SPEED_FRACTION: f64 = 0.10;
 
 /// Gait events of the right foot, in time order.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -113,7 +113,10 @@ impl History {
 }
 
 /// Why `source` cannot be used by an instance of `interface`, if it cannot.
-pub fn source_unavailable(interface: InterfaceType, source: DerivativeSource) -> Option<String> {
+pub(super) fn source_unavailable(
+    interface: InterfaceType,
+    source: DerivativeSource,
+) -> Option<String> {
     (interface == InterfaceType::ModelExchange && source != DerivativeSource::Inputs).then(|| {
         let item = CHOICES[DERIVATIVE_SOURCE].items[source as usize - 1].0;
         format!(

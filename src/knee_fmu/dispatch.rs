@@ -11,7 +11,7 @@ use crate::model::Inputs;
 /// What fmi2GetReal needs of a variable, packed for the step path: derived
 /// at compile time from [`VARIABLES`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RealAccess {
+pub(super) struct RealAccess {
     /// Where the value lives ([`RealAccess::NOT_REAL`] for choice parameters).
     pub target: u8,
     /// Index into that storage.
@@ -19,10 +19,10 @@ pub struct RealAccess {
 }
 
 impl RealAccess {
-    pub const NOT_REAL: u8 = 0;
-    pub const INPUT: u8 = 1;
-    pub const PARAMETER: u8 = 2;
-    pub const OUTPUT: u8 = 3;
+    pub(super) const NOT_REAL: u8 = 0;
+    pub(super) const INPUT: u8 = 1;
+    pub(super) const PARAMETER: u8 = 2;
+    pub(super) const OUTPUT: u8 = 3;
 }
 
 const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABLE_COUNT + 1] {
@@ -51,7 +51,7 @@ const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABL
 
 /// [`RealAccess`] per value reference, and past the table one row
 /// ([`RealSetters::row`]) that is not real.
-pub static REAL_ACCESS: [RealAccess; VARIABLE_COUNT + 1] = real_access(&ROWS);
+pub(super) static REAL_ACCESS: [RealAccess; VARIABLE_COUNT + 1] = real_access(&ROWS);
 
 /// What fmi2SetReal needs of the variables in one phase of the instance,
 /// per value reference, derived at compile time from [`VARIABLES`]; columns
@@ -60,7 +60,7 @@ pub static REAL_ACCESS: [RealAccess; VARIABLE_COUNT + 1] = real_access(&ROWS);
 /// the table reads that row ([`RealSetters::row`]), which no value passes,
 /// so that a call is checked without a branch per value.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RealSetters {
+pub(super) struct RealSetters {
     /// Accepted range: the table's bounds, or ±`f64::MAX` where it has none,
     /// so that `min <= v && v <= max` also rejects NaN and ±∞. NaN for a
     /// variable that cannot be set in this phase: no value passes.
@@ -75,14 +75,14 @@ impl RealSetters {
     /// The row of value reference `vr`: its own, or past the table the
     /// last, which accepts nothing.
     #[inline]
-    pub fn row(vr: u32) -> usize {
+    pub(super) fn row(vr: u32) -> usize {
         (vr as usize).min(VARIABLE_COUNT)
     }
 
     /// Whether fmi2SetReal accepts `value` for value reference `vr`: two
     /// compares, false for NaN and for a variable not settable now.
     #[inline]
-    pub fn accepts(&self, vr: u32, value: f64) -> bool {
+    pub(super) fn accepts(&self, vr: u32, value: f64) -> bool {
         let row = Self::row(vr);
         (self.min[row] <= value) & (value <= self.max[row])
     }
@@ -90,8 +90,8 @@ impl RealSetters {
 
 /// The two phases of fmi2SetReal: parameters are settable until
 /// fmi2ExitInitializationMode, inputs always.
-pub const BEFORE_INITIALIZED: usize = 0;
-pub const INITIALIZED: usize = 1;
+pub(super) const BEFORE_INITIALIZED: usize = 0;
+pub(super) const INITIALIZED: usize = 1;
 
 const fn real_setters(
     table: &[Variable; VARIABLE_COUNT],
@@ -128,12 +128,13 @@ const fn real_setters(
 }
 
 /// [`RealSetters`] per phase ([`BEFORE_INITIALIZED`], [`INITIALIZED`]).
-pub static REAL_SETTERS: [RealSetters; 2] = [real_setters(&ROWS, true), real_setters(&ROWS, false)];
+pub(super) static REAL_SETTERS: [RealSetters; 2] =
+    [real_setters(&ROWS, true), real_setters(&ROWS, false)];
 
 /// The inputs' value references and accepted ranges in [`Inputs::NAMES`]
 /// order, for the usual fmi2SetReal call that sets all inputs at once.
 #[derive(Debug, Clone, PartialEq)]
-pub struct InputBlock {
+pub(super) struct InputBlock {
     pub value_references: [u32; Inputs::COUNT],
     /// As in [`RealSetters`]: ±`f64::MAX` where the table has no bound.
     pub min: [f64; Inputs::COUNT],
@@ -163,7 +164,7 @@ impl InputBlock {
     /// Whether every input value lies in its range (false for NaN and ±∞):
     /// fixed-size compares without branches, for the step path.
     #[inline(always)]
-    pub fn accepts(&self, values: &[f64; Inputs::COUNT]) -> bool {
+    pub(super) fn accepts(&self, values: &[f64; Inputs::COUNT]) -> bool {
         (self.min.iter().zip(&self.max).zip(values)).fold(true, |ok, ((min, max), value)| {
             ok & (min <= value) & (value <= max)
         })
@@ -171,7 +172,7 @@ impl InputBlock {
 }
 
 /// [`InputBlock`] of this FMU.
-pub static INPUT_BLOCK: InputBlock = input_block(&ROWS);
+pub(super) static INPUT_BLOCK: InputBlock = input_block(&ROWS);
 
 #[cfg(test)]
 mod tests {

@@ -45,7 +45,7 @@ enum UnitArg {
 /// A trial → knee and hip torques per frame and per percent of the stride,
 /// beside OpenSim's inverse dynamics when given.
 #[derive(Args)]
-pub struct AnalyzeArgs {
+pub(crate) struct AnalyzeArgs {
     /// Joint centres: an OpenSim .trc marker file with the hip, knee and
     /// ankle joint centres of the leg (examples/opensim_joint_centres.py
     /// writes one from OpenSim's IK), or a sagittal marker file as `knee
@@ -190,7 +190,7 @@ use report::Evaluated;
 /// flags → the trial (`load.rs`) and the subject (`subject.rs`) → the
 /// model on every frame → the results (`report.rs`).
 impl AnalyzeArgs {
-    pub fn run(self) -> Result<()> {
+    pub(crate) fn run(self) -> Result<()> {
         let leg = Leg::from(self.leg);
         let loaded = self.load(leg)?;
         let mut notes = loaded.notes.clone();

@@ -7,10 +7,10 @@ use crate::fmi::model::Model;
 use crate::fmi::variables::Causality;
 
 /// fmi2StatusKind values.
-pub const DO_STEP_STATUS: i32 = 0;
-pub const PENDING_STATUS: i32 = 1;
-pub const LAST_SUCCESSFUL_TIME: i32 = 2;
-pub const TERMINATED: i32 = 3;
+pub(super) const DO_STEP_STATUS: i32 = 0;
+pub(super) const PENDING_STATUS: i32 = 1;
+pub(super) const LAST_SUCCESSFUL_TIME: i32 = 2;
+pub(super) const TERMINATED: i32 = 3;
 
 fn status_kind_name(kind: i32) -> String {
     match kind {

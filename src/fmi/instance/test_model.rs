@@ -10,7 +10,7 @@ use crate::fmi::variables::{
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Doubler {
+pub(super) struct Doubler {
     pub u: f64,
     y: f64,
     /// How many steps were taken (to see that a discarded one is not).
@@ -121,10 +121,10 @@ impl Model for Doubler {
 }
 
 /// The log lines an instance sent: (status, message).
-pub type Log = std::sync::Arc<std::sync::Mutex<Vec<(Status, String)>>>;
+pub(super) type Log = std::sync::Arc<std::sync::Mutex<Vec<(Status, String)>>>;
 
 /// An instance of the test model whose log lines are collected.
-pub fn instance(interface: super::InterfaceType) -> (super::Instance<Doubler>, Log) {
+pub(super) fn instance(interface: super::InterfaceType) -> (super::Instance<Doubler>, Log) {
     let log = Log::default();
     let sink = log.clone();
     let instance = super::Instance::new(

@@ -8,7 +8,7 @@ use transfemoral_knee::variables::{self, KneeVariable};
 use transfemoral_knee_fmu::*;
 
 /// Callbacks without a logger or memory functions.
-pub fn callbacks() -> fmi2CallbackFunctions {
+pub(crate) fn callbacks() -> fmi2CallbackFunctions {
     fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -19,7 +19,7 @@ pub fn callbacks() -> fmi2CallbackFunctions {
 }
 
 /// A new instance (`kind`: 0 Model Exchange, 1 Co-Simulation); panics if refused.
-pub fn instantiate(name: &str, kind: fmi2Type) -> fmi2Component {
+pub(crate) fn instantiate(name: &str, kind: fmi2Type) -> fmi2Component {
     let name = CString::new(name).unwrap();
     let guid = CString::new(variables::guid()).unwrap();
     // SAFETY: valid strings and callbacks; the FMU copies what it keeps.
@@ -40,7 +40,7 @@ pub fn instantiate(name: &str, kind: fmi2Type) -> fmi2Component {
 
 /// Setup, enter and exit initialization, with the enumeration values given
 /// (value reference, item) set in initialization mode.
-pub fn initialize(c: fmi2Component, enumerations: &[(fmi2ValueReference, fmi2Integer)]) {
+pub(crate) fn initialize(c: fmi2Component, enumerations: &[(fmi2ValueReference, fmi2Integer)]) {
     // SAFETY: a live instance and values of the stated lengths.
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
@@ -53,14 +53,14 @@ pub fn initialize(c: fmi2Component, enumerations: &[(fmi2ValueReference, fmi2Int
 }
 
 /// The value reference of a variable by name.
-pub fn vr(name: &str) -> fmi2ValueReference {
+pub(crate) fn vr(name: &str) -> fmi2ValueReference {
     variables::by_name(name)
         .unwrap_or_else(|| panic!("no variable {name}"))
         .value_reference()
 }
 
 /// The value references of the model inputs, in model order.
-pub fn input_vrs() -> Vec<fmi2ValueReference> {
+pub(crate) fn input_vrs() -> Vec<fmi2ValueReference> {
     (0..transfemoral_knee::Inputs::COUNT)
         .map(variables::input_value_reference)
         .collect()
@@ -69,7 +69,7 @@ pub fn input_vrs() -> Vec<fmi2ValueReference> {
 /// proptest settings: `PROPTEST_CASES` cases (default `cases`) and a fixed
 /// seed, so that CI runs the same cases every time, unless
 /// `PROPTEST_RNG_SEED` says otherwise (`random` for soak runs).
-pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+pub(crate) fn proptest_config(cases: u32) -> proptest::test_runner::Config {
     use proptest::test_runner::{Config, RngSeed};
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
