@@ -11,7 +11,7 @@ use super::saved_state::Payload;
 use super::state_machine::InterfaceType;
 pub use super::state_machine::Phase;
 use super::status::{CallResult, Failure, Status};
-use super::variables::{Access, ValueType, VariableTable};
+use super::variables::{Access, Causality, ValueType, VariableTable};
 
 /// Where the instance stands when the FMI layer calls the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,6 +94,17 @@ pub trait Model: Clone + Sized + 'static {
     /// was set since they were computed (the dirty flag is the layer's).
     fn calculate_outputs(&mut self, _ctx: &Context) -> CallResult<()> {
         Ok(())
+    }
+    /// Whether a read of `vrs` asks for an output (the layer then brings
+    /// the outputs up to date first): from the table by default; a model
+    /// may answer from compact tables of its own (the step path's).
+    #[inline]
+    fn reads_output(vrs: &[u32]) -> bool {
+        vrs.iter().any(|&vr| {
+            Self::VARIABLES
+                .get(vr)
+                .is_some_and(|v| v.causality == Causality::Output)
+        })
     }
 
     fn get_real(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [f64]) -> CallResult {

@@ -113,6 +113,13 @@ fn not_of_type(vr: u32, access: Access) -> Failure {
     }
 }
 
+/// Whether a read of `vrs` asks for an output.
+#[inline(always)]
+pub(super) fn reads_output(vrs: &[u32]) -> bool {
+    vrs.iter()
+        .any(|&vr| REAL_ACCESS[RealSetters::row(vr)].target == RealAccess::OUTPUT)
+}
+
 pub(super) fn variable(vr: u32) -> CallResult<&'static Variable> {
     TABLE.variable(vr)
 }
@@ -140,7 +147,7 @@ impl Knee {
     /// Computes the outputs of the current inputs (in Initialization Mode
     /// with the parameters as set so far), when the layer finds them stale.
     /// They may be non-finite: each read says so for the outputs it asks for.
-    #[inline(never)]
+    #[inline(always)]
     pub(super) fn compute_outputs(&mut self, ctx: &Context) -> CallResult<()> {
         if ctx.phase == Phase::Initialization {
             self.refresh_params_for_initialization()?;

@@ -236,8 +236,15 @@ impl Model for Knee {
         Ok(())
     }
 
+    #[inline(always)]
     fn calculate_outputs(&mut self, ctx: &Context) -> CallResult<()> {
         self.compute_outputs(ctx)
+    }
+
+    /// From the compact per-value-reference table of the step path.
+    #[inline(always)]
+    fn reads_output(vrs: &[u32]) -> bool {
+        access::reads_output(vrs)
     }
 
     #[inline(always)]

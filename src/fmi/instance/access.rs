@@ -8,7 +8,7 @@
 
 use super::{CallResult, Function, Instance, Status};
 use crate::fmi::model::Model;
-use crate::fmi::variables::{Access, Causality, ValueType};
+use crate::fmi::variables::{Access, ValueType};
 
 impl<M: Model> Instance<M> {
     /// The general check of a call, for a model that does not check its own.
@@ -26,13 +26,7 @@ impl<M: Model> Instance<M> {
     /// an output and they are stale.
     #[inline(always)]
     pub(super) fn outputs_for(&mut self, f: Function, vrs: &[u32]) -> CallResult<()> {
-        if !self.outputs_current
-            && vrs.iter().any(|&vr| {
-                M::VARIABLES
-                    .get(vr)
-                    .is_some_and(|v| v.causality == Causality::Output)
-            })
-        {
+        if !self.outputs_current && M::reads_output(vrs) {
             self.update_outputs(f)?;
         }
         Ok(())
