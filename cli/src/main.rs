@@ -9,6 +9,7 @@ mod data;
 mod figures;
 mod grf;
 mod paper;
+mod plant;
 mod wording;
 
 use args::{ParamArgs, StudyArgs};
@@ -74,6 +75,9 @@ enum Command {
     /// A gait trial (joint centres, ground reaction force) → torques per frame and per % of
     /// the stride, figures, and the comparison with OpenSim's inverse dynamics.
     Analyze(analyze::AnalyzeArgs),
+    /// States and drives (CSV) → the leg's angular accelerations: the forward dynamics of the
+    /// same equations, the thigh prescribed or both segments free.
+    Plant(plant::PlantArgs),
 }
 
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
@@ -155,5 +159,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Convert(args) => args.run(),
         Command::Analyze(args) => args.run(),
         Command::Grf(args) => args.run(),
+        Command::Plant(args) => args.run(),
     }
 }

@@ -343,9 +343,11 @@ fn invalid(name: &'static str, value: f64, reason: &'static str) -> ModelError {
 }
 
 mod coefficients;
+mod forward;
 mod jacobian;
 mod signals;
 
 pub use coefficients::Coefficients;
+pub use forward::{Drive, KneeJoint, KneeMode, LegState};
 pub use jacobian::parameter_index;
 pub use signals::{Inputs, Outputs, Tau2Components, input_index};

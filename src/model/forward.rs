@@ -1,0 +1,252 @@
+//! Forward dynamics: the leg as a plant. The same terms as the inverse
+//! model (eq. 17: M, C, G, B, the friction model, the ground reaction force
+//! at the foot point or at a given point) solved for the accelerations,
+//! α = M(θ)⁻¹(τ − C − G − B[ẍh, ÿh] − fm), in two configurations:
+//!
+//! - the thigh prescribed (θ1, ω1, α1 given: the residual limb moves the
+//!   socket) and the shank free: states θ2, ω2;
+//! - both segments free: states θ1, θ2, ω1, ω2, the hip torque given.
+//!
+//! The knee between them ([`KneeJoint`]): an actuator torque, the passive
+//! damper β2 (through the parameters' friction model, as in the inverse
+//! model), an optional spring, and the stops as hybrid elements. With knee
+//! flexion φ = θ1 − θ2, the extension stop is at φ = 0 and an optional
+//! flexion stop at φ = φmax. A knee that reaches a stop moving into it
+//! takes an impact ([`Params::knee_impact`]): the relative velocity
+//! reverses times the restitution coefficient e; with e = 0 (plastic, the
+//! default) it stops, and the knee locks. A locked knee moves as one rigid
+//! body with the thigh while the stop's reaction holds it there (pushes away
+//! from the stop) and unlocks when the reaction would have to pull
+//! ([`Params::locked_leg`]).
+//!
+//! Signs as in the inverse model: the knee torque τ2 acts +τ2 on the shank
+//! and −τ2 on the thigh, positive in extension (it turns θ2 forward, φ
+//! smaller); τ1 = τ_hip − τ2.
+
+use super::{Inputs, Params};
+use nalgebra::{Matrix2, Vector2};
+
+/// The knee as a mechanism between thigh and shank.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KneeJoint {
+    /// The damper β2, N·m·s/rad, in the parameters' friction model.
+    pub beta2: f64,
+    /// Spring stiffness, N·m/rad (0: none), and its rest flexion φ0, rad:
+    /// the spring's torque on the shank is k (φ − φ0), extending when the
+    /// knee is flexed past φ0.
+    pub stiffness: f64,
+    pub rest_flexion: f64,
+    /// The extension stop at φ = 0.
+    pub extension_stop: bool,
+    /// A flexion stop at φ = φmax, rad.
+    pub flexion_stop: Option<f64>,
+    /// Restitution of an impact on a stop: 0 plastic (the knee locks), up
+    /// to 1 (elastic).
+    pub restitution: f64,
+}
+
+impl Default for KneeJoint {
+    /// The paper's damper, no spring, the extension stop, a plastic impact.
+    fn default() -> Self {
+        KneeJoint {
+            beta2: super::DEFAULT_BETA2,
+            stiffness: 0.0,
+            rest_flexion: 0.0,
+            extension_stop: true,
+            flexion_stop: None,
+            restitution: 0.0,
+        }
+    }
+}
+
+/// What drives the leg from outside at an instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Drive {
+    /// The knee actuator's torque on the shank, N·m (extension positive).
+    pub knee_torque: f64,
+    /// The hip torque on the thigh, N·m (both segments free only).
+    pub hip_torque: f64,
+    /// Hip accelerations, m/s².
+    pub hip_ax: f64,
+    pub hip_ay: f64,
+    /// The ground reaction force on the foot, N, and where it acts from the
+    /// knee, m (with `GrfPoint::Given`).
+    pub f1: f64,
+    pub f2: f64,
+    pub cop_dx: f64,
+    pub cop_dy: f64,
+}
+
+/// Angles (rad) and angular velocities (rad/s) of both segments.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegState {
+    pub theta1: f64,
+    pub theta2: f64,
+    pub omega1: f64,
+    pub omega2: f64,
+}
+
+impl LegState {
+    /// Knee flexion φ = θ1 − θ2 and its rate.
+    pub fn flexion(&self) -> (f64, f64) {
+        (self.theta1 - self.theta2, self.omega1 - self.omega2)
+    }
+}
+
+/// Where the knee is on its stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KneeMode {
+    Free,
+    /// Locked at the extension stop (φ = 0).
+    AtExtensionStop,
+    /// Locked at the flexion stop (φ = φmax).
+    AtFlexionStop,
+}
+
+impl KneeJoint {
+    /// The actuator's and the spring's torque on the shank at flexion φ.
+    pub fn applied_torque(&self, drive: &Drive, flexion: f64) -> f64 {
+        drive.knee_torque + self.stiffness * (flexion - self.rest_flexion)
+    }
+
+    /// The flexion of the stop of `mode` (None: free).
+    pub fn stop_flexion(&self, mode: KneeMode) -> Option<f64> {
+        match mode {
+            KneeMode::Free => None,
+            KneeMode::AtExtensionStop => Some(0.0),
+            KneeMode::AtFlexionStop => self.flexion_stop,
+        }
+    }
+}
+
+impl Params {
+    /// C + G + B[ẍh, ÿh] + fm of eq. 17 at a state: everything but M α.
+    fn bias(&self, knee: &KneeJoint, s: &LegState, drive: &Drive) -> Vector2<f64> {
+        let x = Inputs {
+            theta1: s.theta1,
+            theta2: s.theta2,
+            omega1: s.omega1,
+            omega2: s.omega2,
+            hip_ax: drive.hip_ax,
+            hip_ay: drive.hip_ay,
+            beta2: knee.beta2,
+            f1: drive.f1,
+            f2: drive.f2,
+            cop_dx: drive.cop_dx,
+            cop_dy: drive.cop_dy,
+            ..Inputs::default()
+        };
+        self.centripetal(s.theta1, s.theta2, s.omega1, s.omega2)
+            + self.gravity(s.theta1, s.theta2)
+            + self.hip_matrix(s.theta1, s.theta2) * Vector2::new(drive.hip_ax, drive.hip_ay)
+            + self.friction(s.omega1, s.omega2, knee.beta2)
+            + self.ground_reaction(&x)
+    }
+
+    /// The shank's angular acceleration α2 with the thigh prescribed
+    /// (θ1, ω1 in `s`, its acceleration `alpha1`) and the knee free: the
+    /// second row of eq. 17 solved for α2.
+    pub fn shank_acceleration(
+        &self,
+        knee: &KneeJoint,
+        s: &LegState,
+        alpha1: f64,
+        drive: &Drive,
+    ) -> f64 {
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let tau2 = knee.applied_torque(drive, s.flexion().0);
+        (tau2 - m[(1, 0)] * alpha1 - self.bias(knee, s, drive)[1]) / m[(1, 1)]
+    }
+
+    /// The accelerations [α1, α2] with both segments free and the knee
+    /// free: eq. 17 solved, τ = [τ_hip − τ2, τ2].
+    pub fn leg_accelerations(&self, knee: &KneeJoint, s: &LegState, drive: &Drive) -> [f64; 2] {
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let tau2 = knee.applied_torque(drive, s.flexion().0);
+        let rhs = Vector2::new(drive.hip_torque - tau2, tau2) - self.bias(knee, s, drive);
+        let alpha = solve2(&m, &rhs);
+        [alpha[0], alpha[1]]
+    }
+
+    /// A locked knee: the accelerations (α2 = α1) and the stop's reaction
+    /// torque on the shank λ (extension positive). With the thigh
+    /// prescribed `alpha1` is given; with both free (`alpha1` None) the
+    /// leg turns as one body under the hip torque. The knee stays locked at
+    /// the extension stop while λ ≤ 0 (the stop pushes into flexion) and at
+    /// the flexion stop while λ ≥ 0.
+    pub fn locked_leg(
+        &self,
+        knee: &KneeJoint,
+        s: &LegState,
+        alpha1: Option<f64>,
+        drive: &Drive,
+    ) -> ([f64; 2], f64) {
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let bias = self.bias(knee, s, drive);
+        let tau2 = knee.applied_torque(drive, s.flexion().0);
+        let alpha = alpha1.unwrap_or_else(|| {
+            // Rows summed: the constraint's reaction cancels, τ1 + τ2 = τ_hip.
+            (drive.hip_torque - bias[0] - bias[1]) / (m[(0, 0)] + 2.0 * m[(0, 1)] + m[(1, 1)])
+        });
+        let reaction = (m[(1, 0)] + m[(1, 1)]) * alpha + bias[1] - tau2;
+        ([alpha, alpha], reaction)
+    }
+
+    /// Whether a locked knee stays locked with the stop's reaction λ.
+    pub fn stays_locked(mode: KneeMode, reaction: f64) -> bool {
+        match mode {
+            KneeMode::Free => false,
+            KneeMode::AtExtensionStop => reaction <= 0.0,
+            KneeMode::AtFlexionStop => reaction >= 0.0,
+        }
+    }
+
+    /// The velocities after an impact on a stop (the knee moving into it):
+    /// the relative velocity φ̇ = ω1 − ω2 becomes −e φ̇. With the thigh
+    /// prescribed only ω2 changes; with both free a generalized impulse
+    /// along the knee's constraint, Jᵀ Λ with J = [1, −1], changes both:
+    /// M Δω = Jᵀ Λ, which keeps the sum of the generalized momenta (the
+    /// leg's angular momentum about the hip, whose torque is finite) and,
+    /// for e = 0, loses kinetic energy.
+    pub fn knee_impact(&self, knee: &KneeJoint, s: &LegState, thigh_prescribed: bool) -> LegState {
+        let e = knee.restitution;
+        let (_, rate) = s.flexion();
+        if thigh_prescribed {
+            return LegState {
+                omega2: s.omega1 + e * rate,
+                ..*s
+            };
+        }
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let j = Vector2::new(1.0, -1.0);
+        let minv_jt = solve2(&m, &j);
+        let impulse = -(1.0 + e) * rate / j.dot(&minv_jt);
+        LegState {
+            omega1: s.omega1 + minv_jt[0] * impulse,
+            omega2: s.omega2 + minv_jt[1] * impulse,
+            ..*s
+        }
+    }
+
+    /// Kinetic and potential energy of the leg with the hip fixed, J: ½ ωᵀMω
+    /// and the potential whose gradient is G (zero with both segments
+    /// hanging).
+    pub fn leg_energy(&self, s: &LegState) -> f64 {
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let w = Vector2::new(s.omega1, s.omega2);
+        let s1 = self.m1 * self.r1 + self.m2 * self.l1;
+        let potential =
+            self.g * (s1 * (1.0 - s.theta1.cos()) + self.m2 * self.r2 * (1.0 - s.theta2.cos()));
+        0.5 * w.dot(&(m * w)) + potential
+    }
+}
+
+/// M⁻¹ b for the symmetric positive definite 2 × 2 mass matrix (Cramer's
+/// rule: exact to rounding, no factorization to keep).
+fn solve2(m: &Matrix2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    Vector2::new(
+        (m[(1, 1)] * b[0] - m[(0, 1)] * b[1]) / det,
+        (m[(0, 0)] * b[1] - m[(1, 0)] * b[0]) / det,
+    )
+}
