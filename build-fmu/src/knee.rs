@@ -280,6 +280,7 @@ fn specifics() -> ModelSpecifics {
             ("tolerance", fmt_real(DEFAULT_TOLERANCE)),
         ],
         outputs,
+        derivatives: Vec::new(),
         initial_unknowns,
     }
 }

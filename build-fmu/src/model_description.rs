@@ -118,6 +118,9 @@ pub struct ModelSpecifics {
     /// The DefaultExperiment's attributes, as written.
     pub default_experiment: Vec<(&'static str, String)>,
     pub outputs: Vec<Unknown>,
+    /// The state derivatives' dependencies, in the table's order of the
+    /// derivatives (the states' order); empty for a model without states.
+    pub derivatives: Vec<Unknown>,
     pub initial_unknowns: Vec<Unknown>,
 }
 
@@ -142,7 +145,7 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
             ),
             ("license", s("MIT OR Apache-2.0")),
             ("variableNamingConvention", s("flat")),
-            ("numberOfEventIndicators", s("0")),
+            ("numberOfEventIndicators", M::EVENT_INDICATORS.to_string()),
         ],
     );
     interfaces::<M>(&mut w, model_identifier);
@@ -184,7 +187,9 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
             ("causality", s(v.causality.as_str())),
             ("variability", s(v.variability.as_str())),
         ];
-        if v.causality == Causality::Parameter {
+        // Parameters, and states that are outputs (their start is the
+        // initial state), are exact; other outputs are calculated.
+        if v.causality == Causality::Parameter || table.is_state(vr as u32) {
             attrs.push(("initial", s("exact")));
         }
         open(&mut w, "ScalarVariable", &attrs);
@@ -202,6 +207,10 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
                 }
                 if let Some(st) = r.start {
                     a.push(("start", fmt_real(st)));
+                }
+                if let Some(state) = r.derivative_of {
+                    // The state's ScalarVariable index (value reference + 1).
+                    a.push(("derivative", (state + 1).to_string()));
                 }
                 empty(&mut w, "Real", &a);
             }
@@ -222,11 +231,24 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
     }
     close(&mut w, "ModelVariables");
 
+    assert_eq!(
+        specifics
+            .derivatives
+            .iter()
+            .map(|u| u.value_reference)
+            .collect::<Vec<_>>(),
+        table.derivatives().map(|(d, _)| d).collect::<Vec<_>>(),
+        "the <Derivatives> are the table's derivatives, in its order"
+    );
     open(&mut w, "ModelStructure", &[]);
     for (section, unknowns) in [
         ("Outputs", &specifics.outputs),
+        ("Derivatives", &specifics.derivatives),
         ("InitialUnknowns", &specifics.initial_unknowns),
     ] {
+        if section == "Derivatives" && unknowns.is_empty() {
+            continue; // a model without states has no such section
+        }
         open(&mut w, section, &[]);
         for u in unknowns {
             unknown(&mut w, u);

@@ -42,6 +42,7 @@ pub fn model_description(csv: &str) -> anyhow::Result<String> {
             ("tolerance", fmt_real(DEFAULT_TOLERANCE)),
         ],
         outputs: (0..SIGNALS.len()).map(time_only).collect(),
+        derivatives: Vec::new(),
         initial_unknowns: (0..SIGNALS.len()).map(time_only).collect(),
     };
     Ok(crate::model_description::model_description::<GaitPlayback>(

@@ -442,7 +442,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 }
 
 // ---------------------------------------------------------------------------
-// Model Exchange (FMI 2.0 chapter 3): no continuous states, no event indicators
+// Model Exchange (FMI 2.0 chapter 3): the model's continuous states and event indicators
 // ---------------------------------------------------------------------------
 
 #[unsafe(no_mangle)]
@@ -456,15 +456,17 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
     fmi2eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
     let f = Function::NewDiscreteStates;
-    call(c, f, |_| {
+    call(c, f, |inst| {
         let info = output_ref(f, "fmi2eventInfo", fmi2eventInfo)?;
+        let update = inst.new_discrete_states()?;
+        let flag = |b: bool| if b { fmi2True } else { fmi2False };
         *info = fmi2EventInfo {
-            newDiscreteStatesNeeded: fmi2False,
-            terminateSimulation: fmi2False,
-            nominalsOfContinuousStatesChanged: fmi2False,
-            valuesOfContinuousStatesChanged: fmi2False,
-            nextEventTimeDefined: fmi2False,
-            nextEventTime: 0.0,
+            newDiscreteStatesNeeded: flag(update.new_discrete_states_needed),
+            terminateSimulation: flag(update.terminate_simulation),
+            nominalsOfContinuousStatesChanged: flag(update.nominals_changed),
+            valuesOfContinuousStatesChanged: flag(update.states_changed),
+            nextEventTimeDefined: flag(update.next_event_time.is_some()),
+            nextEventTime: update.next_event_time.unwrap_or(0.0),
         };
         Ok(Status::Ok)
     })
@@ -488,10 +490,14 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
     let f = Function::CompletedIntegratorStep;
-    call(c, f, |_| {
+    call(c, f, |inst| {
         let enter = output_ref(f, "enterEventMode", enterEventMode)?;
         let terminate = output_ref(f, "terminateSimulation", terminateSimulation)?;
-        *enter = fmi2False;
+        *enter = if inst.completed_integrator_step()? {
+            fmi2True
+        } else {
+            fmi2False
+        };
         *terminate = fmi2False;
         Ok(Status::Ok)
     })
@@ -503,58 +509,68 @@ pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2St
 }
 
 #[unsafe(no_mangle)]
-#[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: fmi2Component,
     x: *const fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::SetContinuousStates;
-    call(c, f, |inst| inst.check_no_states(f, "nx", nx))
+    call(c, f, |inst| {
+        inst.check_size(f, "nx", nx)?;
+        inst.set_continuous_states(input_slice(f, "x[]", x, nx)?)
+    })
 }
 
 #[unsafe(no_mangle)]
-#[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetDerivatives(
     c: fmi2Component,
     derivatives: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetDerivatives;
-    call(c, f, |inst| inst.check_no_states(f, "nx", nx))
+    call(c, f, |inst| {
+        inst.check_size(f, "nx", nx)?;
+        inst.get_derivatives(output_slice(f, "derivatives[]", derivatives, nx)?)
+    })
 }
 
 #[unsafe(no_mangle)]
-#[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: fmi2Component,
     eventIndicators: *mut fmi2Real,
     ni: size_t,
 ) -> fmi2Status {
     let f = Function::GetEventIndicators;
-    call(c, f, |inst| inst.check_no_states(f, "ni", ni))
+    call(c, f, |inst| {
+        inst.check_size(f, "ni", ni)?;
+        inst.get_event_indicators(output_slice(f, "eventIndicators[]", eventIndicators, ni)?)
+    })
 }
 
 #[unsafe(no_mangle)]
-#[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: fmi2Component,
     x: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetContinuousStates;
-    call(c, f, |inst| inst.check_no_states(f, "nx", nx))
+    call(c, f, |inst| {
+        inst.check_size(f, "nx", nx)?;
+        inst.get_continuous_states(output_slice(f, "x[]", x, nx)?)
+    })
 }
 
 #[unsafe(no_mangle)]
-#[allow(unused_variables)] // unused arguments keep their standard names in the header
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,
     nx: size_t,
 ) -> fmi2Status {
     let f = Function::GetNominalsOfContinuousStates;
-    call(c, f, |inst| inst.check_no_states(f, "nx", nx))
+    call(c, f, |inst| {
+        inst.check_size(f, "nx", nx)?;
+        inst.get_nominals(output_slice(f, "x_nominal[]", x_nominal, nx)?)
+    })
 }
 
 // ---------------------------------------------------------------------------

@@ -44,6 +44,21 @@ pub struct Capabilities {
     pub completed_integrator_step_not_needed: bool,
 }
 
+/// What handling an event changed (fmi2NewDiscreteStates' event info, in
+/// the words of any FMI version).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Another round of event handling is needed at the same time.
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    /// The continuous states jumped (an impact, a lock): the integrator
+    /// must read them again.
+    pub states_changed: bool,
+    /// The time of the next time event, if the model has one.
+    pub next_event_time: Option<f64>,
+}
+
 /// A model behind the FMI layer. It declares its variables and
 /// capabilities and writes only what it has: every method a model may lack
 /// has a default that refuses in the layer's words (for the FMI version the
@@ -59,6 +74,11 @@ pub struct Capabilities {
 pub trait Model: Clone + Sized + 'static {
     /// The variables: value references, types, causalities, ranges.
     const VARIABLES: VariableTable;
+    /// The number of continuous states: the derivatives the table declares
+    /// (none: a model of algebraic outputs).
+    const CONTINUOUS_STATES: usize = Self::VARIABLES.state_count();
+    /// The number of event indicators (none by default).
+    const EVENT_INDICATORS: usize = 0;
     const CAPABILITIES: Capabilities;
     /// Whether the model checks its get/set calls itself (value references,
     /// types, phases, ranges), with compile-time tables on its fast path and
@@ -162,6 +182,36 @@ pub trait Model: Clone + Sized + 'static {
     fn do_step(&mut self, ctx: &Context, _h: f64, end: f64) -> CallResult {
         self.calculate_outputs(&Context { time: end, ..*ctx })?;
         Ok(Status::Ok)
+    }
+
+    /// The continuous states into `x` (`CONTINUOUS_STATES` of them).
+    fn continuous_states(&self, _x: &mut [f64]) {}
+    /// The states the integrator sets (finite, checked by the layer).
+    fn set_continuous_states(&mut self, _ctx: &Context, _x: &[f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// The states' time derivatives at the time, the inputs and the states
+    /// (a Discard: outside the model's domain, the integrator retries).
+    fn derivatives(&mut self, _ctx: &Context, _dx: &mut [f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// The states' nominal magnitudes (1 by default).
+    fn nominals(&self, nominals: &mut [f64]) {
+        nominals.fill(1.0);
+    }
+    /// The event indicators: an event where one changes sign.
+    fn event_indicators(&mut self, _ctx: &Context, _z: &mut [f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// An event is handled now: the model updates its discrete state (a
+    /// knee locks, a phase changes) and says what changed.
+    fn update_discrete_states(&mut self, _ctx: &Context) -> CallResult<EventUpdate> {
+        Ok(EventUpdate::default())
+    }
+    /// An integrator step was accepted: whether the model wants an event
+    /// now (a step event), none by default.
+    fn completed_integrator_step(&mut self, _ctx: &Context) -> CallResult<bool> {
+        Ok(false)
     }
 
     /// The model's part of a serialized FMU state, as stored (its layout:

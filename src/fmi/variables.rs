@@ -58,14 +58,39 @@ pub enum Storage {
 }
 
 /// A real variable's attributes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 pub struct RealAttributes {
     pub unit: &'static str,
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
-    /// Start value (inputs and parameters; outputs are calculated).
+    /// Start value (inputs and parameters; outputs are calculated, but for
+    /// continuous states, whose start is the initial state).
     pub start: Option<f64>,
+    /// For the time derivative of a continuous state: the state's value
+    /// reference (FMI's `derivative` attribute). The continuous states are
+    /// the variables these point to, in the table order of their
+    /// derivatives (the order of ModelStructure's `<Derivatives>`).
+    pub derivative_of: Option<u32>,
+}
+
+/// The derived form but for `derivative_of`, written only where a table
+/// uses it: a model's GUID hashes its rows' debug text, and the tables of
+/// models without states (the knee, GaitPlayback) are what they were
+/// before the field existed, so their GUIDs stay.
+impl std::fmt::Debug for RealAttributes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = f.debug_struct("RealAttributes");
+        s.field("unit", &self.unit)
+            .field("display_unit", &self.display_unit)
+            .field("min", &self.min)
+            .field("max", &self.max)
+            .field("start", &self.start);
+        if let Some(state) = self.derivative_of {
+            s.field("derivative_of", &state);
+        }
+        s.finish()
+    }
 }
 
 impl RealAttributes {
@@ -277,8 +302,57 @@ impl VariableTable {
         ))
     }
 
-    /// Why `v` cannot be set in `phase`, if it cannot.
+    /// The value reference of a derivative's state.
+    const fn state_of(v: &Variable) -> Option<u32> {
+        match v.kind {
+            Kind::Real(RealAttributes {
+                derivative_of: Some(state),
+                ..
+            }) => Some(state),
+            _ => None,
+        }
+    }
+
+    /// The number of continuous states (of derivatives in the table).
+    pub const fn state_count(&self) -> usize {
+        let mut n = 0;
+        let mut row = 0;
+        while row < self.variables.len() {
+            if Self::state_of(&self.variables[row]).is_some() {
+                n += 1;
+            }
+            row += 1;
+        }
+        n
+    }
+
+    /// The (derivative, state) value references in the states' order.
+    pub fn derivatives(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (0u32..)
+            .zip(self.variables)
+            .filter_map(|(vr, v)| Some((vr, Self::state_of(v)?)))
+    }
+
+    /// Whether the variable is a continuous state.
+    pub fn is_state(&self, vr: u32) -> bool {
+        self.derivatives().any(|(_, state)| state == vr)
+    }
+
+    /// Why `v` cannot be set in `phase`, if it cannot. A continuous state
+    /// that is an output takes its initial value before
+    /// fmi2ExitInitializationMode (FMI 2.0 section 2.2.7: an output with
+    /// initial = "exact").
     pub fn settable(&self, v: &Variable, phase: Phase) -> Result<(), Failure> {
+        if v.causality == Causality::Output && self.is_state(self.value_reference(v)) {
+            return if phase.parameters_settable() {
+                Ok(())
+            } else {
+                Err(Failure::error(format!(
+                    "{} is a continuous state: its initial value can be set only before fmi2ExitInitializationMode (the instance is {phase}); afterwards the integrator sets it (fmi2SetContinuousStates)",
+                    v.name
+                )))
+            };
+        }
         match v.causality {
             Causality::Output => Err(Failure::error(format!(
                 "{} is an output: it is computed by the FMU and cannot be set",
@@ -395,6 +469,7 @@ mod tests {
                 min: Some(0.0),
                 max: None,
                 start: Some(1.0),
+                derivative_of: None,
             }),
             storage: Storage::Input(0),
         },
@@ -409,6 +484,7 @@ mod tests {
                 min: None,
                 max: None,
                 start: None,
+                derivative_of: None,
             }),
             storage: Storage::Output(0),
         },

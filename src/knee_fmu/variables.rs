@@ -165,6 +165,7 @@ const fn input(
             min,
             max: None,
             start: Some(start),
+            derivative_of: None,
         }),
         storage: Storage::Input(index),
     }
@@ -189,6 +190,7 @@ const fn parameter(
             min: Some(min),
             max: Some(max),
             start: Some(start),
+            derivative_of: None,
         }),
         storage: Storage::Parameter(index),
     }
@@ -211,6 +213,7 @@ const fn output(
             min: None,
             max: None,
             start: None,
+            derivative_of: None,
         }),
         storage: Storage::Output(index),
     }

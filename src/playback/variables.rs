@@ -88,6 +88,7 @@ const fn played(knee_input: usize, description: &'static str) -> Variable {
             min: None,
             max: None,
             start: None,
+            derivative_of: None,
         }),
         storage: Storage::Output(knee_input_index(knee_input)),
     }

@@ -28,6 +28,8 @@ mod fmu_state;
 mod logging;
 mod model_exchange;
 #[cfg(test)]
+mod test_ball;
+#[cfg(test)]
 mod test_model;
 
 pub use fmu_state::SavedState;

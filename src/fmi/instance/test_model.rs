@@ -31,6 +31,7 @@ const fn real(name: &'static str, causality: Causality, storage: Storage) -> Var
             min: None,
             max: None,
             start: None,
+            derivative_of: None,
         }),
         storage,
     }
