@@ -32,6 +32,7 @@ pub mod fmi;
 pub mod forceplate;
 pub mod gait;
 pub mod knee_fmu;
+pub mod leg_fmu;
 pub mod model;
 pub mod opensim;
 pub mod osim;

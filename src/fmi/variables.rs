@@ -34,6 +34,8 @@ impl Causality {
 pub enum Variability {
     /// Set before the end of initialization, constant afterwards.
     Fixed,
+    /// Changes at events only (an output such as a mode).
+    Discrete,
     Continuous,
 }
 
@@ -41,6 +43,7 @@ impl Variability {
     pub fn as_str(self) -> &'static str {
         match self {
             Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         }
     }

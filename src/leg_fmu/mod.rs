@@ -1,0 +1,478 @@
+//! TransfemoralLeg: the leg as a plant behind the FMI layer. The thigh's
+//! motion is given (the residual limb moves the socket: θ1, ω1, α1 and the
+//! hip accelerations are inputs, as are the ground reaction force and the
+//! knee actuator's torque); the shank is free, its angle θ2 and velocity
+//! ω2 are the continuous states, and the knee's stops are events
+//! ([`plant`]). Model Exchange gives the states, their derivatives and the
+//! event indicators to the master's integrator; Co-Simulation integrates
+//! inside fmi2DoStep with fixed-step RK4 and locates the events in the
+//! step (`plant::integrate`).
+//!
+//! Why fixed-step RK4 in Co-Simulation: the same work and the same
+//! substep grid for the same communication step on every machine (results
+//! to the last digit, which the system-model tests compare across
+//! masters), no tolerance to tune, and an event located on the
+//! integrator's own solution; the substep is a parameter (`max_substep`,
+//! 0.5 ms by default: the shank's swing changes over tens of ms).
+
+pub mod plant;
+pub mod variables;
+
+use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
+use crate::fmi::saved_state::{FieldIo, Payload};
+use crate::fmi::status::{CallResult, Failure, Status};
+use crate::fmi::variables::{Kind, Storage, VariableTable};
+use crate::knee_fmu::variables::{friction_model_from_item, grf_point_from_item};
+use crate::model::{KneeJoint, KneeMode, Params};
+use plant::{InputPath, InputValues, Plant, States, StepFailure};
+use variables::{TABLE, input, output, parameter, vr};
+
+/// An instance: the inputs as set, the inputs in use now (after a
+/// Co-Simulation step, the inputs moved to its end), the parameters, the
+/// shank's states and the knee's mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leg {
+    inputs: InputValues,
+    held: InputValues,
+    /// First derivatives of the inputs for the next step (then cleared).
+    input_derivatives: InputValues,
+    parameters: [f64; parameter::COUNT],
+    /// Codes of friction_model and grf_point.
+    choices: [i32; 2],
+    states: States,
+    mode: KneeMode,
+    outputs: [f64; output::COUNT],
+    /// The events handled so far (Co-Simulation and Model Exchange).
+    pub events: u64,
+}
+
+const CAPABILITIES: Capabilities = Capabilities {
+    model_exchange: true,
+    max_output_derivative_order: 0,
+    max_input_derivative_order: 1,
+    can_interpolate_inputs: true,
+    can_handle_variable_communication_step_size: true,
+    provides_directional_derivative: false,
+    can_get_and_set_fmu_state: true,
+    can_serialize_fmu_state: true,
+    can_not_use_memory_management_functions: true,
+    completed_integrator_step_not_needed: true,
+};
+
+fn mode_code(mode: KneeMode) -> i32 {
+    match mode {
+        KneeMode::Free => 1,
+        KneeMode::AtExtensionStop => 2,
+        KneeMode::AtFlexionStop => 3,
+    }
+}
+
+fn mode_of(code: i32) -> Option<KneeMode> {
+    match code {
+        1 => Some(KneeMode::Free),
+        2 => Some(KneeMode::AtExtensionStop),
+        3 => Some(KneeMode::AtFlexionStop),
+        _ => None,
+    }
+}
+
+impl Default for Leg {
+    fn default() -> Self {
+        let mut inputs = [0.0; input::COUNT];
+        for v in TABLE.variables {
+            if let (Storage::Input(i), Kind::Real(r)) = (v.storage, v.kind) {
+                inputs[i] = r.start.unwrap_or(0.0);
+            }
+        }
+        Leg {
+            inputs,
+            held: inputs,
+            input_derivatives: [0.0; input::COUNT],
+            parameters: variables::default_parameters(),
+            choices: [1, 1],
+            states: [0.0, 0.0],
+            mode: KneeMode::Free,
+            outputs: [0.0; output::COUNT],
+            events: 0,
+        }
+    }
+}
+
+impl Leg {
+    /// The plant of the parameters as set.
+    pub fn plant(&self) -> Plant {
+        let p = &self.parameters;
+        let params = Params {
+            m1: p[0],
+            r1: p[1],
+            i1: p[2],
+            l1: p[3],
+            m2: p[4],
+            r2: p[5],
+            i2: p[6],
+            l2: p[7],
+            g: p[8],
+            beta1: p[9],
+            friction_model: friction_model_from_item(self.choices[0]).unwrap_or_default(),
+            grf_point: grf_point_from_item(self.choices[1]).unwrap_or_default(),
+        };
+        Plant {
+            params,
+            knee: KneeJoint {
+                beta2: p[parameter::BETA2],
+                stiffness: p[parameter::STIFFNESS],
+                rest_flexion: p[parameter::REST_FLEXION],
+                extension_stop: true,
+                flexion_stop: Some(p[parameter::FLEXION_STOP]),
+                restitution: p[parameter::RESTITUTION],
+            },
+        }
+    }
+
+    /// The value of a real variable (the layer has checked `r`).
+    fn real_value(&self, r: u32) -> f64 {
+        match (r, TABLE.variables[r as usize].storage) {
+            (vr::THETA2, _) => self.states[0],
+            (vr::OMEGA2, _) => self.states[1],
+            (_, Storage::Input(i)) => self.inputs[i],
+            (_, Storage::Output(i)) => self.outputs[i],
+            (_, Storage::Parameter(i)) => self.parameters[i],
+            (_, Storage::Choice(_)) => unreachable!("the layer checks the type"),
+        }
+    }
+
+    /// The knee's mode now.
+    pub fn mode(&self) -> KneeMode {
+        self.mode
+    }
+
+    fn checked_plant(&self) -> CallResult<Plant> {
+        let plant = self.plant();
+        plant.params.validate().map_err(|e| {
+            Failure::error(format!(
+                "{e}; still in initialization mode, set a valid value and call again"
+            ))
+        })?;
+        Ok(plant)
+    }
+
+    fn compute_outputs(&mut self, plant: &Plant) {
+        let u = &self.held;
+        let (alpha2, _) = plant.acceleration(u, &self.states, self.mode);
+        let rate = u[input::OMEGA1] - self.states[1];
+        self.outputs[output::ALPHA2] = alpha2;
+        self.outputs[output::KNEE_ANGLE] = u[input::THETA1] - self.states[0];
+        self.outputs[output::KNEE_VELOCITY] = rate;
+        self.outputs[output::KNEE_POWER] = -u[input::KNEE_TORQUE] * rate;
+    }
+
+    /// Settles the knee at the current inputs and states: the initial mode
+    /// and every event.
+    fn settle(&mut self) -> bool {
+        let plant = self.plant();
+        let changed = plant.handle_event(&self.held, &mut self.states, &mut self.mode);
+        self.events += 1;
+        changed
+    }
+}
+
+impl Model for Leg {
+    const VARIABLES: VariableTable = TABLE;
+    const EVENT_INDICATORS: usize = 2;
+    const CAPABILITIES: Capabilities = CAPABILITIES;
+
+    fn guid() -> &'static str {
+        variables::guid()
+    }
+
+    fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
+        Ok(Leg::default())
+    }
+
+    fn reset(&mut self) {
+        *self = Leg::default();
+    }
+
+    /// The parameters are checked and the knee's initial mode found: a
+    /// knee started beyond a stop is refused, one on a stop whose reaction
+    /// holds it starts locked.
+    fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
+        let plant = self.checked_plant()?;
+        let phi = self.held[input::THETA1] - self.states[0];
+        let stop = plant.knee.flexion_stop.unwrap_or(f64::INFINITY);
+        if !(-1e-9..=stop + 1e-9).contains(&phi) {
+            return Err(Failure::error(format!(
+                "theta2 = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [0, flexion_stop = {stop}]; still in initialization mode, set theta2 (the initial shank angle) between theta1 - flexion_stop and theta1",
+                self.states[0],
+                self.held[input::THETA1]
+            )));
+        }
+        self.settle();
+        self.events = 0;
+        Ok(())
+    }
+
+    fn calculate_outputs(&mut self, ctx: &Context) -> CallResult<()> {
+        let plant = if ctx.phase.parameters_settable() {
+            self.checked_plant()
+                .map_err(|e| Failure::error(format!("cannot compute outputs: {}", e.message)))?
+        } else {
+            self.plant()
+        };
+        self.compute_outputs(&plant);
+        Ok(())
+    }
+
+    fn get_real(&mut self, _: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        for (value, &r) in values.iter_mut().zip(vrs) {
+            *value = self.real_value(r);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Every value is checked before any is set: finite, and a parameter
+    /// within its range.
+    fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
+        for (&value, &r) in values.iter().zip(vrs) {
+            let v = TABLE.variable(r)?;
+            let kept = self.real_value(r);
+            let range = v.real().expect("a real variable");
+            let inside =
+                range.min.is_none_or(|m| value >= m) && range.max.is_none_or(|m| value <= m);
+            if !value.is_finite() || !inside {
+                return Err(TABLE.rejected_real(v, value, kept));
+            }
+        }
+        for (&value, &r) in values.iter().zip(vrs) {
+            match (r, TABLE.variables[r as usize].storage) {
+                (vr::THETA2, _) => self.states[0] = value,
+                (vr::OMEGA2, _) => self.states[1] = value,
+                (_, Storage::Input(i)) => {
+                    self.inputs[i] = value;
+                    self.held[i] = value;
+                }
+                (_, Storage::Parameter(i)) => self.parameters[i] = value,
+                _ => unreachable!("the layer lets only inputs, states and parameters be set"),
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        for (value, &r) in values.iter_mut().zip(vrs) {
+            *value = match TABLE.variables[r as usize].storage {
+                Storage::Choice(i) => self.choices[i],
+                _ => mode_code(self.mode),
+            };
+        }
+        Ok(Status::Ok)
+    }
+
+    fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
+        for (&value, &r) in values.iter().zip(vrs) {
+            let v = &TABLE.variables[r as usize];
+            if !TABLE.choice_type(v).is_some_and(|c| c.has(value)) {
+                return Err(TABLE.not_a_code(v, value));
+            }
+        }
+        for (&value, &r) in values.iter().zip(vrs) {
+            if let Storage::Choice(i) = TABLE.variables[r as usize].storage {
+                self.choices[i] = value;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    /// First derivatives of any input; those of θ1 and ω1 are ω1's and
+    /// α1's own (the thigh moves as one motion), so α1's derivative is the
+    /// one that bends the thigh's path.
+    fn set_real_input_derivatives(
+        &mut self,
+        _: &Context,
+        vrs: &[u32],
+        _orders: &[i32],
+        values: &[f64],
+    ) -> CallResult {
+        if let Some((&r, &value)) = vrs.iter().zip(values).find(|(_, v)| !v.is_finite()) {
+            return Err(Failure::error(format!(
+                "the derivative of {} = {value:?} rejected: it must be finite; nothing was set",
+                TABLE.describe(r)
+            )));
+        }
+        for (&r, &value) in vrs.iter().zip(values) {
+            if let Storage::Input(i) = TABLE.variables[r as usize].storage {
+                self.input_derivatives[i] = value;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Integrates the step (fixed-step RK4, events located in it); a step
+    /// that cannot be taken is discarded and changes nothing.
+    fn do_step(&mut self, ctx: &Context, h: f64, _end: f64) -> CallResult {
+        let plant = self.plant();
+        let path = InputPath {
+            start: self.held,
+            derivatives: self.input_derivatives,
+        };
+        let max_substep = self.parameters[parameter::MAX_SUBSTEP];
+        // The inputs may have jumped at this communication point (a torque
+        // that frees a locked knee): the knee settles at them first.
+        let (mut start_states, mut start_mode) = (self.states, self.mode);
+        let settled = plant.handle_event(&path.start, &mut start_states, &mut start_mode)
+            || start_mode != self.mode;
+        let (states, mode, events) =
+            plant::integrate(&plant, &path, start_states, start_mode, h, max_substep, ctx.time)
+                .map_err(|failure| {
+                    Failure::discard(match failure {
+                        StepFailure::NotFinite { time } => format!(
+                            "the step from t = {} s by {h} s was not taken: the shank's state is not finite at t = {time} s (the inputs drive it beyond the model); the state is as before the step, retry with a shorter step or other inputs",
+                            ctx.time
+                        ),
+                        StepFailure::Chatter { time } => format!(
+                            "the step from t = {} s by {h} s was not taken: the knee took more than {} events on its stops by t = {time} s; the state is as before the step, set restitution to 0 or retry with a shorter step",
+                            ctx.time,
+                            plant::MAX_EVENTS_PER_STEP
+                        ),
+                    })
+                })?;
+        self.states = states;
+        self.mode = mode;
+        self.events += events as u64 + u64::from(settled);
+        self.held = path.at(h);
+        self.input_derivatives = [0.0; input::COUNT];
+        self.compute_outputs(&plant);
+        Ok(Status::Ok)
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.states);
+    }
+
+    fn set_continuous_states(&mut self, _: &Context, x: &[f64]) -> CallResult<()> {
+        self.states = [x[0], x[1]];
+        Ok(())
+    }
+
+    fn derivatives(&mut self, _: &Context, dx: &mut [f64]) -> CallResult<()> {
+        let d = self
+            .plant()
+            .derivatives(&self.held, &self.states, self.mode);
+        if !(d[1].is_finite()) {
+            return Err(Failure::discard(format!(
+                "the shank's acceleration is not finite at theta2 = {}, omega2 = {}",
+                self.states[0], self.states[1]
+            )));
+        }
+        dx.copy_from_slice(&d);
+        Ok(())
+    }
+
+    /// The nominal magnitudes: 1 rad and 10 rad/s (the swing's scale).
+    fn nominals(&self, nominals: &mut [f64]) {
+        nominals.copy_from_slice(&[1.0, 10.0]);
+    }
+
+    fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {
+        z.copy_from_slice(&self.plant().indicators(&self.held, &self.states, self.mode));
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self, _: &Context) -> CallResult<EventUpdate> {
+        let changed = self.settle();
+        Ok(EventUpdate {
+            states_changed: changed,
+            ..EventUpdate::default()
+        })
+    }
+
+    type Payload = LegPayload;
+
+    fn payload(&self) -> LegPayload {
+        LegPayload {
+            inputs: self.inputs,
+            held: self.held,
+            input_derivatives: self.input_derivatives,
+            parameters: self.parameters,
+            choices: self.choices,
+            states: self.states,
+            mode: mode_code(self.mode),
+            outputs: self.outputs,
+        }
+    }
+
+    fn restored(&self, p: &LegPayload, _: &Context) -> Result<Self, String> {
+        let mode = mode_of(p.mode)
+            .ok_or_else(|| format!("knee_mode = {} is not a code (1, 2, 3)", p.mode))?;
+        let finite = p
+            .inputs
+            .iter()
+            .chain(&p.held)
+            .chain(&p.input_derivatives)
+            .chain(&p.parameters)
+            .chain(&p.states)
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err("a value is not finite".into());
+        }
+        if friction_model_from_item(p.choices[0]).is_none()
+            || grf_point_from_item(p.choices[1]).is_none()
+        {
+            return Err(format!("choice codes {:?} are not codes", p.choices));
+        }
+        Ok(Leg {
+            inputs: p.inputs,
+            held: p.held,
+            input_derivatives: p.input_derivatives,
+            parameters: p.parameters,
+            choices: p.choices,
+            states: p.states,
+            mode,
+            outputs: p.outputs,
+            events: self.events,
+        })
+    }
+}
+
+/// The saved-state payload.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegPayload {
+    pub inputs: InputValues,
+    pub held: InputValues,
+    pub input_derivatives: InputValues,
+    pub parameters: [f64; parameter::COUNT],
+    pub choices: [i32; 2],
+    pub states: States,
+    pub mode: i32,
+    pub outputs: [f64; output::COUNT],
+}
+
+impl Payload for LegPayload {
+    const MAGIC: [u8; 8] = *b"FEMLEG01";
+    const FORMAT_VERSION: u32 = 1;
+
+    fn visit(&mut self, io: &mut impl FieldIo) {
+        for (name, values) in [
+            ("inputs", &mut self.inputs),
+            ("held", &mut self.held),
+            ("input_derivatives", &mut self.input_derivatives),
+        ] {
+            for (i, v) in values.iter_mut().enumerate() {
+                io.f64(name, i, v);
+            }
+        }
+        for (i, v) in self.parameters.iter_mut().enumerate() {
+            io.f64("parameters", i, v);
+        }
+        for (i, v) in self.choices.iter_mut().enumerate() {
+            io.i32("choices", i, v);
+        }
+        for (i, v) in self.states.iter_mut().enumerate() {
+            io.f64("states", i, v);
+        }
+        io.i32("mode", 0, &mut self.mode);
+        for (i, v) in self.outputs.iter_mut().enumerate() {
+            io.f64("outputs", i, v);
+        }
+    }
+}
