@@ -1,5 +1,5 @@
 //! The C header `TransfemoralKnee.h`: the exported functions as cbindgen
-//! reads them from `fmu/exports/mod.rs`, checked against the official FMI 2.0
+//! reads them from `fmu/exports/` (mod.rs, then model_exchange.rs), checked against the official FMI 2.0
 //! declarations by including `fmi2Functions.h` first (a mismatch is a
 //! compile error), and the value references of the variable table.
 
@@ -141,6 +141,7 @@ pub fn header(crate_dir: &Path) -> anyhow::Result<String> {
     let bindings = cbindgen::Builder::new()
         .with_config(config)
         .with_src(crate_dir.join("fmu/exports/mod.rs"))
+        .with_src(crate_dir.join("fmu/exports/model_exchange.rs"))
         .generate()?;
     let mut out = Vec::new();
     bindings.write(&mut out);

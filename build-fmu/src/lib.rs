@@ -14,6 +14,7 @@ pub mod documentation;
 pub mod header;
 pub mod importer;
 pub mod knee;
+pub mod leg;
 pub mod model_description;
 pub mod package;
 pub mod playback;
@@ -53,6 +54,10 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
         (
             PathBuf::from("modelDescription/GaitPlayback/modelDescription.xml"),
             playback::model_description(&playback::default_record()?)?,
+        ),
+        (
+            PathBuf::from("modelDescription/TransfemoralLeg/modelDescription.xml"),
+            leg::model_description(),
         ),
         (
             PathBuf::from("modelDescription/ssp/SystemStructure.ssd"),

@@ -6,11 +6,14 @@ use anyhow::{Context, Result, bail};
 use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
-use build_fmu::toolchain::{self, FmuCrate, Host, KNEE_FMU, PLAYBACK_FMU, Platform, ReadyLinker};
+use build_fmu::toolchain::{
+    self, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform, ReadyLinker,
+};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
+use transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER as LEG;
 use transfemoral_knee::model::{Inputs, Params};
 use transfemoral_knee::playback::variables::{MODEL_IDENTIFIER as PLAYBACK, RECORD_FILE};
 use transfemoral_knee::study::{Study, TABLE2, Window};
@@ -107,11 +110,19 @@ fn build(args: Args) -> Result<()> {
             executable: false,
         },
     ];
+    let mut leg_entries = vec![Entry {
+        path: "modelDescription.xml".into(),
+        contents: read("modelDescription/TransfemoralLeg/modelDescription.xml")?,
+        executable: false,
+    }];
     let built = build_binaries(
         &root,
         &args.platforms,
-        &mut knee_entries,
-        &mut playback_entries,
+        &mut [
+            (&mut knee_entries, &KNEE_FMU),
+            (&mut playback_entries, &PLAYBACK_FMU),
+            (&mut leg_entries, &LEG_FMU),
+        ],
     )?;
     knee_entries.push(Entry {
         path: "documentation/index.html".into(),
@@ -133,6 +144,14 @@ fn build(args: Args) -> Result<()> {
         built.join(", ")
     );
     package_ssp(&root, &fmu, &playback)?;
+    let leg = fmu.with_file_name(format!("{LEG}.fmu"));
+    write_fmu(&leg, &leg_entries)?;
+    println!(
+        "built     {} ({} kB; FMI 2.0 ME + CS, 2 continuous states, 2 event indicators; binaries: {})",
+        leg.display(),
+        std::fs::metadata(&leg)?.len() / 1024,
+        built.join(", ")
+    );
     let size = std::fs::metadata(&fmu)?.len();
     println!(
         "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
@@ -166,13 +185,12 @@ fn update_generated_files(root: &Path, write: bool) -> Result<Vec<PathBuf>> {
     Ok(stale)
 }
 
-/// Builds both FMUs' libraries for each platform whose toolchain is here
-/// or can be installed, into their entries; returns the platforms built.
+/// Builds every FMU's library for each platform whose toolchain is here or
+/// can be installed, into its entries; returns the platforms built.
 fn build_binaries(
     root: &Path,
     platforms: &[String],
-    knee_entries: &mut Vec<Entry>,
-    playback_entries: &mut Vec<Entry>,
+    fmus: &mut [(&mut Vec<Entry>, &FmuCrate)],
 ) -> Result<Vec<&'static str>> {
     let mut built = Vec::new();
     for name in platforms {
@@ -193,10 +211,7 @@ fn build_binaries(
                 continue;
             }
         };
-        for (entries, fmu) in [
-            (&mut *knee_entries, &KNEE_FMU),
-            (&mut *playback_entries, &PLAYBACK_FMU),
-        ] {
+        for (entries, fmu) in fmus.iter_mut() {
             entries.push(Entry {
                 path: format!(
                     "binaries/{}/{}",

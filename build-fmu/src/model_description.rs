@@ -8,7 +8,7 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use transfemoral_knee::fmi::instance::LOG_CATEGORIES;
 use transfemoral_knee::fmi::model::Model;
-use transfemoral_knee::fmi::variables::{Causality, Kind};
+use transfemoral_knee::fmi::variables::{Causality, Kind, VariableTable};
 
 /// A unit: name, base-unit exponents (kg, m, s, rad) and display units (name, factor).
 pub(crate) struct UnitDefinition {
@@ -19,7 +19,7 @@ pub(crate) struct UnitDefinition {
 
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
-pub(crate) const UNITS: [UnitDefinition; 11] = [
+pub(crate) const UNITS: [UnitDefinition; 14] = [
     unit("rad", [0, 0, 0, 1], Some(("deg", DEG_PER_RAD))),
     unit("rad/s", [0, 0, -1, 1], Some(("deg/s", DEG_PER_RAD))),
     unit("rad/s2", [0, 0, -2, 1], Some(("deg/s2", DEG_PER_RAD))),
@@ -31,6 +31,10 @@ pub(crate) const UNITS: [UnitDefinition; 11] = [
     unit("kg", [1, 0, 0, 0], None),
     unit("m", [0, 1, 0, 0], None),
     unit("kg.m2", [1, 2, 0, 0], None),
+    unit("N.m/rad", [1, 2, -2, -1], None),
+    unit("s", [0, 0, 1, 0], None),
+    // Dimensionless (a ratio such as a restitution coefficient).
+    unit("1", [0, 0, 0, 0], None),
 ];
 
 const fn unit(
@@ -45,10 +49,10 @@ const fn unit(
     }
 }
 
-/// The default relative tolerance. The models are algebraic (no
-/// integration, no iteration), so no result depends on it; it is stated
-/// because importers such as FMI Library warn when the DefaultExperiment
-/// has none.
+/// The default relative tolerance. The knee and the playback are algebraic
+/// (no result depends on it); for the leg it is the tolerance a Model
+/// Exchange master's integrator starts from. It is stated because
+/// importers such as FMI Library warn when the DefaultExperiment has none.
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
 pub(crate) fn fmt_real(v: f64) -> String {
@@ -160,6 +164,16 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
     for u in UNITS.iter().filter(|u| used(u.name)) {
         unit_element(&mut w, u, "", true);
     }
+    for v in table.variables {
+        if let Some(r) = v.real() {
+            assert!(
+                UNITS.iter().any(|u| u.name == r.unit),
+                "{}: unit {:?} has no UnitDefinition (add it to UNITS)",
+                v.name,
+                r.unit
+            );
+        }
+    }
     close(&mut w, "UnitDefinitions");
 
     // No TypeDefinitions: the choice parameters are Integers (their codes'
@@ -178,58 +192,7 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
 
     empty(&mut w, "DefaultExperiment", &specifics.default_experiment);
 
-    open(&mut w, "ModelVariables", &[]);
-    for (vr, v) in table.variables.iter().enumerate() {
-        let mut attrs = vec![
-            ("name", s(v.name)),
-            ("valueReference", vr.to_string()),
-            ("description", table.full_description(v)),
-            ("causality", s(v.causality.as_str())),
-            ("variability", s(v.variability.as_str())),
-        ];
-        // Parameters, and states that are outputs (their start is the
-        // initial state), are exact; other outputs are calculated.
-        if v.causality == Causality::Parameter || table.is_state(vr as u32) {
-            attrs.push(("initial", s("exact")));
-        }
-        open(&mut w, "ScalarVariable", &attrs);
-        match v.kind {
-            Kind::Real(r) => {
-                let mut a = vec![("unit", s(r.unit))];
-                if let Some(d) = r.display_unit {
-                    a.push(("displayUnit", s(d)));
-                }
-                if let Some(m) = r.min {
-                    a.push(("min", fmt_real(m)));
-                }
-                if let Some(m) = r.max {
-                    a.push(("max", fmt_real(m)));
-                }
-                if let Some(st) = r.start {
-                    a.push(("start", fmt_real(st)));
-                }
-                if let Some(state) = r.derivative_of {
-                    // The state's ScalarVariable index (value reference + 1).
-                    a.push(("derivative", (state + 1).to_string()));
-                }
-                empty(&mut w, "Real", &a);
-            }
-            Kind::Choice { start, .. } => {
-                let codes = table.choice_type(v).expect("a choice parameter's codes");
-                empty(
-                    &mut w,
-                    "Integer",
-                    &[
-                        ("start", start.to_string()),
-                        ("min", "1".into()),
-                        ("max", codes.items.len().to_string()),
-                    ],
-                );
-            }
-        }
-        close(&mut w, "ScalarVariable");
-    }
-    close(&mut w, "ModelVariables");
+    model_variables(&mut w, &table);
 
     assert_eq!(
         specifics
@@ -260,6 +223,59 @@ pub fn model_description<M: Model>(model_identifier: &str, specifics: &ModelSpec
     let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");
     text.push('\n');
     text
+}
+
+/// The ModelVariables: every row of the table with its attributes.
+fn model_variables(w: &mut W, table: &VariableTable) {
+    open(w, "ModelVariables", &[]);
+    for (vr, v) in table.variables.iter().enumerate() {
+        let mut attrs = vec![
+            ("name", s(v.name)),
+            ("valueReference", vr.to_string()),
+            ("description", table.full_description(v)),
+            ("causality", s(v.causality.as_str())),
+            ("variability", s(v.variability.as_str())),
+        ];
+        // Parameters, and states that are outputs (their start is the
+        // initial state), are exact; other outputs are calculated.
+        if v.causality == Causality::Parameter || table.is_state(vr as u32) {
+            attrs.push(("initial", s("exact")));
+        }
+        open(w, "ScalarVariable", &attrs);
+        match v.kind {
+            Kind::Real(r) => {
+                let mut a = vec![("unit", s(r.unit))];
+                if let Some(d) = r.display_unit {
+                    a.push(("displayUnit", s(d)));
+                }
+                if let Some(m) = r.min {
+                    a.push(("min", fmt_real(m)));
+                }
+                if let Some(m) = r.max {
+                    a.push(("max", fmt_real(m)));
+                }
+                if let Some(st) = r.start {
+                    a.push(("start", fmt_real(st)));
+                }
+                if let Some(state) = r.derivative_of {
+                    // The state's ScalarVariable index (value reference + 1).
+                    a.push(("derivative", (state + 1).to_string()));
+                }
+                empty(w, "Real", &a);
+            }
+            Kind::Choice { start, .. } => {
+                let codes = table.choice_type(v).expect("a choice's codes");
+                let mut a = vec![("min", "1".into()), ("max", codes.items.len().to_string())];
+                // A parameter starts at its code; an output is calculated.
+                if v.causality != Causality::Output {
+                    a.insert(0, ("start", start.to_string()));
+                }
+                empty(w, "Integer", &a);
+            }
+        }
+        close(w, "ScalarVariable");
+    }
+    close(w, "ModelVariables");
 }
 
 /// The ModelExchange element (if the model has that interface) and the

@@ -67,6 +67,13 @@ pub const PLAYBACK_FMU: FmuCrate = FmuCrate {
     model_identifier: transfemoral_knee::playback::variables::MODEL_IDENTIFIER,
 };
 
+/// TransfemoralLeg.fmu's library.
+pub const LEG_FMU: FmuCrate = FmuCrate {
+    package: "transfemoral-leg-fmu",
+    lib: "transfemoral_leg_fmu",
+    model_identifier: transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER,
+};
+
 /// How a platform's library is linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Linker {

@@ -25,8 +25,10 @@ def fmu_dir(fmu, tmp_path_factory):
     return out
 
 
-def test_library_exports_and_dependencies(fmu_dir):
-    lib = fmu_dir / "binaries/aarch64-linux/TransfemoralKnee.so"
+@pytest.mark.parametrize("model", ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg"])
+def test_library_exports_and_dependencies(fmu, model, tmp_path):
+    with zipfile.ZipFile(fmu.parent / f"{model}.fmu") as z:
+        lib = z.extract(f"binaries/aarch64-linux/{model}.so", tmp_path)
     header = subprocess.run(["readelf", "-h", lib], check=True, capture_output=True, text=True).stdout
     assert "AArch64" in header
     nm = subprocess.run(["nm", "-D", "--defined-only", lib], check=True, capture_output=True, text=True).stdout

@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -39,15 +40,26 @@ def pe_dump(dll):
                           text=True).stdout
 
 
-def test_dll_imports_only_system_dlls(fmu_dir):
-    dump = pe_dump(fmu_dir / "binaries/win64/TransfemoralKnee.dll")
+MODELS = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg"]
+
+
+def dll(fmu, model, tmp_path):
+    """The win64 DLL of one of the FMUs built beside the knee."""
+    with zipfile.ZipFile(fmu.parent / f"{model}.fmu") as z:
+        return Path(z.extract(f"binaries/win64/{model}.dll", tmp_path))
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_dll_imports_only_system_dlls(fmu, model, tmp_path):
+    dump = pe_dump(dll(fmu, model, tmp_path))
     imports = {line.split(":", 1)[1].strip().lower() for line in dump.splitlines() if "DLL Name:" in line}
     assert imports and imports <= SYSTEM_DLLS, imports - SYSTEM_DLLS
     assert not any(name.startswith(("libgcc", "libwinpthread", "libstdc++")) for name in imports)
 
 
-def test_dll_exports_exactly_the_fmi2_functions(fmu_dir):
-    dump = pe_dump(fmu_dir / "binaries/win64/TransfemoralKnee.dll")
+@pytest.mark.parametrize("model", MODELS)
+def test_dll_exports_exactly_the_fmi2_functions(fmu, model, tmp_path):
+    dump = pe_dump(dll(fmu, model, tmp_path))
     table = dump.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
     exports = sorted(line.split("]", 1)[1].strip() for line in table.splitlines() if "]" in line)
     assert exports == FMI2_FUNCTIONS

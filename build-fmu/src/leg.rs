@@ -1,0 +1,93 @@
+//! TransfemoralLeg's part of its modelDescription.xml: the dependencies of
+//! its outputs, state derivatives and initial unknowns, and its default
+//! experiment. The states' outputs depend on the states alone (no direct
+//! feedthrough from the knee torque), so a controller closed around the
+//! knee angle and velocity has no algebraic loop; the knee angle and
+//! velocity depend on the thigh's inputs and the states.
+
+use crate::model_description::{DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real};
+use transfemoral_knee::fmi::variables::{Causality, Storage};
+use transfemoral_knee::leg_fmu::Leg;
+use transfemoral_knee::leg_fmu::variables::{self, MODEL_IDENTIFIER, TABLE, input, vr};
+
+/// The value reference of input `i`.
+fn input_vr(i: usize) -> u32 {
+    (0u32..)
+        .zip(TABLE.variables)
+        .find(|(_, v)| v.storage == Storage::Input(i) && v.causality == Causality::Input)
+        .map(|(r, _)| r)
+        .expect("an input")
+}
+
+fn unknown(value_reference: u32, mut dependencies: Vec<u32>) -> Unknown {
+    dependencies.sort_unstable();
+    dependencies.dedup();
+    Unknown {
+        value_reference,
+        dependencies,
+        kinds: None,
+    }
+}
+
+/// What the shank's acceleration depends on: every input and both states
+/// (the knee torque among them: it drives the shank).
+fn acceleration_dependencies() -> Vec<u32> {
+    (0..input::COUNT)
+        .map(input_vr)
+        .chain([vr::THETA2, vr::OMEGA2])
+        .collect()
+}
+
+/// The parameters (initial = exact), knowns in initialization.
+fn parameters() -> Vec<u32> {
+    (0u32..)
+        .zip(TABLE.variables)
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(r, _)| r)
+        .collect()
+}
+
+/// TransfemoralLeg's modelDescription.xml.
+pub fn model_description() -> String {
+    let theta1 = input_vr(input::THETA1);
+    let omega1 = input_vr(input::OMEGA1);
+    let torque = input_vr(input::KNEE_TORQUE);
+    let outputs = vec![
+        unknown(vr::THETA2, vec![vr::THETA2]),
+        unknown(vr::OMEGA2, vec![vr::OMEGA2]),
+        unknown(vr::ALPHA2, acceleration_dependencies()),
+        unknown(vr::KNEE_ANGLE, vec![theta1, vr::THETA2]),
+        unknown(vr::KNEE_VELOCITY, vec![omega1, vr::OMEGA2]),
+        unknown(vr::KNEE_POWER, vec![omega1, torque, vr::OMEGA2]),
+        // A discrete output: it changes at events only.
+        unknown(vr::KNEE_MODE, Vec::new()),
+    ];
+    let derivatives = vec![
+        unknown(vr::OMEGA2, vec![vr::OMEGA2]),
+        unknown(vr::ALPHA2, acceleration_dependencies()),
+    ];
+    // In initialization the knowns are the inputs, the parameters and the
+    // states' start values (all initial = exact).
+    let with_parameters = |deps: &[u32]| [deps, &parameters()].concat();
+    let initial_unknowns = vec![
+        unknown(vr::ALPHA2, with_parameters(&acceleration_dependencies())),
+        unknown(vr::KNEE_ANGLE, vec![theta1, vr::THETA2]),
+        unknown(vr::KNEE_VELOCITY, vec![omega1, vr::OMEGA2]),
+        unknown(vr::KNEE_POWER, vec![omega1, torque, vr::OMEGA2]),
+        unknown(vr::KNEE_MODE, with_parameters(&acceleration_dependencies())),
+    ];
+    let specifics = ModelSpecifics {
+        description: "The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse & Geletu 2024, solved forward): the thigh's motion, the hip accelerations, the ground reaction force and the knee actuator's torque in; the shank's angle and velocity as continuous states, the knee's extension and flexion stops as events (impact, lock, release)",
+        default_experiment: vec![
+            ("startTime", "0".into()),
+            ("stopTime", fmt_real(1.0)),
+            ("stepSize", fmt_real(1e-3)),
+            ("tolerance", fmt_real(DEFAULT_TOLERANCE)),
+        ],
+        outputs,
+        derivatives,
+        initial_unknowns,
+    };
+    debug_assert_eq!(variables::VARIABLES.len(), TABLE.variables.len());
+    crate::model_description::model_description::<Leg>(MODEL_IDENTIFIER, &specifics)
+}

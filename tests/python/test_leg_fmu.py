@@ -1,0 +1,197 @@
+"""TransfemoralLeg.fmu, the leg as a plant, in FMPy: its model description
+(states, derivatives, event indicators, no feedthrough from the knee torque
+to the states), FMPy's default runs in both interfaces, and the shank's
+motion against an independent reference: MODEL.md's second row of the
+equations of motion solved for the shank's acceleration in numpy and
+integrated by SciPy's DOP853 with the impact on the extension stop as an
+event (the knee's relative velocity times −e)."""
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+from scipy.integrate import solve_ivp
+
+from fmu_helpers import Opened
+
+# The knee FMU's default segments (MODEL.md, the paper's Table 1).
+P = dict(m2=3.46, r2=0.2576, I2=0.108, L1=0.314, g=9.81)
+
+
+@pytest.fixture(scope="module")
+def leg(fmu):
+    return fmu.parent / "TransfemoralLeg.fmu"
+
+
+def thigh(t):
+    """A thigh swinging ±0.3 rad at 1 Hz: θ1, ω1, α1 and the jerk."""
+    w = 2 * np.pi
+    return 0.3 * np.sin(w * t), 0.3 * w * np.cos(w * t), -0.3 * w**2 * np.sin(w * t), -0.3 * w**3 * np.cos(w * t)
+
+
+def shank_acceleration(t, theta2, omega2, beta2, stiffness, rest, thigh_of):
+    """MODEL.md's τ2 row solved for α2, with the knee's spring and the
+    paper's damper β2 ω2; no hip acceleration, no force."""
+    theta1, omega1, alpha1, _ = thigh_of(t)
+    d = theta1 - theta2
+    j = P["I2"] + P["m2"] * P["r2"] ** 2
+    c = P["m2"] * P["L1"] * P["r2"]
+    tau2 = stiffness * (d - rest)
+    return (tau2 - c * np.cos(d) * alpha1 + c * np.sin(d) * omega1**2
+            - P["m2"] * P["g"] * P["r2"] * np.sin(theta2) - beta2 * omega2) / j
+
+
+def reference(times, theta2_0, beta2=0.0, stiffness=0.0, rest=0.0, restitution=0.0, thigh_of=thigh):
+    """θ2 and ω2 at `times`, impacts on the extension stop (θ2 = θ1) as
+    events, each rebound at −e times the knee's relative velocity."""
+    f = lambda t, x: [x[1], shank_acceleration(t, x[0], x[1], beta2, stiffness, rest, thigh_of)]  # noqa: E731
+    stop = lambda t, x: thigh_of(t)[0] - x[0]  # noqa: E731 (the knee flexion)
+    stop.terminal, stop.direction = True, -1
+    t0, x, out = times[0], [theta2_0, 0.0], []
+    impacts = []
+    while True:
+        sol = solve_ivp(f, (t0, times[-1]), x, method="DOP853", rtol=1e-12, atol=1e-12, events=stop,
+                        dense_output=True)
+        end = sol.t[-1]
+        out.extend(sol.sol(t) for t in times if t0 <= t <= end and len(out) < len(times))
+        if sol.status != 1:
+            break
+        theta1, omega1, _, _ = thigh_of(end)
+        rate = omega1 - sol.y[1, -1]
+        impacts.append(end)
+        t0, x = end, [theta1, omega1 + restitution * rate]
+        out = out[: np.searchsorted(times, end, side="right")]
+    return np.array(out), impacts
+
+
+def co_simulate(leg, h, stop, start, with_jerk=True, steps=None, thigh_of=thigh, **parameters):
+    """FMPy's Co-Simulation interface at communication step h (or the
+    given step sizes), the thigh's θ1, ω1, α1 set at each communication
+    point and, with_jerk, α1's derivative: (times, θ2, ω2, knee_mode)."""
+    f = Opened(leg)
+    try:
+        f.init(parameters=dict(theta2=start, **parameters))
+        t, rows = 0.0, [[0.0, start, 0.0, 1]]
+        sizes = steps if steps is not None else [h] * int(round(stop / h))
+        for size in sizes:
+            theta1, omega1, alpha1, jerk = thigh_of(t)
+            f.set(theta1=theta1, omega1=omega1, alpha1=alpha1)
+            if with_jerk:
+                f.fmu.setRealInputDerivatives([f.vr["alpha1"]], [1], [jerk])
+            f.fmu.doStep(t, size)
+            t += size
+            rows.append([t, *f.get("theta2", "omega2"), f.fmu.getInteger([f.vr["knee_mode"]])[0]])
+        return np.array(rows).T
+    finally:
+        f.close()
+
+
+def test_the_model_description_declares_the_states_and_no_feedthrough_from_the_torque(leg):
+    assert validate_fmu(str(leg)) == []
+    md = read_model_description(leg)
+    assert md.numberOfEventIndicators == 2
+    assert [(d.variable.name, d.variable.derivative.name) for d in md.derivatives] == [
+        ("omega2", "theta2"), ("alpha2", "omega2")]
+    deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    for output in ["theta2", "omega2", "knee_angle", "knee_velocity", "knee_mode"]:
+        assert "knee_torque" not in deps[output], (output, deps[output])
+    assert "knee_torque" in deps["alpha2"]
+
+
+def test_a_thigh_driven_swing_matches_the_reference_in_co_simulation(leg):
+    """A damped, sprung knee under a swinging thigh, no stop reached. Over
+    a step the inputs follow α1 and its derivative (the thigh's cubic), an
+    O(h²) path of the sinusoid's acceleration: second order in the
+    communication step, against first order with α1 held."""
+    knee = dict(beta2=1.0, stiffness=30.0, rest_flexion=0.6)
+    errors = {}
+    for h in [0.01, 0.005, 0.001]:
+        for with_jerk in [True, False]:
+            t, theta2, omega2, mode = co_simulate(leg, h, 2.0, -0.4, with_jerk=with_jerk, **knee)
+            ref, impacts = reference(t, -0.4, beta2=1.0, stiffness=30.0, rest=0.6)
+            assert not impacts and set(mode) == {1}
+            errors[h, with_jerk] = np.abs(theta2 - ref[:, 0]).max()
+    assert errors[0.001, True] < 2e-6, errors
+    assert 3.5 < errors[0.01, True] / errors[0.005, True] < 4.5, errors
+    assert 1.8 < errors[0.01, False] / errors[0.005, False] < 2.2, errors
+    assert errors[0.01, False] > 10 * errors[0.01, True], errors
+
+
+def turning(t):
+    """A thigh turning forward at 0.2 rad/s (α1 = 0: the input path is
+    exact)."""
+    return 0.2 * t, 0.2, 0.0, 0.0
+
+
+def test_impacts_are_located_inside_the_communication_step(leg):
+    """A free, undamped shank falling onto the extension stop from 0.5 rad
+    of flexion under a turning thigh; restitution 0.5. The motion after
+    the impact depends on its time: the reference's to 1e-9 rad at
+    communication steps of 1, 20 and 100 ms (a 1 ms late impact would be
+    about 1e-3 rad off)."""
+    for h in [0.001, 0.02, 0.1]:
+        t, theta2, omega2, mode = co_simulate(leg, h, 1.5, -0.5, thigh_of=turning, beta2=0.0, restitution=0.5)
+        ref, impacts = reference(t, -0.5, restitution=0.5, thigh_of=turning)
+        assert len(impacts) == 1, impacts
+        assert np.abs(theta2 - ref[:, 0]).max() < 1e-9, (h, np.abs(theta2 - ref[:, 0]).max())
+        assert np.abs(omega2 - ref[:, 1]).max() < 1e-8, (h, np.abs(omega2 - ref[:, 1]).max())
+
+
+def test_fmpy_defaults_run_both_interfaces_with_the_events(leg):
+    """simulate_fmu as users call it (Co-Simulation is FMPy's default when
+    both are there; Model Exchange with CVode), the thigh still."""
+    start = {"theta2": -0.3, "beta2": 0.0, "restitution": 0.5}
+    still = lambda t: (0.0, 0.0, 0.0, 0.0)  # noqa: E731
+    cs = simulate_fmu(leg, start_values=start, stop_time=1.0, output=["theta2", "knee_mode"])
+    me = simulate_fmu(leg, fmi_type="ModelExchange", start_values=start, stop_time=1.0,
+                      output=["theta2", "knee_mode"])
+    for result, tolerance in [(cs, 1e-8), (me, 1e-4)]:
+        ref, impacts = reference(result["time"], -0.3, restitution=0.5, thigh_of=still)
+        assert len(impacts) >= 2
+        assert np.abs(result["theta2"] - ref[:, 0]).max() < tolerance
+    plastic = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta2": -0.3}, stop_time=1.0,
+                           output=["theta2", "knee_mode"])
+    assert plastic["knee_mode"][-1] == 2 and plastic["theta2"][-1] == 0.0
+
+
+def test_variable_steps_and_fmu_states(leg):
+    """Uneven communication steps give the fixed step's motion; a state
+    taken, stepped past and set again (also serialized) repeats the run."""
+    uneven = [0.003, 0.011, 0.0005, 0.0355] * 20
+    t, theta2, *_ = co_simulate(leg, None, None, -0.5, steps=uneven, thigh_of=turning, beta2=0.0,
+                                restitution=0.5)
+    ref, _ = reference(t, -0.5, restitution=0.5, thigh_of=turning)
+    assert np.abs(theta2 - ref[:, 0]).max() < 1e-8
+    f = Opened(leg)
+    try:
+        f.init(parameters={"theta2": -0.5, "beta2": 0.0, "restitution": 0.5})
+        for k in range(30):
+            f.fmu.doStep(k * 0.01, 0.01)
+        saved = f.fmu.getFMUstate()
+        serialized = f.fmu.serializeFMUstate(saved)
+        run = lambda: [f.fmu.doStep(0.3 + k * 0.01, 0.01) or f.get("theta2", "omega2") for k in range(40)]  # noqa: E731
+        first = run()
+        f.fmu.setFMUstate(saved)
+        assert run() == first
+        f.fmu.setFMUstate(f.fmu.deSerializeFMUstate(serialized))
+        assert run() == first
+        f.fmu.freeFMUstate(saved)
+    finally:
+        f.close()
+
+
+def test_a_knee_started_beyond_its_stop_is_refused_with_what_to_set(leg):
+    f = Opened(leg)
+    try:
+        f.fmu.setupExperiment(startTime=0.0)
+        f.fmu.enterInitializationMode()
+        f.set(theta2=0.2)
+        status, _ = f.status_of(f.fmu.exitInitializationMode)
+        assert status == 3  # fmi2Error
+        message = f.last_message()
+        assert "theta2 = 0.2 rad" in message and "beyond its stops" in message and "set theta2" in message
+        f.set(theta2=-0.2)
+        f.fmu.exitInitializationMode()
+        f.fmu.doStep(0.0, 0.01)
+    finally:
+        f.close()
