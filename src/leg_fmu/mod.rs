@@ -368,11 +368,6 @@ impl Model for Leg {
         Ok(())
     }
 
-    /// The nominal magnitudes: 1 rad and 10 rad/s (the swing's scale).
-    fn nominals(&self, nominals: &mut [f64]) {
-        nominals.copy_from_slice(&[1.0, 10.0]);
-    }
-
     fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {
         z.copy_from_slice(&self.plant().indicators(&self.held, &self.states, self.mode));
         Ok(())

@@ -195,3 +195,70 @@ def test_a_knee_started_beyond_its_stop_is_refused_with_what_to_set(leg):
         f.fmu.doStep(0.0, 0.01)
     finally:
         f.close()
+
+
+def shank_energy(theta2, omega2):
+    """The shank's energy under a still thigh, J: ½ (I2 + m2 r2²) ω2² and
+    m2 g r2 (1 − cos θ2)."""
+    j = P["I2"] + P["m2"] * P["r2"] ** 2
+    return 0.5 * j * omega2**2 + P["m2"] * P["g"] * P["r2"] * (1 - np.cos(theta2))
+
+
+def test_energy_is_kept_without_damping_in_both_interfaces(leg, capfd):
+    """The thigh still at 0.6 rad, the shank let go at −0.4 rad (1 rad of
+    flexion; it swings to 0.2 rad without reaching a stop), no damper, no
+    torque, no force, 5 s: the relative drift of the energy ≤ 1e-9 in
+    Co-Simulation at a 10 µs substep, and in Model Exchange with FMPy's
+    CVode at rtol 1e-10 ≤ 2e-7: measured 1.05e-7 to 1.17e-7 at output
+    intervals of 50, 10 and 1 ms, the dissipation of CVode's BDF method at
+    that tolerance (the derivatives are Pinocchio's to 1e-9 rad/s²,
+    test_plant_pinocchio.py); FMPy prints no error line."""
+    start = {"theta1": 0.6, "theta2": -0.4, "beta2": 0.0}
+    e0 = shank_energy(-0.4, 0.0)
+    cs = simulate_fmu(leg, start_values=dict(start, max_substep=1e-5), stop_time=5.0, output_interval=0.01,
+                      output=["theta2", "omega2", "knee_mode"])
+    me = simulate_fmu(leg, fmi_type="ModelExchange", start_values=start, stop_time=5.0, relative_tolerance=1e-10,
+                      output_interval=0.01, output=["theta2", "omega2", "knee_mode"])
+    for result, bound in [(cs, 1e-9), (me, 2e-7)]:
+        assert set(result["knee_mode"]) == {1}
+        drift = np.abs(shank_energy(result["theta2"], result["omega2"]) / e0 - 1).max()
+        assert drift <= bound, (drift, bound)
+    out, err = capfd.readouterr()
+    assert "rror" not in out + err, out + err
+
+
+def test_the_knee_fmus_torque_drives_the_plant_through_winters_swing(leg, knee, winter_kinematics, tmp_path):
+    """The round trip: the knee torque the inverse model computes from
+    Winter's record (`knee evaluate`, β2 = 0.3, no force in swing), fed with
+    the record's thigh motion to the plant (β2 = 0.3, Co-Simulation at the
+    record's step, each input with the first derivative of its cubic
+    spline), gives back the recorded knee angle from toe-off (frame 61) to
+    heel strike (frame 93) within 0.1° (measured 0.070°, RMSE 0.047°;
+    with the inputs held, 2.7°)."""
+    from scipy.interpolate import CubicSpline
+    from conftest import read_csv, run
+    path, w = winter_kinematics
+    evaluated = tmp_path / "evaluated.csv"
+    run(knee, "evaluate", path, "--beta2", "0.3", "-o", evaluated)
+    tau = read_csv(evaluated)["tau2"]
+    t = w["time"]
+    knee_angle = w["theta1"] - w["theta2"]
+    splines = {c: CubicSpline(t, w[c]) for c in ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay"]}
+    splines["knee_torque"] = CubicSpline(t, tau)
+    toe_off, heel_strike = 60, 92
+    f = Opened(leg)
+    try:
+        f.init(start=t[toe_off], parameters=dict(theta1=w["theta1"][toe_off], theta2=w["theta2"][toe_off],
+                                                omega2=w["omega2"][toe_off], beta2=0.3))
+        got = [knee_angle[toe_off]]
+        driven = ["alpha1", "hip_ax", "hip_ay", "knee_torque"]
+        for k in range(toe_off, heel_strike):
+            f.set(**{c: float(s(t[k])) for c, s in splines.items()})
+            f.fmu.setRealInputDerivatives([f.vr[c] for c in driven], [1] * 4,
+                                          [float(splines[c](t[k], 1)) for c in driven])
+            f.fmu.doStep(t[k], t[k + 1] - t[k])
+            got.append(f.get("knee_angle")[0])
+    finally:
+        f.close()
+    error = np.degrees(np.abs(np.array(got) - knee_angle[toe_off:heel_strike + 1]))
+    assert error.max() <= 0.1, error.max()
