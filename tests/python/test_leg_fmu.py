@@ -262,3 +262,21 @@ def test_the_knee_fmus_torque_drives_the_plant_through_winters_swing(leg, knee, 
         f.close()
     error = np.degrees(np.abs(np.array(got) - knee_angle[toe_off:heel_strike + 1]))
     assert error.max() <= 0.1, error.max()
+
+
+def test_the_knee_impact_time_in_model_exchange_with_cvode(leg):
+    """The thigh still at 0.3 rad, the shank let go at 60° of knee flexion
+    onto a plastic stop: FMPy's CVode (rtol 1e-10) locates the impact (the
+    event, a result row twice at one time) within 1e-8 s of SciPy's event
+    on its dense output (DOP853, rtol 1e-12). The knee does not stay
+    locked: with the thigh forward, gravity pulls the shank back into
+    flexion, so the stop would have to pull (knee_mode stays 1)."""
+    still = lambda t: (0.3, 0.0, 0.0, 0.0)  # noqa: E731
+    start = 0.3 - np.radians(60)
+    _, impacts = reference(np.array([0.0, 1.0]), start, beta2=0.3, thigh_of=still)
+    r = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta1": 0.3, "theta2": start},
+                     relative_tolerance=1e-10, stop_time=1.0, output=["knee_mode", "omega2"])
+    events = r["time"][1:][np.diff(r["time"]) == 0]
+    assert len(events) >= 1 and abs(events[0] - impacts[0]) < 1e-8, (events, impacts)
+    after = np.argmax(r["time"] == events[0]) + 1
+    assert r["omega2"][after] == 0.0 and set(r["knee_mode"]) == {1}
