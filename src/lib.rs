@@ -28,6 +28,7 @@
 
 pub mod analysis;
 pub mod c3d;
+pub mod controller_fmu;
 pub mod fmi;
 pub mod forceplate;
 pub mod gait;

@@ -10,6 +10,7 @@
 use clap as _;
 
 pub mod cargo;
+pub mod controller;
 pub mod documentation;
 pub mod header;
 pub mod importer;
@@ -58,6 +59,10 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
         (
             PathBuf::from("modelDescription/TransfemoralLeg/modelDescription.xml"),
             leg::model_description(),
+        ),
+        (
+            PathBuf::from("modelDescription/KneeController/modelDescription.xml"),
+            controller::model_description(),
         ),
         (
             PathBuf::from("modelDescription/ssp/SystemStructure.ssd"),

@@ -7,12 +7,13 @@ use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
 use build_fmu::toolchain::{
-    self, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform, ReadyLinker,
+    self, CONTROLLER_FMU, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform, ReadyLinker,
 };
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
+use transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER as CONTROLLER;
 use transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER as LEG;
 use transfemoral_knee::model::{Inputs, Params};
 use transfemoral_knee::playback::variables::{MODEL_IDENTIFIER as PLAYBACK, RECORD_FILE};
@@ -115,6 +116,11 @@ fn build(args: Args) -> Result<()> {
         contents: read("modelDescription/TransfemoralLeg/modelDescription.xml")?,
         executable: false,
     }];
+    let mut controller_entries = vec![Entry {
+        path: "modelDescription.xml".into(),
+        contents: read("modelDescription/KneeController/modelDescription.xml")?,
+        executable: false,
+    }];
     let built = build_binaries(
         &root,
         &args.platforms,
@@ -122,6 +128,7 @@ fn build(args: Args) -> Result<()> {
             (&mut knee_entries, &KNEE_FMU),
             (&mut playback_entries, &PLAYBACK_FMU),
             (&mut leg_entries, &LEG_FMU),
+            (&mut controller_entries, &CONTROLLER_FMU),
         ],
     )?;
     knee_entries.push(Entry {
@@ -144,6 +151,14 @@ fn build(args: Args) -> Result<()> {
         built.join(", ")
     );
     package_ssp(&root, &fmu, &playback)?;
+    let controller = fmu.with_file_name(format!("{CONTROLLER}.fmu"));
+    write_fmu(&controller, &controller_entries)?;
+    println!(
+        "built     {} ({} kB; FMI 2.0 CS, a finite-state impedance controller; binaries: {})",
+        controller.display(),
+        std::fs::metadata(&controller)?.len() / 1024,
+        built.join(", ")
+    );
     let leg = fmu.with_file_name(format!("{LEG}.fmu"));
     write_fmu(&leg, &leg_entries)?;
     println!(

@@ -74,6 +74,13 @@ pub const LEG_FMU: FmuCrate = FmuCrate {
     model_identifier: transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER,
 };
 
+/// KneeController.fmu's library.
+pub const CONTROLLER_FMU: FmuCrate = FmuCrate {
+    package: "knee-controller-fmu",
+    lib: "knee_controller_fmu",
+    model_identifier: transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER,
+};
+
 /// How a platform's library is linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Linker {

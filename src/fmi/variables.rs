@@ -224,6 +224,26 @@ pub struct VariableTable {
 }
 
 impl VariableTable {
+    /// The braced name-based UUID (v5, in `namespace`) of the model
+    /// identifier, the crate version and the table's full content: any
+    /// change of a variable changes it. Kept by the caller in a static
+    /// array, not on the heap: the library may be unloaded (dlclose) with
+    /// its statics, and a heap block would leak.
+    pub fn guid(&self, model_identifier: &str, namespace: u128) -> [u8; 38] {
+        let mut text = format!("{model_identifier} {}\n", env!("CARGO_PKG_VERSION"));
+        for (vr, v) in self.variables.iter().enumerate() {
+            text += &format!("{vr} {v:?}\n");
+        }
+        for c in self.choices {
+            text += &format!("{c:?}\n");
+        }
+        let namespace = uuid::Uuid::from_u128(namespace);
+        let id = format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()));
+        id.as_bytes()
+            .try_into()
+            .expect("a braced UUID has 38 characters")
+    }
+
     /// The variable with a value reference.
     #[inline]
     pub fn get(&self, vr: u32) -> Option<&'static Variable> {
@@ -426,6 +446,21 @@ impl VariableTable {
             choice.name,
             choice.codes()
         ))
+    }
+
+    /// Whether `value` may be set on the real variable `v`: finite and within
+    /// its range; the refusal names the value the variable keeps.
+    pub fn check_real(&self, v: &Variable, value: f64, kept: f64) -> Result<(), Failure> {
+        let inside = v.real().is_some_and(|r| {
+            value.is_finite()
+                && r.min.is_none_or(|m| value >= m)
+                && r.max.is_none_or(|m| value <= m)
+        });
+        if inside {
+            Ok(())
+        } else {
+            Err(self.rejected_real(v, value, kept))
+        }
     }
 
     /// A real value outside the variable's range (or not finite), with the

@@ -234,14 +234,7 @@ impl Model for Leg {
     /// within its range.
     fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
         for (&value, &r) in values.iter().zip(vrs) {
-            let v = TABLE.variable(r)?;
-            let kept = self.real_value(r);
-            let range = v.real().expect("a real variable");
-            let inside =
-                range.min.is_none_or(|m| value >= m) && range.max.is_none_or(|m| value <= m);
-            if !value.is_finite() || !inside {
-                return Err(TABLE.rejected_real(v, value, kept));
-            }
+            TABLE.check_real(TABLE.variable(r)?, value, self.real_value(r))?;
         }
         for (&value, &r) in values.iter().zip(vrs) {
             match (r, TABLE.variables[r as usize].storage) {

@@ -350,19 +350,7 @@ pub fn default_parameters() -> [f64; parameter::COUNT] {
 /// A GUID derived from the variable table and the crate version.
 pub fn guid() -> &'static str {
     static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
-    let bytes = GUID.get_or_init(|| {
-        let mut text = format!("{MODEL_IDENTIFIER} {}\n", env!("CARGO_PKG_VERSION"));
-        for (vr, v) in VARIABLES.iter().enumerate() {
-            text += &format!("{vr} {v:?}\n");
-        }
-        for c in &CHOICES {
-            text += &format!("{c:?}\n");
-        }
-        let namespace = uuid::Uuid::from_u128(0x7d3a_91e4_2c5b_4f08_b6a1_58e2_0c9f_d417);
-        let id = format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()));
-        id.as_bytes()
-            .try_into()
-            .expect("a braced UUID has 38 characters")
-    });
+    let bytes = GUID
+        .get_or_init(|| TABLE.guid(MODEL_IDENTIFIER, 0x7d3a_91e4_2c5b_4f08_b6a1_58e2_0c9f_d417));
     std::str::from_utf8(bytes).expect("ASCII")
 }

@@ -25,7 +25,7 @@ def fmu_dir(fmu, tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("model", ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg"])
+@pytest.mark.parametrize("model", ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"])
 def test_library_exports_and_dependencies(fmu, model, tmp_path):
     with zipfile.ZipFile(fmu.parent / f"{model}.fmu") as z:
         lib = z.extract(f"binaries/aarch64-linux/{model}.so", tmp_path)

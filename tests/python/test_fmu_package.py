@@ -75,7 +75,7 @@ def glibc_versions(library):
 
 def test_the_linux_binaries_load_on_glibc_2_17(fmu, playback, tmp_path):
     checked = []
-    for unit in [fmu, playback, fmu.parent / "TransfemoralLeg.fmu"]:
+    for unit in [fmu, playback, fmu.parent / "TransfemoralLeg.fmu", fmu.parent / "KneeController.fmu"]:
         with zipfile.ZipFile(unit) as z:
             for name in z.namelist():
                 if name.startswith("binaries/") and name.endswith(".so"):
@@ -86,7 +86,7 @@ def test_the_linux_binaries_load_on_glibc_2_17(fmu, playback, tmp_path):
                     assert versions, f"{name}: no glibc symbol versions read"
                     assert max(versions) <= OLDEST_GLIBC, f"{unit.name} {name} needs GLIBC_{max(versions)}"
                     checked.append(f"{unit.stem}/{name}")
-    models = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg"]
+    models = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"]
     assert sorted(checked) == sorted(f"{unit}/binaries/{folder}/{unit}.so" for unit in models
                                      for folder in ["linux64", "aarch64-linux"])
 
@@ -149,7 +149,8 @@ def test_two_builds_are_byte_identical(fmu, tmp_path):
         out.parent.mkdir()
         subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo", "-o", str(out)],
                        cwd=ROOT, check=True, capture_output=True)
-        files = ["TransfemoralKnee.fmu", "GaitPlayback.fmu", "TransfemoralLeg.fmu", "TransfemoralKnee.ssp"]
+        files = ["TransfemoralKnee.fmu", "GaitPlayback.fmu", "TransfemoralLeg.fmu", "KneeController.fmu",
+                 "TransfemoralKnee.ssp"]
         builds.append({f: digest(out.parent / f) for f in files})
     assert builds[0] == builds[1]
     assert builds[0]["TransfemoralKnee.fmu"] == digest(fmu)

@@ -63,10 +63,10 @@ def test_the_checker_finds_a_long_function():
 
 
 def test_the_models_speak_no_fmi_version():
-    """The knee, the playback and the leg reach the FMI layer through the
+    """Every model (knee, playback, leg, controller) reaches the FMI layer through the
     version-neutral trait: no state-machine function, no FMI 2.0 state."""
     found = []
-    for folder in ["src/knee_fmu", "src/playback", "src/leg_fmu"]:
+    for folder in ["src/knee_fmu", "src/playback", "src/leg_fmu", "src/controller_fmu"]:
         for path in sorted((ROOT / folder).rglob("*.rs")):
             for n, line in enumerate(path.read_text().split("\n"), 1):
                 code = line.split("//")[0]

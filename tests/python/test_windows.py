@@ -40,7 +40,7 @@ def pe_dump(dll):
                           text=True).stdout
 
 
-MODELS = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg"]
+MODELS = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"]
 
 
 def dll(fmu, model, tmp_path):

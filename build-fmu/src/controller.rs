@@ -1,0 +1,52 @@
+//! KneeController's part of its modelDescription.xml: the torque depends
+//! directly on the knee angle and velocity (the phase's impedance); the
+//! phase and the time in it change at communication points only.
+
+use crate::model_description::{DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real};
+use transfemoral_knee::controller_fmu::KneeController;
+use transfemoral_knee::controller_fmu::variables::{MODEL_IDENTIFIER, TABLE, vr};
+use transfemoral_knee::fmi::variables::Causality;
+
+fn by_name(name: &str) -> u32 {
+    TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
+}
+
+fn unknown(value_reference: u32, mut dependencies: Vec<u32>) -> Unknown {
+    dependencies.sort_unstable();
+    Unknown {
+        value_reference,
+        dependencies,
+        kinds: None,
+    }
+}
+
+/// KneeController's modelDescription.xml.
+pub fn model_description() -> String {
+    let law = vec![by_name("knee_angle"), by_name("knee_velocity")];
+    let parameters: Vec<u32> = (0u32..)
+        .zip(TABLE.variables)
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(r, _)| r)
+        .collect();
+    let specifics = ModelSpecifics {
+        description: "A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee's motion and the time in the phase",
+        default_experiment: vec![
+            ("startTime", "0".into()),
+            ("stopTime", fmt_real(1.0)),
+            ("stepSize", fmt_real(1e-3)),
+            ("tolerance", fmt_real(DEFAULT_TOLERANCE)),
+        ],
+        outputs: vec![
+            unknown(vr::KNEE_TORQUE, law.clone()),
+            unknown(vr::PHASE, Vec::new()),
+            unknown(vr::TIME_IN_PHASE, Vec::new()),
+        ],
+        derivatives: Vec::new(),
+        initial_unknowns: vec![
+            unknown(vr::KNEE_TORQUE, [law, parameters].concat()),
+            unknown(vr::PHASE, Vec::new()),
+            unknown(vr::TIME_IN_PHASE, Vec::new()),
+        ],
+    };
+    crate::model_description::model_description::<KneeController>(MODEL_IDENTIFIER, &specifics)
+}

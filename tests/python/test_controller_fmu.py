@@ -1,0 +1,144 @@
+"""KneeController.fmu, the finite-state impedance controller, in FMPy: its
+law and limit by hand, its phases through a gait-like sequence of inputs,
+refusals, FMU states, and the loop closed around TransfemoralLeg.fmu on
+Winter's thigh motion (the knee angle tracked, the phases in gait order)."""
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+from scipy.interpolate import CubicSpline
+
+from fmu_helpers import Opened
+
+DEFAULTS = {  # the table's defaults, restated: the test fails if they move
+    1: (120.0, 3.0, 0.25), 2: (55.0, 2.0, 0.15), 3: (2.0, 0.3, 1.0), 4: (6.0, 0.4, 0.05)}
+
+
+@pytest.fixture(scope="module")
+def controller(fmu):
+    return fmu.parent / "KneeController.fmu"
+
+
+@pytest.fixture
+def opened(controller):
+    f = Opened(controller)
+    yield f
+    f.close()
+
+
+def phase(f):
+    return f.fmu.getInteger([f.vr["phase"]])[0]
+
+
+def test_the_law_and_its_limit(controller, opened):
+    assert validate_fmu(str(controller)) == []
+    opened.init()
+    k, b, equilibrium = DEFAULTS[1]
+    opened.set(knee_angle=0.4, knee_velocity=-1.5)
+    assert opened.get("knee_torque")[0] == pytest.approx(k * (0.4 - equilibrium) + b * -1.5, abs=1e-12)
+    opened.set(knee_angle=2.0, knee_velocity=5.0)
+    assert opened.get("knee_torque") == [150.0]  # the torque_limit
+    assert phase(opened) == 1
+
+
+def test_the_phases_follow_the_gait_cues(opened):
+    """Heel strike → the stance flexion peaks → toe-off → the swing flexion
+    peaks → heel strike, each after min_phase_time; a cue inside the
+    debounce time waits."""
+    opened.init(parameters={"swing_load": 50.0, "stance_load": 100.0})
+    t, h = 0.0, 0.01
+
+    def step(n=1, **inputs):
+        nonlocal t
+        opened.set(**inputs)
+        for _ in range(n):
+            opened.fmu.doStep(t, h)
+            t += h
+        return phase(opened)
+
+    assert step(knee_angle=0.1, knee_velocity=1.0, load=700.0) == 1
+    assert step(knee_velocity=-0.5) == 1, "debounced: 0.01 s in the phase"
+    assert step(6) == 2  # the stance flexion peaked
+    assert step(10, knee_velocity=0.5, load=400.0) == 2
+    assert step(knee_velocity=2.0, load=20.0) == 3  # toe-off by the load
+    assert step(10, knee_angle=0.9, knee_velocity=3.0, load=0.0) == 3
+    assert step(knee_velocity=-3.0) == 4  # the swing flexion peaked
+    assert step(10, knee_angle=0.1, knee_velocity=-1.0) == 4
+    assert step(load=300.0) == 1  # heel strike by the load
+    assert opened.get("time_in_phase")[0] == pytest.approx(h)
+
+
+def test_bad_values_are_refused_and_the_instance_stays_usable(opened):
+    opened.fmu.setupExperiment(startTime=0.0)
+    opened.fmu.enterInitializationMode()
+    status, _ = opened.status_of(opened.fmu.setReal, [opened.vr["stiffness_early_swing"]], [-1.0])
+    assert status == 3
+    message = opened.last_message()
+    assert "stiffness_early_swing = -1.0" in message and "outside [0.0, 2000.0]" in message and "keeps 2.0" in message
+    status, _ = opened.status_of(opened.fmu.setReal, [opened.vr["knee_angle"]], [float("nan")])
+    assert status == 3 and "must be finite" in opened.last_message()
+    opened.fmu.exitInitializationMode()
+    opened.fmu.doStep(0.0, 0.01)
+
+
+def test_an_fmu_state_repeats_the_phases(opened):
+    opened.init()
+    opened.set(knee_angle=0.2, knee_velocity=-1.0)
+    for k in range(3):
+        opened.fmu.doStep(k * 0.02, 0.02)
+    saved = opened.fmu.getFMUstate()
+    bytes_ = opened.fmu.serializeFMUstate(saved)
+    run = lambda: [opened.fmu.doStep(0.06 + k * 0.02, 0.02) or (phase(opened), *opened.get("knee_torque"))  # noqa: E731
+                   for k in range(5)]
+    first = run()
+    opened.fmu.setFMUstate(opened.fmu.deSerializeFMUstate(bytes_))
+    assert run() == first
+    opened.fmu.freeFMUstate(saved)
+
+
+def closed_loop(leg, controller, w, h=0.001, start=24, end=93):
+    """Winter's thigh (cubic splines of the record, with α1's derivative)
+    drives the plant; at each communication point the controller reads the
+    plant's knee angle and velocity, steps, and its torque drives the
+    plant's step (Gauss–Seidel, the torque held over the step); no force
+    (Winter's record has none): the controller's cues are the knee's."""
+    t = w["time"]
+    splines = {c: CubicSpline(t, w[c]) for c in ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay"]}
+    plant, ctl = Opened(leg), Opened(controller)
+    try:
+        plant.init(start=t[start], parameters=dict(theta1=w["theta1"][start], theta2=w["theta2"][start],
+                                                   omega2=w["omega2"][start], beta2=0.0))
+        ctl.init(start=t[start])
+        rows = []
+        for j in range(int(round((t[end] - t[start]) / h))):
+            now = t[start] + j * h
+            plant.set(**{c: float(s(now)) for c, s in splines.items()})
+            plant.fmu.setRealInputDerivatives([plant.vr["alpha1"]], [1], [float(splines["alpha1"](now, 1))])
+            angle, velocity = plant.get("knee_angle", "knee_velocity")
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=0.0)
+            ctl.fmu.doStep(now, h)
+            plant.set(knee_torque=ctl.get("knee_torque")[0])
+            plant.fmu.doStep(now, h)
+            rows.append((now + h, plant.get("knee_angle")[0], phase(ctl)))
+        return np.array(rows)
+    finally:
+        plant.close()
+        ctl.close()
+
+
+def test_the_defaults_walk_winters_stride_in_a_closed_loop(fmu, controller, winter_kinematics):
+    """Heel strike (frame 25) to the next (frame 94) on Winter's thigh: the
+    phases in gait order, toe-off within 20 ms of the record's (the knee
+    flexing through 0.3 rad at 0.88 s), and the knee angle's RMSE against
+    the record ≤ 5° (measured 4.73°, largest difference 11.7° at the swing
+    flexion's peak)."""
+    _, w = winter_kinematics
+    rows = closed_loop(fmu.parent / "TransfemoralLeg.fmu", controller, w)
+    phases = rows[:, 2].astype(int)
+    order = [p for i, p in enumerate(phases) if i == 0 or p != phases[i - 1]]
+    assert order == [1, 2, 3, 4, 1], order
+    toe_off = rows[np.argmax(phases == 3), 0]
+    assert abs(toe_off - 0.88) < 0.02, toe_off
+    recorded = np.interp(rows[:, 0], w["time"], w["theta1"] - w["theta2"])
+    rmse = np.degrees(np.sqrt(np.mean((rows[:, 1] - recorded) ** 2)))
+    assert rmse <= 5.0, rmse
