@@ -60,7 +60,11 @@ const AMPLITUDE: f64 = 0.3;
 /// thigh, without friction: it swings forward onto the extension stop,
 /// rebounds with half its speed and rises to the amplitude energy gives.
 fn rebound_settings() -> Vec<(&'static str, f64)> {
-    vec![("theta2", -AMPLITUDE), ("beta2", 0.0), ("restitution", 0.5)]
+    vec![
+        ("theta2_start", -AMPLITUDE),
+        ("beta2", 0.0),
+        ("restitution", 0.5),
+    ]
 }
 
 #[test]
@@ -99,7 +103,7 @@ fn co_simulation_finds_the_impact_inside_any_communication_step() {
 
 #[test]
 fn a_plastic_impact_locks_the_knee_and_a_flexing_torque_frees_it() {
-    let settings = [("theta2", -AMPLITUDE), ("beta2", 0.0)];
+    let settings = [("theta2_start", -AMPLITUDE), ("beta2", 0.0)];
     let mut i = leg(InterfaceType::CoSimulation, &settings);
     let impact = quarter_period(AMPLITUDE);
     i.do_step(0.0, impact + 0.01).unwrap();
@@ -126,29 +130,29 @@ fn a_knee_started_beyond_its_extension_stop_is_refused_and_the_instance_stays_us
         false,
         Box::new(|_, _, _| {}),
     );
-    i.set_real(&[vr::THETA2], &[0.2]).unwrap();
+    i.set_real(&[vr_of("theta2_start")], &[0.2]).unwrap();
     i.setup_experiment(None, 0.0, None).unwrap();
     i.enter_initialization_mode().unwrap();
     let failure = i.exit_initialization_mode().unwrap_err();
     assert_eq!(failure.status, Status::Error);
     assert!(
-        failure.message.contains("theta2 = 0.2 rad"),
+        failure.message.contains("theta2_start = 0.2 rad"),
         "{}",
         failure.message
     );
     assert!(
-        failure.message.contains("set theta2"),
+        failure.message.contains("set theta2_start"),
         "{}",
         failure.message
     );
     assert_eq!(i.state(), ModelState::InitializationMode);
-    i.set_real(&[vr::THETA2], &[-0.2]).unwrap();
+    i.set_real(&[vr_of("theta2_start")], &[-0.2]).unwrap();
     i.exit_initialization_mode().unwrap();
 }
 
 #[test]
 fn a_step_that_cannot_be_taken_is_discarded_and_changes_nothing() {
-    let mut i = leg(InterfaceType::CoSimulation, &[("theta2", -0.3)]);
+    let mut i = leg(InterfaceType::CoSimulation, &[("theta2_start", -0.3)]);
     i.do_step(0.0, 0.01).unwrap();
     let before = read(&mut i, &["theta2", "omega2"]);
     i.set_real(&[vr_of("F2")], &[f64::MAX]).unwrap();

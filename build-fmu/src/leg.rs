@@ -66,10 +66,13 @@ pub fn model_description() -> String {
         unknown(vr::OMEGA2, vec![vr::OMEGA2]),
         unknown(vr::ALPHA2, acceleration_dependencies()),
     ];
-    // In initialization the knowns are the inputs, the parameters and the
-    // states' start values (all initial = exact).
+    // In initialization the knowns are the inputs and the parameters (the
+    // states come from theta2_start and omega2_start).
     let with_parameters = |deps: &[u32]| [deps, &parameters()].concat();
+    let start = |name: &str| TABLE.value_reference(TABLE.by_name(name).expect("a parameter"));
     let initial_unknowns = vec![
+        unknown(vr::THETA2, vec![start("theta2_start")]),
+        unknown(vr::OMEGA2, vec![start("omega2_start")]),
         unknown(vr::ALPHA2, with_parameters(&acceleration_dependencies())),
         unknown(vr::KNEE_ANGLE, vec![theta1, vr::THETA2]),
         unknown(vr::KNEE_VELOCITY, vec![omega1, vr::OMEGA2]),

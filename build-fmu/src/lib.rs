@@ -16,6 +16,7 @@ pub mod header;
 pub mod importer;
 pub mod knee;
 pub mod leg;
+pub mod loop_ssp;
 pub mod model_description;
 pub mod package;
 pub mod playback;
@@ -69,6 +70,18 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
             ssp::ssd(),
         ),
     ];
+    let record = transfemoral_knee::study::Study::winter(transfemoral_knee::Params::default())?;
+    let first = record.kinematics.inputs(0.0, 0.0, 0.0, None)[0];
+    files.push((
+        PathBuf::from("modelDescription/ssp-loop/SystemStructure.ssd"),
+        loop_ssp::ssd(),
+    ));
+    for set in loop_ssp::parameter_sets(first.theta2, first.omega2) {
+        files.push((
+            PathBuf::from(format!("modelDescription/ssp-loop/resources/{}", set.file)),
+            loop_ssp::ssv(&set),
+        ));
+    }
     for set in ssp::parameter_sets(root)? {
         files.push((
             PathBuf::from(format!("modelDescription/ssp/resources/{}.ssv", set.name)),

@@ -167,6 +167,7 @@ fn build(args: Args) -> Result<()> {
         std::fs::metadata(&leg)?.len() / 1024,
         built.join(", ")
     );
+    package_loop_ssp(&root, &playback, &leg, &controller)?;
     let size = std::fs::metadata(&fmu)?.len();
     println!(
         "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
@@ -277,6 +278,45 @@ fn package_ssp(root: &Path, fmu: &Path, playback: &Path) -> Result<()> {
         "built     {} (SSP 1.0: GaitPlayback -> TransfemoralKnee, {} parameter sets)",
         ssp.display(),
         ssp_entries.len() - 3
+    );
+    Ok(())
+}
+
+/// The closed loop: the playback, the plant and the controller, the
+/// plant's and the controller's parameter sets.
+fn package_loop_ssp(root: &Path, playback: &Path, leg: &Path, controller: &Path) -> Result<()> {
+    let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
+    let ssp = playback.with_file_name("TransfemoralLegLoop.ssp");
+    let mut entries = vec![
+        Entry {
+            path: "SystemStructure.ssd".into(),
+            contents: read("modelDescription/ssp-loop/SystemStructure.ssd")?,
+            executable: false,
+        },
+        Entry {
+            path: "resources/GaitPlayback.fmu".into(),
+            contents: std::fs::read(playback)?,
+            executable: false,
+        },
+    ];
+    for (name, fmu) in [("TransfemoralLeg", leg), ("KneeController", controller)] {
+        entries.push(Entry {
+            path: format!("resources/{name}.fmu"),
+            contents: std::fs::read(fmu)?,
+            executable: false,
+        });
+    }
+    for file in ["leg.ssv", "controller.ssv"] {
+        entries.push(Entry {
+            path: format!("resources/{file}"),
+            contents: read(&format!("modelDescription/ssp-loop/resources/{file}"))?,
+            executable: false,
+        });
+    }
+    write_fmu(&ssp, &entries)?;
+    println!(
+        "built     {} (SSP 1.0: GaitPlayback -> TransfemoralLeg <-> KneeController)",
+        ssp.display()
     );
     Ok(())
 }

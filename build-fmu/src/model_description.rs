@@ -236,9 +236,10 @@ fn model_variables(w: &mut W, table: &VariableTable) {
             ("causality", s(v.causality.as_str())),
             ("variability", s(v.variability.as_str())),
         ];
-        // Parameters, and states that are outputs (their start is the
+        // Parameters, and states that are outputs with a start (the
         // initial state), are exact; other outputs are calculated.
-        if v.causality == Causality::Parameter || table.is_state(vr as u32) {
+        let has_start = v.real().is_some_and(|r| r.start.is_some());
+        if v.causality == Causality::Parameter || (has_start && table.is_state(vr as u32)) {
             attrs.push(("initial", s("exact")));
         }
         open(w, "ScalarVariable", &attrs);

@@ -18,9 +18,9 @@ use transfemoral_knee::playback::variables::SIGNALS;
 use transfemoral_knee::study::TABLE2;
 use transfemoral_knee::variables::{Causality, VARIABLES};
 
-const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
-const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
-const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+pub(crate) const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+pub(crate) const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+pub(crate) const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// OpenModelica's annotation namespace (OMSimulator's schema/oms.xsd).
 const OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
@@ -91,12 +91,12 @@ pub fn parameter_sets(root: &Path) -> anyhow::Result<Vec<ParameterSet>> {
     Ok(sets)
 }
 
-fn start(w: &mut W) {
+pub(crate) fn start(w: &mut W) {
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
         .expect("writing to memory");
 }
 
-fn finish(w: W) -> String {
+pub(crate) fn finish(w: W) -> String {
     let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");
     text.push('\n');
     text
@@ -156,7 +156,7 @@ pub fn ssv(set: &ParameterSet) -> String {
     finish(w)
 }
 
-fn write_units(w: &mut W, element: &str, used: &[&str]) {
+pub(crate) fn write_units(w: &mut W, element: &str, used: &[&str]) {
     open(w, element, &[]);
     for u in UNITS.iter().filter(|u| used.contains(&u.name)) {
         unit_element(w, u, "ssc:", false);
@@ -165,7 +165,7 @@ fn write_units(w: &mut W, element: &str, used: &[&str]) {
 }
 
 /// A Real connector with its unit (every connector of the system is one).
-fn connector(w: &mut W, name: &str, kind: &str, unit: &str) {
+pub(crate) fn connector(w: &mut W, name: &str, kind: &str, unit: &str) {
     open(w, "ssd:Connector", &[("name", s(name)), ("kind", s(kind))]);
     empty(w, "ssc:Real", &[("unit", s(unit))]);
     close(w, "ssd:Connector");

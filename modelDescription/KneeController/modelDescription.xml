@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KneeController" guid="{7ce66f56-a8aa-52d6-bddf-2146009e7bed}" description="A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KneeController" guid="{d02fb135-77b5-5b83-bf96-c93e964f4de7}" description="A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="KneeController" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -107,6 +107,9 @@
     <ScalarVariable name="torque_limit" valueReference="23" description="The actuator&apos;s torque limit" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0.0" max="1000.0" start="150.0"/>
     </ScalarVariable>
+    <ScalarVariable name="initial_phase" valueReference="24" description="The phase the run starts in (a record that starts in swing starts in early or late swing). Codes: 1 = early_stance: from heel strike until the stance flexion peaks (the knee extends again); 2 = late_stance: until toe-off (the load falls below swing_load, or the knee flexes past swing_flexion); 3 = early_swing: until the swing flexion peaks (the knee extends again); 4 = late_swing: until heel strike (the load rises above stance_load, or the knee, extended to heel_strike_flexion, flexes again)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="1" max="4"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -115,7 +118,7 @@
       <Unknown index="6" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="4" dependencies="1 2 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24"/>
+      <Unknown index="4" dependencies="1 2 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25"/>
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
     </InitialUnknowns>

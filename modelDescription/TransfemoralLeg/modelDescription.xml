@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TransfemoralLeg" guid="{df94bbdb-a7e0-5f85-a1a9-4eaab1874372}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
+<fmiModelDescription fmiVersion="2.0" modelName="TransfemoralLeg" guid="{a11f939b-d30f-5f52-b50d-0a309f15a4be}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
   <ModelExchange modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" completedIntegratorStepNotNeeded="true"/>
   <CoSimulation modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -88,11 +88,11 @@
     <ScalarVariable name="knee_torque" valueReference="9" description="Knee actuator torque on the shank (the controller&apos;s command), positive in extension; the thigh takes its reaction" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="theta2" valueReference="10" description="Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee (a continuous state; its start is the initial angle)" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    <ScalarVariable name="theta2" valueReference="10" description="Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee (a continuous state, from theta2_start)" causality="output" variability="continuous">
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="omega2" valueReference="11" description="Shank angular velocity d(theta2)/dt (a continuous state; its start is the initial velocity)" causality="output" variability="continuous" initial="exact">
-      <Real unit="rad/s" displayUnit="deg/s" start="0.0" derivative="11"/>
+    <ScalarVariable name="omega2" valueReference="11" description="Shank angular velocity d(theta2)/dt (a continuous state, from omega2_start)" causality="output" variability="continuous">
+      <Real unit="rad/s" displayUnit="deg/s" derivative="11"/>
     </ScalarVariable>
     <ScalarVariable name="alpha2" valueReference="12" description="Shank angular acceleration d(omega2)/dt" causality="output" variability="continuous">
       <Real unit="rad/s2" displayUnit="deg/s2" derivative="12"/>
@@ -163,6 +163,12 @@
     <ScalarVariable name="grf_point" valueReference="34" description="Where F1, F2 act: foot_point (the paper&apos;s, L2 along the shank) or inputs (the point cop_dx, cop_dy from the knee, e.g. the measured centre of pressure). Codes: 1 = free: the knee turns freely between its stops; 2 = extension_stop: locked at full extension: the shank turns with the thigh while the stop pushes it into flexion; 3 = flexion_stop: locked at the flexion stop: the shank turns with the thigh while the stop pushes it into extension" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1" min="1" max="3"/>
     </ScalarVariable>
+    <ScalarVariable name="theta2_start" valueReference="35" description="The shank&apos;s angle at the start (the state theta2&apos;s initial value)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-3.2" max="3.2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega2_start" valueReference="36" description="The shank&apos;s angular velocity at the start (the state omega2&apos;s initial value)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="-100.0" max="100.0" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -179,11 +185,13 @@
       <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 12"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35"/>
+      <Unknown index="11" dependencies="36"/>
+      <Unknown index="12" dependencies="37"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
       <Unknown index="14" dependencies="1 11"/>
       <Unknown index="15" dependencies="2 12"/>
       <Unknown index="16" dependencies="2 10 12"/>
-      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -50,6 +50,8 @@ pub struct KneeController {
     inputs: [f64; input::COUNT],
     parameters: [f64; parameter::COUNT],
     phase: Phase,
+    /// The initial_phase parameter's code.
+    initial_phase: i32,
     time_in_phase: f64,
     torque: f64,
 }
@@ -73,6 +75,7 @@ impl Default for KneeController {
             inputs: [0.0; input::COUNT],
             parameters: variables::default_parameters(),
             phase: Phase::EarlyStance,
+            initial_phase: Phase::EarlyStance as i32,
             time_in_phase: 0.0,
             torque: 0.0,
         }
@@ -178,8 +181,33 @@ impl Model for KneeController {
     }
 
     fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        values[..vrs.len()].fill(self.phase as i32);
+        for (value, &r) in values.iter_mut().zip(vrs) {
+            *value = if r == vr::PHASE {
+                self.phase as i32
+            } else {
+                self.initial_phase
+            };
+        }
         Ok(Status::Ok)
+    }
+
+    /// initial_phase, the one Integer that can be set (the layer checked
+    /// the value reference and the phase of the call).
+    fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
+        for (&value, &r) in values.iter().zip(vrs) {
+            let v = &TABLE.variables[r as usize];
+            let phase = Phase::of(value).ok_or_else(|| TABLE.not_a_code(v, value))?;
+            self.initial_phase = value;
+            self.phase = phase;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// The run starts in initial_phase, its time in the phase at 0.
+    fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
+        self.phase = Phase::of(self.initial_phase).expect("a code checked when set");
+        self.time_in_phase = 0.0;
+        Ok(())
     }
 
     /// The phase's transition is decided by the inputs at the step's start
@@ -202,6 +230,7 @@ impl Model for KneeController {
             inputs: self.inputs,
             parameters: self.parameters,
             phase: self.phase as i32,
+            initial_phase: self.initial_phase,
             time_in_phase: self.time_in_phase,
         }
     }
@@ -217,6 +246,7 @@ impl Model for KneeController {
             inputs: p.inputs,
             parameters: p.parameters,
             phase,
+            initial_phase: p.initial_phase,
             time_in_phase: p.time_in_phase,
             torque: 0.0,
         };
@@ -231,6 +261,7 @@ pub struct ControllerPayload {
     pub inputs: [f64; input::COUNT],
     pub parameters: [f64; parameter::COUNT],
     pub phase: i32,
+    pub initial_phase: i32,
     pub time_in_phase: f64,
 }
 
@@ -246,6 +277,7 @@ impl Payload for ControllerPayload {
             io.f64("parameters", i, v);
         }
         io.i32("phase", 0, &mut self.phase);
+        io.i32("initial_phase", 0, &mut self.initial_phase);
         io.f64("time_in_phase", 0, &mut self.time_in_phase);
     }
 }

@@ -135,7 +135,7 @@ const fn parameter(
 }
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 24;
+pub const VARIABLE_COUNT: usize = 25;
 
 /// Stiffness, damping and equilibrium of a phase's impedance.
 const fn impedance(
@@ -314,6 +314,17 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         (0.0, 1000.0, 150.0),
         parameter::TORQUE_LIMIT,
     ),
+    Variable {
+        name: "initial_phase",
+        description: "The phase the run starts in (a record that starts in swing starts in early or late swing)",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Choice {
+            type_index: 0,
+            start: 1,
+        },
+        storage: Storage::Choice(0),
+    },
 ];
 
 /// The parameter defaults.

@@ -362,11 +362,12 @@ impl VariableTable {
     }
 
     /// Why `v` cannot be set in `phase`, if it cannot. A continuous state
-    /// that is an output takes its initial value before
+    /// that is an output with a start value takes its initial value before
     /// fmi2ExitInitializationMode (FMI 2.0 section 2.2.7: an output with
     /// initial = "exact").
     pub fn settable(&self, v: &Variable, phase: Phase) -> Result<(), Failure> {
-        if v.causality == Causality::Output && self.is_state(self.value_reference(v)) {
+        let has_start = v.real().is_some_and(|r| r.start.is_some());
+        if v.causality == Causality::Output && has_start && self.is_state(self.value_reference(v)) {
             return if phase.parameters_settable() {
                 Ok(())
             } else {

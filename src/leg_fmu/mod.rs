@@ -202,7 +202,7 @@ impl Model for Leg {
         let stop = plant.knee.flexion_stop.unwrap_or(f64::INFINITY);
         if !(-1e-9..=stop + 1e-9).contains(&phi) {
             return Err(Failure::error(format!(
-                "theta2 = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [0, flexion_stop = {stop}]; still in initialization mode, set theta2 (the initial shank angle) between theta1 - flexion_stop and theta1",
+                "theta2_start = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [0, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1",
                 self.states[0],
                 self.held[input::THETA1]
             )));
@@ -244,8 +244,17 @@ impl Model for Leg {
                     self.inputs[i] = value;
                     self.held[i] = value;
                 }
-                (_, Storage::Parameter(i)) => self.parameters[i] = value,
-                _ => unreachable!("the layer lets only inputs, states and parameters be set"),
+                (_, Storage::Parameter(i)) => {
+                    self.parameters[i] = value;
+                    // The initial state follows its parameters until
+                    // initialization ends (parameters are fixed then).
+                    match i {
+                        parameter::THETA2_START => self.states[0] = value,
+                        parameter::OMEGA2_START => self.states[1] = value,
+                        _ => {}
+                    }
+                }
+                _ => unreachable!("the layer lets only inputs and parameters be set"),
             }
         }
         Ok(Status::Ok)

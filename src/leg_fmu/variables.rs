@@ -66,7 +66,9 @@ pub mod parameter {
     pub const FLEXION_STOP: usize = 13;
     pub const RESTITUTION: usize = 14;
     pub const MAX_SUBSTEP: usize = 15;
-    pub const COUNT: usize = 16;
+    pub const THETA2_START: usize = 16;
+    pub const OMEGA2_START: usize = 17;
+    pub const COUNT: usize = 18;
 }
 
 /// Choice indices (`Storage::Choice`) and code lists.
@@ -198,13 +200,16 @@ const fn choice(name: &'static str, index: usize) -> Variable {
 }
 
 /// The shank's states are stored beside the outputs: index 0 θ2, 1 ω2.
+/// Their initial values are parameters (theta2_start, omega2_start), not
+/// the states' own start values: system-simulation masters (libcosim,
+/// FMPy's SSP runner) set parameters from a parameter set but not outputs.
 pub const STATE_THETA2: usize = 0;
 pub const STATE_OMEGA2: usize = 1;
 
 const D: Params = Params::DEFAULT;
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 35;
+pub const VARIABLE_COUNT: usize = 37;
 
 /// Every variable; the value reference is the index.
 pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
@@ -227,21 +232,14 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     },
     output(
         "theta2",
-        "Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee (a continuous state; its start is the initial angle)",
-        attributes("rad", Some("deg"), None, None, Some(0.0), None),
+        "Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee (a continuous state, from theta2_start)",
+        attributes("rad", Some("deg"), None, None, None, None),
         Storage::Output(STATE_THETA2),
     ),
     output(
         "omega2",
-        "Shank angular velocity d(theta2)/dt (a continuous state; its start is the initial velocity)",
-        attributes(
-            "rad/s",
-            Some("deg/s"),
-            None,
-            None,
-            Some(0.0),
-            Some(vr::THETA2),
-        ),
+        "Shank angular velocity d(theta2)/dt (a continuous state, from omega2_start)",
+        attributes("rad/s", Some("deg/s"), None, None, None, Some(vr::THETA2)),
         Storage::Output(STATE_OMEGA2),
     ),
     output(
@@ -333,6 +331,20 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     ),
     choice("friction_model", FRICTION_MODEL),
     choice("grf_point", GRF_POINT),
+    parameter(
+        "theta2_start",
+        "The shank's angle at the start (the state theta2's initial value)",
+        "rad",
+        (-3.2, 3.2, 0.0),
+        parameter::THETA2_START,
+    ),
+    parameter(
+        "omega2_start",
+        "The shank's angular velocity at the start (the state omega2's initial value)",
+        "rad/s",
+        (-100.0, 100.0, 0.0),
+        parameter::OMEGA2_START,
+    ),
 ];
 
 /// The parameter defaults: the knee FMU's segments, the paper's damper.

@@ -106,8 +106,8 @@ def closed_loop(leg, controller, w, h=0.001, start=24, end=93):
     splines = {c: CubicSpline(t, w[c]) for c in ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay"]}
     plant, ctl = Opened(leg), Opened(controller)
     try:
-        plant.init(start=t[start], parameters=dict(theta1=w["theta1"][start], theta2=w["theta2"][start],
-                                                   omega2=w["omega2"][start], beta2=0.0))
+        plant.init(start=t[start], parameters=dict(theta1=w["theta1"][start], theta2_start=w["theta2"][start],
+                                                   omega2_start=w["omega2"][start], beta2=0.0))
         ctl.init(start=t[start])
         rows = []
         for j in range(int(round((t[end] - t[start]) / h))):

@@ -150,7 +150,7 @@ def test_two_builds_are_byte_identical(fmu, tmp_path):
         subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo", "-o", str(out)],
                        cwd=ROOT, check=True, capture_output=True)
         files = ["TransfemoralKnee.fmu", "GaitPlayback.fmu", "TransfemoralLeg.fmu", "KneeController.fmu",
-                 "TransfemoralKnee.ssp"]
+                 "TransfemoralKnee.ssp", "TransfemoralLegLoop.ssp"]
         builds.append({f: digest(out.parent / f) for f in files})
     assert builds[0] == builds[1]
     assert builds[0]["TransfemoralKnee.fmu"] == digest(fmu)

@@ -70,7 +70,7 @@ def co_simulate(leg, h, stop, start, with_jerk=True, steps=None, thigh_of=thigh,
     point and, with_jerk, α1's derivative: (times, θ2, ω2, knee_mode)."""
     f = Opened(leg)
     try:
-        f.init(parameters=dict(theta2=start, **parameters))
+        f.init(parameters=dict(theta2_start=start, **parameters))
         t, rows = 0.0, [[0.0, start, 0.0, 1]]
         sizes = steps if steps is not None else [h] * int(round(stop / h))
         for size in sizes:
@@ -140,7 +140,7 @@ def test_impacts_are_located_inside_the_communication_step(leg):
 def test_fmpy_defaults_run_both_interfaces_with_the_events(leg):
     """simulate_fmu as users call it (Co-Simulation is FMPy's default when
     both are there; Model Exchange with CVode), the thigh still."""
-    start = {"theta2": -0.3, "beta2": 0.0, "restitution": 0.5}
+    start = {"theta2_start": -0.3, "beta2": 0.0, "restitution": 0.5}
     still = lambda t: (0.0, 0.0, 0.0, 0.0)  # noqa: E731
     cs = simulate_fmu(leg, start_values=start, stop_time=1.0, output=["theta2", "knee_mode"])
     me = simulate_fmu(leg, fmi_type="ModelExchange", start_values=start, stop_time=1.0,
@@ -149,7 +149,7 @@ def test_fmpy_defaults_run_both_interfaces_with_the_events(leg):
         ref, impacts = reference(result["time"], -0.3, restitution=0.5, thigh_of=still)
         assert len(impacts) >= 2
         assert np.abs(result["theta2"] - ref[:, 0]).max() < tolerance
-    plastic = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta2": -0.3}, stop_time=1.0,
+    plastic = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta2_start": -0.3}, stop_time=1.0,
                            output=["theta2", "knee_mode"])
     assert plastic["knee_mode"][-1] == 2 and plastic["theta2"][-1] == 0.0
 
@@ -164,7 +164,7 @@ def test_variable_steps_and_fmu_states(leg):
     assert np.abs(theta2 - ref[:, 0]).max() < 1e-8
     f = Opened(leg)
     try:
-        f.init(parameters={"theta2": -0.5, "beta2": 0.0, "restitution": 0.5})
+        f.init(parameters={"theta2_start": -0.5, "beta2": 0.0, "restitution": 0.5})
         for k in range(30):
             f.fmu.doStep(k * 0.01, 0.01)
         saved = f.fmu.getFMUstate()
@@ -185,12 +185,12 @@ def test_a_knee_started_beyond_its_stop_is_refused_with_what_to_set(leg):
     try:
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()
-        f.set(theta2=0.2)
+        f.set(theta2_start=0.2)
         status, _ = f.status_of(f.fmu.exitInitializationMode)
         assert status == 3  # fmi2Error
         message = f.last_message()
-        assert "theta2 = 0.2 rad" in message and "beyond its stops" in message and "set theta2" in message
-        f.set(theta2=-0.2)
+        assert "theta2_start = 0.2 rad" in message and "beyond its stops" in message and "set theta2_start" in message
+        f.set(theta2_start=-0.2)
         f.fmu.exitInitializationMode()
         f.fmu.doStep(0.0, 0.01)
     finally:
@@ -213,7 +213,7 @@ def test_energy_is_kept_without_damping_in_both_interfaces(leg, capfd):
     intervals of 50, 10 and 1 ms, the dissipation of CVode's BDF method at
     that tolerance (the derivatives are Pinocchio's to 1e-9 rad/s²,
     test_plant_pinocchio.py); FMPy prints no error line."""
-    start = {"theta1": 0.6, "theta2": -0.4, "beta2": 0.0}
+    start = {"theta1": 0.6, "theta2_start": -0.4, "beta2": 0.0}
     e0 = shank_energy(-0.4, 0.0)
     cs = simulate_fmu(leg, start_values=dict(start, max_substep=1e-5), stop_time=5.0, output_interval=0.01,
                       output=["theta2", "omega2", "knee_mode"])
@@ -248,8 +248,8 @@ def test_the_knee_fmus_torque_drives_the_plant_through_winters_swing(leg, knee, 
     toe_off, heel_strike = 60, 92
     f = Opened(leg)
     try:
-        f.init(start=t[toe_off], parameters=dict(theta1=w["theta1"][toe_off], theta2=w["theta2"][toe_off],
-                                                omega2=w["omega2"][toe_off], beta2=0.3))
+        f.init(start=t[toe_off], parameters=dict(theta1=w["theta1"][toe_off], theta2_start=w["theta2"][toe_off],
+                                                omega2_start=w["omega2"][toe_off], beta2=0.3))
         got = [knee_angle[toe_off]]
         driven = ["alpha1", "hip_ax", "hip_ay", "knee_torque"]
         for k in range(toe_off, heel_strike):
@@ -274,7 +274,7 @@ def test_the_knee_impact_time_in_model_exchange_with_cvode(leg):
     still = lambda t: (0.3, 0.0, 0.0, 0.0)  # noqa: E731
     start = 0.3 - np.radians(60)
     _, impacts = reference(np.array([0.0, 1.0]), start, beta2=0.3, thigh_of=still)
-    r = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta1": 0.3, "theta2": start},
+    r = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta1": 0.3, "theta2_start": start},
                      relative_tolerance=1e-10, stop_time=1.0, output=["knee_mode", "omega2"])
     events = r["time"][1:][np.diff(r["time"]) == 0]
     assert len(events) >= 1 and abs(events[0] - impacts[0]) < 1e-8, (events, impacts)

@@ -1,0 +1,233 @@
+//! The SSP 1.0 system model `TransfemoralLegLoop.ssp`: a recorded trial
+//! (GaitPlayback) moves the thigh of the leg as a plant (TransfemoralLeg);
+//! the knee controller (KneeController) reads the plant's knee angle and
+//! velocity and the load, and its torque command drives the plant's knee.
+//! Parameter sets: the plant's initial shank state from the record's first
+//! row, the controller's initial phase (Winter's record starts in swing).
+
+use crate::model_description::{W, close, empty, fmt_real, open, s};
+use crate::ssp::{SSC, SSD, SSV, connector, finish, start, write_units};
+use quick_xml::Writer;
+
+/// The communication step of the loop, s: a controller's rate (the
+/// playback interpolates the record between its samples).
+pub const LOOP_STEP: f64 = 1e-3;
+/// The record's length, s (Winter's 106 frames at 0.0143 s).
+pub const LOOP_STOP: f64 = 1.5;
+
+/// The playback's outputs that move the plant.
+const THIGH: [(&str, &str); 7] = [
+    ("theta1", "rad"),
+    ("omega1", "rad/s"),
+    ("alpha1", "rad/s2"),
+    ("hip_ax", "m/s2"),
+    ("hip_ay", "m/s2"),
+    ("F1", "N"),
+    ("F2", "N"),
+];
+
+/// A connector of the system: (component, connector).
+type End = (&'static str, &'static str);
+
+/// The loop's connections, start → end.
+const LOOP: [(End, End); 4] = [
+    (("playback", "F2"), ("controller", "load")),
+    (("leg", "knee_angle"), ("controller", "knee_angle")),
+    (("leg", "knee_velocity"), ("controller", "knee_velocity")),
+    (("controller", "knee_torque"), ("leg", "knee_torque")),
+];
+
+/// A parameter set of one component: (name, value, unit; None: Integer).
+pub struct ComponentSet {
+    pub file: &'static str,
+    pub description: &'static str,
+    pub values: Vec<(&'static str, f64, Option<&'static str>)>,
+}
+
+/// The parameter sets bound to the plant and the controller, from the
+/// record's first row (θ2, ω2 at t = 0).
+pub fn parameter_sets(theta2: f64, omega2: f64) -> [ComponentSet; 2] {
+    [
+        ComponentSet {
+            file: "leg.ssv",
+            description: "The plant: the shank's angle and velocity at the record's first row, no damper (the controller is the knee)",
+            values: vec![
+                ("theta2_start", theta2, Some("rad")),
+                ("omega2_start", omega2, Some("rad/s")),
+                ("beta2", 0.0, Some("N.m.s/rad")),
+            ],
+        },
+        ComponentSet {
+            file: "controller.ssv",
+            description: "The controller: Winter's record starts in early swing",
+            values: vec![("initial_phase", 3.0, None)],
+        },
+    ]
+}
+
+/// One component's .ssv file.
+pub fn ssv(set: &ComponentSet) -> String {
+    let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
+    start(&mut w);
+    open(
+        &mut w,
+        "ssv:ParameterSet",
+        &[
+            ("xmlns:ssc", s(SSC)),
+            ("xmlns:ssv", s(SSV)),
+            ("version", s("1.0")),
+            ("name", s(set.file.trim_end_matches(".ssv"))),
+            ("description", s(set.description)),
+        ],
+    );
+    open(&mut w, "ssv:Parameters", &[]);
+    for (name, value, unit) in &set.values {
+        open(&mut w, "ssv:Parameter", &[("name", s(name))]);
+        match unit {
+            Some(unit) => empty(
+                &mut w,
+                "ssv:Real",
+                &[("value", fmt_real(*value)), ("unit", s(unit))],
+            ),
+            None => empty(
+                &mut w,
+                "ssv:Integer",
+                &[("value", (*value as i32).to_string())],
+            ),
+        }
+        close(&mut w, "ssv:Parameter");
+    }
+    close(&mut w, "ssv:Parameters");
+    let units: Vec<&str> = set.values.iter().filter_map(|(_, _, u)| *u).collect();
+    if !units.is_empty() {
+        // (an empty Units element is invalid)
+        write_units(&mut w, "ssv:Units", &units);
+    }
+    close(&mut w, "ssv:ParameterSet");
+    finish(w)
+}
+
+fn component(
+    w: &mut W,
+    name: &str,
+    fmu: &str,
+    connectors: &[(&str, &str, &str)],
+    set: Option<&str>,
+) {
+    open(
+        w,
+        "ssd:Component",
+        &[
+            ("name", s(name)),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", format!("resources/{fmu}")),
+        ],
+    );
+    open(w, "ssd:Connectors", &[]);
+    for (connector_name, kind, unit) in connectors {
+        connector(w, connector_name, kind, unit);
+    }
+    close(w, "ssd:Connectors");
+    if let Some(file) = set {
+        open(w, "ssd:ParameterBindings", &[]);
+        empty(
+            w,
+            "ssd:ParameterBinding",
+            &[
+                ("type", s("application/x-ssp-parameter-set")),
+                ("source", format!("resources/{file}")),
+            ],
+        );
+        close(w, "ssd:ParameterBindings");
+    }
+    close(w, "ssd:Component");
+}
+
+/// The loop's SystemStructure.ssd.
+pub fn ssd() -> String {
+    let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
+    start(&mut w);
+    open(
+        &mut w,
+        "ssd:SystemStructureDescription",
+        &[
+            ("xmlns:ssc", s(SSC)),
+            ("xmlns:ssd", s(SSD)),
+            ("xmlns:ssv", s(SSV)),
+            ("version", s("1.0")),
+            ("name", s("TransfemoralLegLoop")),
+            (
+                "generationTool",
+                format!("build-fmu {}", env!("CARGO_PKG_VERSION")),
+            ),
+        ],
+    );
+    open(
+        &mut w,
+        "ssd:System",
+        &[
+            ("name", s("Loop")),
+            (
+                "description",
+                s(
+                    "A recorded trial moves the thigh of the leg as a plant; the knee controller closes its loop around the plant's knee",
+                ),
+            ),
+        ],
+    );
+    open(&mut w, "ssd:Elements", &[]);
+    let mut playback: Vec<(&str, &str, &str)> =
+        THIGH.iter().map(|(n, u)| (*n, "output", *u)).collect();
+    playback.dedup();
+    component(&mut w, "playback", "GaitPlayback.fmu", &playback, None);
+    let mut leg: Vec<(&str, &str, &str)> = THIGH.iter().map(|(n, u)| (*n, "input", *u)).collect();
+    leg.extend([
+        ("knee_torque", "input", "N.m"),
+        ("theta2", "output", "rad"),
+        ("omega2", "output", "rad/s"),
+        ("knee_angle", "output", "rad"),
+        ("knee_velocity", "output", "rad/s"),
+        ("knee_power", "output", "W"),
+    ]);
+    component(&mut w, "leg", "TransfemoralLeg.fmu", &leg, Some("leg.ssv"));
+    let controller = [
+        ("knee_angle", "input", "rad"),
+        ("knee_velocity", "input", "rad/s"),
+        ("load", "input", "N"),
+        ("knee_torque", "output", "N.m"),
+    ];
+    component(
+        &mut w,
+        "controller",
+        "KneeController.fmu",
+        &controller,
+        Some("controller.ssv"),
+    );
+    close(&mut w, "ssd:Elements");
+
+    open(&mut w, "ssd:Connections", &[]);
+    let thigh = THIGH.iter().map(|(n, _)| (("playback", *n), ("leg", *n)));
+    for ((a, ac), (b, bc)) in thigh.chain(LOOP) {
+        empty(
+            &mut w,
+            "ssd:Connection",
+            &[
+                ("startElement", s(a)),
+                ("startConnector", s(ac)),
+                ("endElement", s(b)),
+                ("endConnector", s(bc)),
+            ],
+        );
+    }
+    close(&mut w, "ssd:Connections");
+    close(&mut w, "ssd:System");
+    let units = ["rad", "rad/s", "rad/s2", "m/s2", "N", "N.m", "W"];
+    write_units(&mut w, "ssd:Units", &units);
+    empty(
+        &mut w,
+        "ssd:DefaultExperiment",
+        &[("startTime", s("0")), ("stopTime", fmt_real(LOOP_STOP))],
+    );
+    close(&mut w, "ssd:SystemStructureDescription");
+    finish(w)
+}
