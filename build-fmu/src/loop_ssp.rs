@@ -6,7 +6,7 @@
 //! row, the controller's initial phase (Winter's record starts in swing).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
-use crate::ssp::{SSC, SSD, SSV, connector, finish, start, write_units};
+use crate::ssp::{SSC, SSD, SSV, component, finish, start, write_units};
 use quick_xml::Writer;
 
 /// The communication step of the loop, s: a controller's rate (the
@@ -105,42 +105,6 @@ pub fn ssv(set: &ComponentSet) -> String {
     }
     close(&mut w, "ssv:ParameterSet");
     finish(w)
-}
-
-fn component(
-    w: &mut W,
-    name: &str,
-    fmu: &str,
-    connectors: &[(&str, &str, &str)],
-    set: Option<&str>,
-) {
-    open(
-        w,
-        "ssd:Component",
-        &[
-            ("name", s(name)),
-            ("type", s("application/x-fmu-sharedlibrary")),
-            ("source", format!("resources/{fmu}")),
-        ],
-    );
-    open(w, "ssd:Connectors", &[]);
-    for (connector_name, kind, unit) in connectors {
-        connector(w, connector_name, kind, unit);
-    }
-    close(w, "ssd:Connectors");
-    if let Some(file) = set {
-        open(w, "ssd:ParameterBindings", &[]);
-        empty(
-            w,
-            "ssd:ParameterBinding",
-            &[
-                ("type", s("application/x-ssp-parameter-set")),
-                ("source", format!("resources/{file}")),
-            ],
-        );
-        close(w, "ssd:ParameterBindings");
-    }
-    close(w, "ssd:Component");
 }
 
 /// The loop's SystemStructure.ssd.

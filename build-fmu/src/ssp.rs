@@ -226,60 +226,71 @@ pub fn ssd() -> String {
     finish(w)
 }
 
+/// A component: its FMU, its Real connectors (name, kind, unit) and the
+/// parameter set bound to it, if any.
+pub(crate) fn component(
+    w: &mut W,
+    name: &str,
+    fmu: &str,
+    connectors: &[(&str, &str, &str)],
+    set: Option<&str>,
+) {
+    open(
+        w,
+        "ssd:Component",
+        &[
+            ("name", s(name)),
+            ("type", s("application/x-fmu-sharedlibrary")),
+            ("source", format!("resources/{fmu}")),
+        ],
+    );
+    open(w, "ssd:Connectors", &[]);
+    for (connector_name, kind, unit) in connectors {
+        connector(w, connector_name, kind, unit);
+    }
+    close(w, "ssd:Connectors");
+    if let Some(file) = set {
+        open(w, "ssd:ParameterBindings", &[]);
+        empty(
+            w,
+            "ssd:ParameterBinding",
+            &[
+                ("type", s("application/x-ssp-parameter-set")),
+                ("source", format!("resources/{file}")),
+            ],
+        );
+        close(w, "ssd:ParameterBindings");
+    }
+    close(w, "ssd:Component");
+}
+
 /// The two components, their connectors and the knee's parameter set.
 fn elements(w: &mut W) {
     open(w, "ssd:Elements", &[]);
-
-    open(
-        w,
-        "ssd:Component",
-        &[
-            ("name", s("playback")),
-            ("type", s("application/x-fmu-sharedlibrary")),
-            ("source", s("resources/GaitPlayback.fmu")),
-        ],
-    );
-    open(w, "ssd:Connectors", &[]);
-    for sig in &SIGNALS {
-        connector(w, sig.name, "output", sig.unit());
-    }
-    close(w, "ssd:Connectors");
-    close(w, "ssd:Component");
-
-    open(
-        w,
-        "ssd:Component",
-        &[
-            ("name", s("knee")),
-            ("type", s("application/x-fmu-sharedlibrary")),
-            ("source", s("resources/TransfemoralKnee.fmu")),
-        ],
-    );
-    open(w, "ssd:Connectors", &[]);
+    let playback: Vec<(&str, &str, &str)> = SIGNALS
+        .iter()
+        .map(|sig| (sig.name, "output", sig.unit()))
+        .collect();
+    component(w, "playback", "GaitPlayback.fmu", &playback, None);
     // The connected inputs and every output: the other inputs and the
     // parameters are set by the parameter sets (masters such as FMPy set
     // every input connector at each step).
-    for v in VARIABLES.iter() {
-        let kind = match v.causality {
-            Causality::Input if CONNECTED.contains(&v.name) => "input",
-            Causality::Output => "output",
-            _ => continue,
-        };
-        let unit = v.real().expect("inputs and outputs are Real").unit;
-        connector(w, v.name, kind, unit);
-    }
-    close(w, "ssd:Connectors");
-    open(w, "ssd:ParameterBindings", &[]);
-    empty(
-        w,
-        "ssd:ParameterBinding",
-        &[
-            ("type", s("application/x-ssp-parameter-set")),
-            ("source", s("resources/base.ssv")),
-        ],
-    );
-    close(w, "ssd:ParameterBindings");
-    close(w, "ssd:Component");
+    let knee: Vec<(&str, &str, &str)> = VARIABLES
+        .iter()
+        .filter_map(|v| {
+            let kind = match v.causality {
+                Causality::Input if CONNECTED.contains(&v.name) => "input",
+                Causality::Output => "output",
+                _ => return None,
+            };
+            Some((
+                v.name,
+                kind,
+                v.real().expect("inputs and outputs are Real").unit,
+            ))
+        })
+        .collect();
+    component(w, "knee", "TransfemoralKnee.fmu", &knee, Some("base.ssv"));
     close(w, "ssd:Elements");
 }
 

@@ -167,9 +167,7 @@ impl Model for KneeController {
 
     /// Every value is checked before any is set: finite, within its range.
     fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
-        for (&value, &r) in values.iter().zip(vrs) {
-            TABLE.check_real(TABLE.variable(r)?, value, self.real_value(r))?;
-        }
+        TABLE.check_reals(vrs, values, |r| self.real_value(r))?;
         for (&value, &r) in values.iter().zip(vrs) {
             match TABLE.variables[r as usize].storage {
                 Storage::Input(i) => self.inputs[i] = value,

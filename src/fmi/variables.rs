@@ -464,6 +464,20 @@ impl VariableTable {
         }
     }
 
+    /// [`Self::check_real`] of every value of a set call, before the model
+    /// sets any (`kept`: the value a variable has now).
+    pub fn check_reals(
+        &self,
+        vrs: &[u32],
+        values: &[f64],
+        kept: impl Fn(u32) -> f64,
+    ) -> Result<(), Failure> {
+        for (&value, &r) in values.iter().zip(vrs) {
+            self.check_real(self.variable(r)?, value, kept(r))?;
+        }
+        Ok(())
+    }
+
     /// A real value outside the variable's range (or not finite), with the
     /// value the variable keeps.
     #[cold]
