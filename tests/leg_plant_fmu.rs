@@ -114,6 +114,14 @@ fn a_plastic_impact_locks_the_knee_and_a_flexing_torque_frees_it() {
         read(&mut i, &["theta2", "omega2", "knee_angle"]),
         [0.0, 0.0, 0.0]
     );
+    // The thigh's input jumps back (as a master's first exchange does):
+    // the locked shank moves with it, gravity keeping it on the stop.
+    i.set_real(&[vr_of("theta1")], &[-0.05]).unwrap();
+    i.do_step(impact + 0.01, 1e-3).unwrap();
+    i.get_integer(&[vr::KNEE_MODE], &mut mode).unwrap();
+    assert_eq!(mode, [2]);
+    assert_eq!(read(&mut i, &["theta2", "knee_angle"]), [-0.05, 0.0]);
+    let impact = impact + 1e-3;
     // A torque that flexes the knee (negative: extension is positive) frees it.
     i.set_real(&[vr_of("knee_torque")], &[-5.0]).unwrap();
     i.do_step(impact + 0.01, 0.01).unwrap();

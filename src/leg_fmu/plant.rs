@@ -140,8 +140,14 @@ impl Plant {
                     break;
                 }
                 locked_mode => {
-                    let (_, reaction) = self.acceleration(u, x, locked_mode);
+                    // A locked shank moves with the thigh: where the
+                    // thigh's inputs jumped (a master's first step, a
+                    // record set anew) it is put back on the stop first.
+                    let stop = self.knee.stop_flexion(locked_mode).unwrap_or(0.0);
+                    let on_stop = [u[input::THETA1] - stop, omega1];
+                    let (_, reaction) = self.acceleration(u, &on_stop, locked_mode);
                     if Params::stays_locked(locked_mode, reaction) {
+                        *x = on_stop;
                         break;
                     }
                     *mode = KneeMode::Free;

@@ -4,7 +4,8 @@ package validates against the SSP 1.0 schemas, and FMPy's run equals a
 reference loop over the same three FMUs written here with FMPy's alignment
 (a Jacobi master: every component steps from t with the connector values
 exchanged after the step before, zero before the first; a row at t holds
-the values after the step from t)."""
+the values after the step from t), and so does OSP libcosim's with its own
+(the outputs exchanged once in initialization, the time in nanoseconds)."""
 
 import zipfile
 
@@ -54,39 +55,52 @@ def bound_values(directory):
     return values
 
 
-def reference_loop(directory, values, steps):
-    """The Jacobi loop FMPy runs, written out: (θ2, knee angle, torque)
-    after each step."""
+def reference_loop(directory, values, steps, clock=None, exchange_in_initialization=False):
+    """A Jacobi loop over the three FMUs, written out: every component steps
+    from t_k by t_(k+1) − t_k with the values exchanged after the step
+    before; before the first step, the connectors hold zeros (FMPy) or,
+    with `exchange_in_initialization`, the outputs after one pass of
+    exchange in initialization mode (playback → plant → controller →
+    plant, libcosim). `clock(k)` is t_k (FMPy adds the step to the time;
+    libcosim counts nanoseconds). Returns (θ2, knee angle, torque) after
+    each step."""
     units = {name: Opened(directory / "resources" / f"{fmu}.fmu") for name, fmu in
              [("playback", "GaitPlayback"), ("leg", "TransfemoralLeg"), ("controller", "KneeController")]}
+    play, leg, ctl = units["playback"], units["leg"], units["controller"]
     try:
         for name, unit in units.items():
             unit.fmu.setupExperiment(startTime=0.0)
             for key, value in values.items():
                 element, variable = key.split(".")
-                if element == name:
-                    if isinstance(value, int):
-                        unit.fmu.setInteger([unit.vr[variable]], [value])
-                    else:
-                        unit.fmu.setReal([unit.vr[variable]], [float(value)])
+                if element == name and isinstance(value, int):
+                    unit.fmu.setInteger([unit.vr[variable]], [value])
+                elif element == name:
+                    unit.fmu.setReal([unit.vr[variable]], [value])
             unit.fmu.enterInitializationMode()
+        if exchange_in_initialization:
+            leg.set(**dict(zip(THIGH, play.get(*THIGH))))
+            angle, velocity = leg.get("knee_angle", "knee_velocity")
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=play.get("F2")[0])
+            leg.set(knee_torque=ctl.get("knee_torque")[0])
+        for unit in units.values():
             unit.fmu.exitInitializationMode()
-        thigh = {n: 0.0 for n in THIGH}
-        angle = velocity = load = torque = 0.0
+        if exchange_in_initialization:
+            thigh = dict(zip(THIGH, play.get(*THIGH)))
+            (angle, velocity), torque = leg.get("knee_angle", "knee_velocity"), ctl.get("knee_torque")[0]
+        else:
+            thigh, angle, velocity, torque = {n: 0.0 for n in THIGH}, 0.0, 0.0, 0.0
         rows, time = [], 0.0
-        for _ in range(steps):
-            play, leg, ctl = units["playback"], units["leg"], units["controller"]
-            play.fmu.doStep(time, STEP)
-            new_thigh = dict(zip(THIGH, play.get(*THIGH)))
+        for k in range(steps):
+            end = clock(k + 1) if clock else time + STEP
             leg.set(**thigh, knee_torque=torque)
-            leg.fmu.doStep(time, STEP)
-            new_angle, new_velocity, theta2 = leg.get("knee_angle", "knee_velocity", "theta2")
-            ctl.set(knee_angle=angle, knee_velocity=velocity, load=load)
-            ctl.fmu.doStep(time, STEP)
-            new_torque = ctl.get("knee_torque")[0]
-            thigh, angle, velocity, load, torque = new_thigh, new_angle, new_velocity, new_thigh["F2"], new_torque
-            rows.append((theta2, new_angle, new_torque))
-            time += STEP
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=thigh["F2"])
+            for unit in (play, leg, ctl):
+                unit.fmu.doStep(time, end - time if clock else STEP)
+            thigh = dict(zip(THIGH, play.get(*THIGH)))
+            angle, velocity, theta2 = leg.get("knee_angle", "knee_velocity", "theta2")
+            torque = ctl.get("knee_torque")[0]
+            rows.append((theta2, angle, torque))
+            time = end
         return np.array(rows)
     finally:
         for unit in units.values():
@@ -110,3 +124,62 @@ def test_fmpy_runs_the_loop_as_the_reference_loop(loop):
     np.testing.assert_allclose(result["leg.knee_angle"], ref[:, 1], rtol=0, atol=1e-9)
     np.testing.assert_allclose(result["controller.knee_torque"], ref[:, 2], rtol=0, atol=1e-9)
     assert result["leg.theta2"][0] != 0.0, "the plant's initial state was bound"
+
+
+def test_libcosim_runs_the_loop_as_the_reference_loop(loop):
+    """libcosim applies the SSD's bindings itself; its row k holds the
+    values after step k; its time is k·1e6 ns, as seconds k·1e6/1e9 and
+    each step t_(k+1) − t_k (found by comparing the playback's outputs:
+    k·1e-3 differs from it in the last bits, and a phase transition of the
+    controller one step apart would follow from that)."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    _, directory = loop
+    log_output_level(CosimLogLevel.ERROR)
+    steps = int(round(STOP / STEP))
+    ex = CosimExecution.from_ssp_file(str(directory), step_size=1_000_000)
+    leg, ctl = ex.slave_index_from_instance_name("leg"), ex.slave_index_from_instance_name("controller")
+    vr_leg = {v.name.decode(): v.reference for v in ex.slave_variables(leg)}
+    vr_ctl = {v.name.decode(): v.reference for v in ex.slave_variables(ctl)}
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    got = []
+    for _ in range(steps):
+        ex.step()
+        got.append(observer.last_real_values(leg, [vr_leg["theta2"], vr_leg["knee_angle"]])
+                   + observer.last_real_values(ctl, [vr_ctl["knee_torque"]]))
+    ref = reference_loop(directory, bound_values(directory), steps, clock=lambda k: k * 1_000_000 / 1e9,
+                         exchange_in_initialization=True)
+    np.testing.assert_allclose(np.array(got), ref, rtol=0, atol=1e-9)
+
+
+def test_ecos_runs_the_loop_as_the_reference_loop(loop):
+    """Ecos takes the bindings' values through its API (it does not apply
+    the SSD's bindings), exchanges the outputs once in initialization and
+    adds the step to its time, as FMPy does: the shank's angle equals the
+    reference loop's to 1e-9 rad (measured: bit for bit). Ecos reads the
+    plant's knee angle and the controller's torque after it has passed the
+    new values on, so those two are of the exchanged inputs and are not
+    compared row by row."""
+    from ecospy.EcosSimulation import EcosSimulation
+    from ecospy.lib import EcosLib
+    path, directory = loop
+    EcosLib.set_log_level("warn")
+    values = bound_values(directory)
+    steps = int(round(STOP / STEP))
+    sim = EcosSimulation(step_size=STEP, ssp_path=str(path))
+    try:
+        for key, value in values.items():
+            element, variable = key.split(".")
+            (sim.set_integer if isinstance(value, int) else sim.set_real)(f"{element}::{variable}", value)
+        assert sim.init()
+        theta2 = []
+        for _ in range(steps):
+            sim.step()
+            theta2.append(sim.get_real("leg::theta2"))
+    finally:
+        sim.terminate()
+        sim.free()
+    ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
+    np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
