@@ -2,7 +2,9 @@
 //! directly on the knee angle and velocity (the phase's impedance); the
 //! phase and the time in it change at communication points only.
 
-use crate::model_description::{DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real};
+use crate::model_description::{
+    DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real, of_causality,
+};
 use transfemoral_knee::controller_fmu::KneeController;
 use transfemoral_knee::controller_fmu::variables::{MODEL_IDENTIFIER, TABLE, vr};
 use transfemoral_knee::fmi::variables::Causality;
@@ -11,23 +13,11 @@ fn by_name(name: &str) -> u32 {
     TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
 }
 
-fn unknown(value_reference: u32, mut dependencies: Vec<u32>) -> Unknown {
-    dependencies.sort_unstable();
-    Unknown {
-        value_reference,
-        dependencies,
-        kinds: None,
-    }
-}
-
 /// KneeController's modelDescription.xml.
 pub fn model_description() -> String {
     let law = vec![by_name("knee_angle"), by_name("knee_velocity")];
-    let parameters: Vec<u32> = (0u32..)
-        .zip(TABLE.variables)
-        .filter(|(_, v)| v.causality == Causality::Parameter)
-        .map(|(r, _)| r)
-        .collect();
+    let unknown = Unknown::new;
+    let parameters = of_causality(&TABLE, Causality::Parameter);
     let specifics = ModelSpecifics {
         description: "A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee's motion and the time in the phase",
         default_experiment: vec![

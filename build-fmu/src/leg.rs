@@ -5,53 +5,30 @@
 //! knee angle and velocity has no algebraic loop; the knee angle and
 //! velocity depend on the thigh's inputs and the states.
 
-use crate::model_description::{DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real};
-use transfemoral_knee::fmi::variables::{Causality, Storage};
+use crate::model_description::{
+    DEFAULT_TOLERANCE, ModelSpecifics, Unknown, fmt_real, of_causality,
+};
+use transfemoral_knee::fmi::variables::Causality;
 use transfemoral_knee::leg_fmu::Leg;
-use transfemoral_knee::leg_fmu::variables::{self, MODEL_IDENTIFIER, TABLE, input, vr};
+use transfemoral_knee::leg_fmu::variables::{MODEL_IDENTIFIER, TABLE, vr};
 
-/// The value reference of input `i`.
-fn input_vr(i: usize) -> u32 {
-    (0u32..)
-        .zip(TABLE.variables)
-        .find(|(_, v)| v.storage == Storage::Input(i) && v.causality == Causality::Input)
-        .map(|(r, _)| r)
-        .expect("an input")
-}
-
-fn unknown(value_reference: u32, mut dependencies: Vec<u32>) -> Unknown {
-    dependencies.sort_unstable();
-    dependencies.dedup();
-    Unknown {
-        value_reference,
-        dependencies,
-        kinds: None,
-    }
+/// The value reference of a variable.
+fn by_name(name: &str) -> u32 {
+    TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
 }
 
 /// What the shank's acceleration depends on: every input and both states
 /// (the knee torque among them: it drives the shank).
 fn acceleration_dependencies() -> Vec<u32> {
-    (0..input::COUNT)
-        .map(input_vr)
-        .chain([vr::THETA2, vr::OMEGA2])
-        .collect()
-}
-
-/// The parameters (initial = exact), knowns in initialization.
-fn parameters() -> Vec<u32> {
-    (0u32..)
-        .zip(TABLE.variables)
-        .filter(|(_, v)| v.causality == Causality::Parameter)
-        .map(|(r, _)| r)
-        .collect()
+    let mut deps = of_causality(&TABLE, Causality::Input);
+    deps.extend([vr::THETA2, vr::OMEGA2]);
+    deps
 }
 
 /// TransfemoralLeg's modelDescription.xml.
 pub fn model_description() -> String {
-    let theta1 = input_vr(input::THETA1);
-    let omega1 = input_vr(input::OMEGA1);
-    let torque = input_vr(input::KNEE_TORQUE);
+    let unknown = Unknown::new;
+    let (theta1, omega1, torque) = (by_name("theta1"), by_name("omega1"), by_name("knee_torque"));
     let outputs = vec![
         unknown(vr::THETA2, vec![vr::THETA2]),
         unknown(vr::OMEGA2, vec![vr::OMEGA2]),
@@ -68,8 +45,9 @@ pub fn model_description() -> String {
     ];
     // In initialization the knowns are the inputs and the parameters (the
     // states come from theta2_start and omega2_start).
-    let with_parameters = |deps: &[u32]| [deps, &parameters()].concat();
-    let start = |name: &str| TABLE.value_reference(TABLE.by_name(name).expect("a parameter"));
+    let parameters = of_causality(&TABLE, Causality::Parameter);
+    let with_parameters = |deps: &[u32]| [deps, &parameters].concat();
+    let start = by_name;
     let initial_unknowns = vec![
         unknown(vr::THETA2, vec![start("theta2_start")]),
         unknown(vr::OMEGA2, vec![start("omega2_start")]),
@@ -91,6 +69,5 @@ pub fn model_description() -> String {
         derivatives,
         initial_unknowns,
     };
-    debug_assert_eq!(variables::VARIABLES.len(), TABLE.variables.len());
     crate::model_description::model_description::<Leg>(MODEL_IDENTIFIER, &specifics)
 }

@@ -6,7 +6,7 @@
 //! row, the controller's initial phase (Winter's record starts in swing).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
-use crate::ssp::{SSC, SSD, SSV, component, finish, start, write_units};
+use crate::ssp::{SSC, SSV, component, finish, open_system, start, write_units};
 use quick_xml::Writer;
 
 /// The communication step of the loop, s: a controller's rate (the
@@ -110,34 +110,12 @@ pub fn ssv(set: &ComponentSet) -> String {
 /// The loop's SystemStructure.ssd.
 pub fn ssd() -> String {
     let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
-    start(&mut w);
-    open(
+    open_system(
         &mut w,
-        "ssd:SystemStructureDescription",
-        &[
-            ("xmlns:ssc", s(SSC)),
-            ("xmlns:ssd", s(SSD)),
-            ("xmlns:ssv", s(SSV)),
-            ("version", s("1.0")),
-            ("name", s("TransfemoralLegLoop")),
-            (
-                "generationTool",
-                format!("build-fmu {}", env!("CARGO_PKG_VERSION")),
-            ),
-        ],
-    );
-    open(
-        &mut w,
-        "ssd:System",
-        &[
-            ("name", s("Loop")),
-            (
-                "description",
-                s(
-                    "A recorded trial moves the thigh of the leg as a plant; the knee controller closes its loop around the plant's knee",
-                ),
-            ),
-        ],
+        "TransfemoralLegLoop",
+        &[],
+        "Loop",
+        "A recorded trial moves the thigh of the leg as a plant; the knee controller closes its loop around the plant's knee",
     );
     open(&mut w, "ssd:Elements", &[]);
     let mut playback: Vec<(&str, &str, &str)> =

@@ -94,33 +94,24 @@ fn build(args: Args) -> Result<()> {
         return Ok(());
     }
     let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
-    let mut knee_entries = vec![Entry {
-        path: "modelDescription.xml".into(),
-        contents: read("modelDescription/modelDescription.xml")?,
-        executable: false,
-    }];
-    let mut playback_entries = vec![
-        Entry {
+    let description = |folder: &str| -> Result<Entry> {
+        Ok(Entry {
             path: "modelDescription.xml".into(),
-            contents: read("modelDescription/GaitPlayback/modelDescription.xml")?,
+            contents: read(&format!("modelDescription/{folder}modelDescription.xml"))?,
             executable: false,
-        },
+        })
+    };
+    let mut knee_entries = vec![description("")?];
+    let mut playback_entries = vec![
+        description("GaitPlayback/")?,
         Entry {
             path: format!("resources/{RECORD_FILE}"),
             contents: read("modelDescription/GaitPlayback/resources/trial.csv")?,
             executable: false,
         },
     ];
-    let mut leg_entries = vec![Entry {
-        path: "modelDescription.xml".into(),
-        contents: read("modelDescription/TransfemoralLeg/modelDescription.xml")?,
-        executable: false,
-    }];
-    let mut controller_entries = vec![Entry {
-        path: "modelDescription.xml".into(),
-        contents: read("modelDescription/KneeController/modelDescription.xml")?,
-        executable: false,
-    }];
+    let mut leg_entries = vec![description("TransfemoralLeg/")?];
+    let mut controller_entries = vec![description("KneeController/")?];
     let built = build_binaries(
         &root,
         &args.platforms,
@@ -141,40 +132,36 @@ fn build(args: Args) -> Result<()> {
             .join("fmu")
             .join(format!("{MODEL_IDENTIFIER}.fmu"))
     });
-    write_fmu(&fmu, &knee_entries)?;
-    let playback = fmu.with_file_name(format!("{PLAYBACK}.fmu"));
-    write_fmu(&playback, &playback_entries)?;
-    println!(
-        "built     {} ({} kB; FMI 2.0 CS; binaries: {}; record: Winter's, resources/{RECORD_FILE})",
-        playback.display(),
-        std::fs::metadata(&playback)?.len() / 1024,
-        built.join(", ")
-    );
+    let binaries = built.join(", ");
+    let unit = |name: &str, entries: &[Entry], what: &str| -> Result<PathBuf> {
+        let path = fmu.with_file_name(format!("{name}.fmu"));
+        write_fmu(&path, entries)?;
+        let kb = std::fs::metadata(&path)?.len() / 1024;
+        println!(
+            "built     {} ({kb} kB; {what}; binaries: {binaries})",
+            path.display()
+        );
+        Ok(path)
+    };
+    // The knee first: the system models package it.
+    unit(MODEL_IDENTIFIER, &knee_entries, "FMI 2.0 ME + CS")?;
+    let playback = unit(
+        PLAYBACK,
+        &playback_entries,
+        &format!("FMI 2.0 CS; record: Winter's, resources/{RECORD_FILE}"),
+    )?;
     package_ssp(&root, &fmu, &playback)?;
-    let controller = fmu.with_file_name(format!("{CONTROLLER}.fmu"));
-    write_fmu(&controller, &controller_entries)?;
-    println!(
-        "built     {} ({} kB; FMI 2.0 CS, a finite-state impedance controller; binaries: {})",
-        controller.display(),
-        std::fs::metadata(&controller)?.len() / 1024,
-        built.join(", ")
-    );
-    let leg = fmu.with_file_name(format!("{LEG}.fmu"));
-    write_fmu(&leg, &leg_entries)?;
-    println!(
-        "built     {} ({} kB; FMI 2.0 ME + CS, 2 continuous states, 2 event indicators; binaries: {})",
-        leg.display(),
-        std::fs::metadata(&leg)?.len() / 1024,
-        built.join(", ")
-    );
+    let controller = unit(
+        CONTROLLER,
+        &controller_entries,
+        "FMI 2.0 CS, a finite-state impedance controller",
+    )?;
+    let leg = unit(
+        LEG,
+        &leg_entries,
+        "FMI 2.0 ME + CS, 2 continuous states, 2 event indicators",
+    )?;
     package_loop_ssp(&root, &playback, &leg, &controller)?;
-    let size = std::fs::metadata(&fmu)?.len();
-    println!(
-        "built     {} ({} kB; FMI 2.0 ME + CS; binaries: {})",
-        fmu.display(),
-        size / 1024,
-        built.join(", ")
-    );
     println!("GUID      {}", variables::guid());
     if !args.no_demo && built.contains(&"linux64") {
         demo(&fmu)?;

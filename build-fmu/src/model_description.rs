@@ -116,6 +116,29 @@ pub struct Unknown {
     pub kinds: Option<Vec<&'static str>>,
 }
 
+impl Unknown {
+    /// An unknown with its knowns in the order FMI asks (ascending, each
+    /// once) and no dependenciesKind.
+    pub fn new(value_reference: u32, mut dependencies: Vec<u32>) -> Self {
+        dependencies.sort_unstable();
+        dependencies.dedup();
+        Unknown {
+            value_reference,
+            dependencies,
+            kinds: None,
+        }
+    }
+}
+
+/// The value references of a table's variables of one causality.
+pub fn of_causality(table: &VariableTable, causality: Causality) -> Vec<u32> {
+    (0u32..)
+        .zip(table.variables)
+        .filter(|(_, v)| v.causality == causality)
+        .map(|(r, _)| r)
+        .collect()
+}
+
 /// What a model's part supplies beside its table and capabilities.
 pub struct ModelSpecifics {
     pub description: &'static str,
@@ -238,8 +261,7 @@ fn model_variables(w: &mut W, table: &VariableTable) {
         ];
         // Parameters, and states that are outputs with a start (the
         // initial state), are exact; other outputs are calculated.
-        let has_start = v.real().is_some_and(|r| r.start.is_some());
-        if v.causality == Causality::Parameter || (has_start && table.is_state(vr as u32)) {
+        if v.causality == Causality::Parameter || table.is_exact_state(vr as u32) {
             attrs.push(("initial", s("exact")));
         }
         open(w, "ScalarVariable", &attrs);

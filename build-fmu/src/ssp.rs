@@ -171,38 +171,47 @@ pub(crate) fn connector(w: &mut W, name: &str, kind: &str, unit: &str) {
     close(w, "ssd:Connector");
 }
 
+/// Begins an SSD: the document element (the SSP namespaces, then
+/// `namespaces`) and its system.
+pub(crate) fn open_system(
+    w: &mut W,
+    document: &str,
+    namespaces: &[(&str, &str)],
+    system: &str,
+    description: &str,
+) {
+    start(w);
+    let mut attributes = vec![
+        ("xmlns:ssc", s(SSC)),
+        ("xmlns:ssd", s(SSD)),
+        ("xmlns:ssv", s(SSV)),
+    ];
+    attributes.extend(namespaces.iter().map(|(name, uri)| (*name, s(uri))));
+    attributes.extend([
+        ("version", s("1.0")),
+        ("name", s(document)),
+        (
+            "generationTool",
+            format!("build-fmu {}", env!("CARGO_PKG_VERSION")),
+        ),
+    ]);
+    open(w, "ssd:SystemStructureDescription", &attributes);
+    open(
+        w,
+        "ssd:System",
+        &[("name", s(system)), ("description", s(description))],
+    );
+}
+
 /// SystemStructure.ssd.
 pub fn ssd() -> String {
     let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
-    start(&mut w);
-    open(
+    open_system(
         &mut w,
-        "ssd:SystemStructureDescription",
-        &[
-            ("xmlns:ssc", s(SSC)),
-            ("xmlns:ssd", s(SSD)),
-            ("xmlns:ssv", s(SSV)),
-            ("xmlns:oms", s(OMS)),
-            ("version", s("1.0")),
-            ("name", s("TransfemoralKnee")),
-            (
-                "generationTool",
-                format!("build-fmu {}", env!("CARGO_PKG_VERSION")),
-            ),
-        ],
-    );
-    open(
-        &mut w,
-        "ssd:System",
-        &[
-            ("name", s("Gait")),
-            (
-                "description",
-                s(
-                    "A recorded gait trial (GaitPlayback) drives the knee model (TransfemoralKnee): thigh and shank kinematics and hip accelerations connected; ground reaction force and beta2 from the parameter set",
-                ),
-            ),
-        ],
+        "TransfemoralKnee",
+        &[("xmlns:oms", OMS)],
+        "Gait",
+        "A recorded gait trial (GaitPlayback) drives the knee model (TransfemoralKnee): thigh and shank kinematics and hip accelerations connected; ground reaction force and beta2 from the parameter set",
     );
     elements(&mut w);
     connections(&mut w);

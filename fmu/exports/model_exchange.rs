@@ -9,7 +9,7 @@ use super::Instance;
 use super::boundary::*;
 use libc::size_t;
 use transfemoral_knee::fmi::abi::*;
-use transfemoral_knee::fmi::instance::{Function, Status};
+use transfemoral_knee::fmi::instance::{Array, Function, Status};
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
@@ -82,7 +82,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
 ) -> fmi2Status {
     let f = Function::SetContinuousStates;
     call(c, f, |inst| {
-        inst.check_size(f, "nx", nx)?;
+        inst.check_size(f, Array::States, nx)?;
         inst.set_continuous_states(input_slice(f, "x[]", x, nx)?)
     })
 }
@@ -95,7 +95,7 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
 ) -> fmi2Status {
     let f = Function::GetDerivatives;
     call(c, f, |inst| {
-        inst.check_size(f, "nx", nx)?;
+        inst.check_size(f, Array::States, nx)?;
         inst.get_derivatives(output_slice(f, "derivatives[]", derivatives, nx)?)
     })
 }
@@ -108,7 +108,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 ) -> fmi2Status {
     let f = Function::GetEventIndicators;
     call(c, f, |inst| {
-        inst.check_size(f, "ni", ni)?;
+        inst.check_size(f, Array::EventIndicators, ni)?;
         inst.get_event_indicators(output_slice(f, "eventIndicators[]", eventIndicators, ni)?)
     })
 }
@@ -121,7 +121,7 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
 ) -> fmi2Status {
     let f = Function::GetContinuousStates;
     call(c, f, |inst| {
-        inst.check_size(f, "nx", nx)?;
+        inst.check_size(f, Array::States, nx)?;
         inst.get_continuous_states(output_slice(f, "x[]", x, nx)?)
     })
 }
@@ -134,7 +134,7 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
 ) -> fmi2Status {
     let f = Function::GetNominalsOfContinuousStates;
     call(c, f, |inst| {
-        inst.check_size(f, "nx", nx)?;
+        inst.check_size(f, Array::States, nx)?;
         inst.get_nominals(output_slice(f, "x_nominal[]", x_nominal, nx)?)
     })
 }

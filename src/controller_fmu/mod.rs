@@ -192,11 +192,10 @@ impl Model for KneeController {
     /// initial_phase, the one Integer that can be set (the layer checked
     /// the value reference and the phase of the call).
     fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
-        for (&value, &r) in values.iter().zip(vrs) {
-            let v = &TABLE.variables[r as usize];
-            let phase = Phase::of(value).ok_or_else(|| TABLE.not_a_code(v, value))?;
+        TABLE.check_codes(vrs, values)?;
+        for &value in values {
             self.initial_phase = value;
-            self.phase = phase;
+            self.phase = Phase::of(value).expect("a code, checked");
         }
         Ok(Status::Ok)
     }

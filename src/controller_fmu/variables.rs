@@ -140,11 +140,9 @@ pub const VARIABLE_COUNT: usize = 25;
 /// Stiffness, damping and equilibrium of a phase's impedance.
 const fn impedance(
     [k, b, e]: [&'static str; 3],
-    phase: &'static str,
     (stiffness, damping, equilibrium): (f64, f64, f64),
     first: usize,
 ) -> [Variable; 3] {
-    let _ = phase;
     [
         parameter(
             k,
@@ -176,7 +174,6 @@ const ES: [Variable; 3] = impedance(
         "damping_early_stance",
         "equilibrium_early_stance",
     ],
-    "early stance",
     (120.0, 3.0, 0.25),
     0,
 );
@@ -186,7 +183,6 @@ const LS: [Variable; 3] = impedance(
         "damping_late_stance",
         "equilibrium_late_stance",
     ],
-    "late stance",
     (55.0, 2.0, 0.15),
     3,
 );
@@ -196,7 +192,6 @@ const ESW: [Variable; 3] = impedance(
         "damping_early_swing",
         "equilibrium_early_swing",
     ],
-    "early swing",
     (2.0, 0.3, 1.0),
     6,
 );
@@ -206,7 +201,6 @@ const LSW: [Variable; 3] = impedance(
         "damping_late_swing",
         "equilibrium_late_swing",
     ],
-    "late swing",
     (6.0, 0.4, 0.05),
     9,
 );
@@ -329,13 +323,10 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
 
 /// The parameter defaults.
 pub fn default_parameters() -> [f64; parameter::COUNT] {
-    let mut values = [0.0; parameter::COUNT];
-    for v in VARIABLES.iter() {
-        if let (Storage::Parameter(i), Kind::Real(r)) = (v.storage, v.kind) {
-            values[i] = r.start.expect("a parameter has a start");
-        }
-    }
-    values
+    TABLE.real_starts(|s| match s {
+        Storage::Parameter(i) => Some(i),
+        _ => None,
+    })
 }
 
 /// A GUID derived from the variable table and the crate version.

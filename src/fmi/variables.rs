@@ -50,11 +50,14 @@ impl Variability {
 }
 
 /// Where a variable's value lives in a model: an index into the model's
-/// inputs, outputs, real parameters or choice parameters.
+/// inputs, outputs, continuous states, real parameters or choice
+/// parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Storage {
     Input(usize),
     Output(usize),
+    /// Index into the continuous states (a state that is an output too).
+    State(usize),
     Parameter(usize),
     /// Index into the choice parameters ([`VariableTable::choices`] order).
     Choice(usize),
@@ -215,6 +218,26 @@ pub enum Access {
     Set,
 }
 
+/// The braced name-based UUID (v5, in `namespace`) of a model identifier, a
+/// version and the full content of variable rows and code lists.
+pub fn guid_of(
+    model_identifier: &str,
+    version: &str,
+    variables: &[Variable],
+    choices: &[ChoiceType],
+    namespace: u128,
+) -> String {
+    let mut text = format!("{model_identifier} {version}\n");
+    for (vr, v) in variables.iter().enumerate() {
+        text += &format!("{vr} {v:?}\n");
+    }
+    for c in choices {
+        text += &format!("{c:?}\n");
+    }
+    let namespace = uuid::Uuid::from_u128(namespace);
+    format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()))
+}
+
 /// A model's variables: the rows (value reference = row) and the code
 /// lists of its choice parameters.
 #[derive(Debug, Clone, Copy)]
@@ -230,15 +253,13 @@ impl VariableTable {
     /// array, not on the heap: the library may be unloaded (dlclose) with
     /// its statics, and a heap block would leak.
     pub fn guid(&self, model_identifier: &str, namespace: u128) -> [u8; 38] {
-        let mut text = format!("{model_identifier} {}\n", env!("CARGO_PKG_VERSION"));
-        for (vr, v) in self.variables.iter().enumerate() {
-            text += &format!("{vr} {v:?}\n");
-        }
-        for c in self.choices {
-            text += &format!("{c:?}\n");
-        }
-        let namespace = uuid::Uuid::from_u128(namespace);
-        let id = format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()));
+        let id = guid_of(
+            model_identifier,
+            env!("CARGO_PKG_VERSION"),
+            self.variables,
+            self.choices,
+            namespace,
+        );
         id.as_bytes()
             .try_into()
             .expect("a braced UUID has 38 characters")
@@ -361,13 +382,22 @@ impl VariableTable {
         self.derivatives().any(|(_, state)| state == vr)
     }
 
+    /// Whether the variable is a continuous state whose start value is its
+    /// initial value (initial = "exact": settable until
+    /// fmi2ExitInitializationMode); a state without a start is calculated.
+    pub fn is_exact_state(&self, vr: u32) -> bool {
+        self.get(vr)
+            .and_then(Variable::real)
+            .is_some_and(|r| r.start.is_some())
+            && self.is_state(vr)
+    }
+
     /// Why `v` cannot be set in `phase`, if it cannot. A continuous state
     /// that is an output with a start value takes its initial value before
     /// fmi2ExitInitializationMode (FMI 2.0 section 2.2.7: an output with
     /// initial = "exact").
     pub fn settable(&self, v: &Variable, phase: Phase) -> Result<(), Failure> {
-        let has_start = v.real().is_some_and(|r| r.start.is_some());
-        if v.causality == Causality::Output && has_start && self.is_state(self.value_reference(v)) {
+        if v.causality == Causality::Output && self.is_exact_state(self.value_reference(v)) {
             return if phase.parameters_settable() {
                 Ok(())
             } else {
@@ -462,6 +492,34 @@ impl VariableTable {
         } else {
             Err(self.rejected_real(v, value, kept))
         }
+    }
+
+    /// Every value of an fmi2SetInteger call is a code of its choice, before
+    /// the model sets any.
+    pub fn check_codes(&self, vrs: &[u32], values: &[i32]) -> Result<(), Failure> {
+        for (&value, &r) in values.iter().zip(vrs) {
+            let v = self.variable(r)?;
+            if !self.choice_type(v).is_some_and(|c| c.has(value)) {
+                return Err(self.not_a_code(v, value));
+            }
+        }
+        Ok(())
+    }
+
+    /// The start values of the real variables of one kind of storage, by
+    /// their index there (`index`: the storage's index, None for the other
+    /// kinds); 0 where a variable has no start.
+    pub fn real_starts<const N: usize>(
+        &self,
+        index: impl Fn(Storage) -> Option<usize>,
+    ) -> [f64; N] {
+        let mut values = [0.0; N];
+        for v in self.variables {
+            if let (Some(i), Kind::Real(r)) = (index(v.storage), v.kind) {
+                values[i] = r.start.unwrap_or(0.0);
+            }
+        }
+        values
     }
 
     /// [`Self::check_real`] of every value of a set call, before the model

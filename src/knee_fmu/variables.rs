@@ -554,15 +554,13 @@ pub fn guid() -> &'static str {
 
 /// The GUID of a variable table: a name-based UUID (v5) of its full content.
 fn guid_of(variables: &[Variable], enumerations: &[ChoiceType], version: &str) -> String {
-    let mut text = format!("{MODEL_IDENTIFIER} {version}\n");
-    for (vr, v) in variables.iter().enumerate() {
-        text += &format!("{vr} {v:?}\n");
-    }
-    for e in enumerations {
-        text += &format!("{e:?}\n");
-    }
-    let namespace = uuid::Uuid::from_u128(0x5f1c_4a2e_9d8b_4c1e_a7f0_3b6d_2e9c_1a04);
-    format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()))
+    crate::fmi::variables::guid_of(
+        MODEL_IDENTIFIER,
+        version,
+        variables,
+        enumerations,
+        0x5f1c_4a2e_9d8b_4c1e_a7f0_3b6d_2e9c_1a04,
+    )
 }
 
 #[cfg(test)]

@@ -21,11 +21,13 @@ pub mod variables;
 use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
 use crate::fmi::saved_state::{FieldIo, Payload};
 use crate::fmi::status::{CallResult, Failure, Status};
-use crate::fmi::variables::{Kind, Storage, VariableTable};
-use crate::knee_fmu::variables::{friction_model_from_item, grf_point_from_item};
-use crate::model::{KneeJoint, KneeMode, Params};
+use crate::fmi::variables::{Storage, VariableTable};
+use crate::knee_fmu::variables::{
+    friction_model_from_item, grf_point_from_item, params_from_values,
+};
+use crate::model::{KneeJoint, KneeMode};
 use plant::{InputPath, InputValues, Plant, States, StepFailure};
-use variables::{TABLE, input, output, parameter, vr};
+use variables::{TABLE, input, output, parameter};
 
 /// An instance: the inputs as set, the inputs in use now (after a
 /// Co-Simulation step, the inputs moved to its end), the parameters, the
@@ -78,12 +80,10 @@ fn mode_of(code: i32) -> Option<KneeMode> {
 
 impl Default for Leg {
     fn default() -> Self {
-        let mut inputs = [0.0; input::COUNT];
-        for v in TABLE.variables {
-            if let (Storage::Input(i), Kind::Real(r)) = (v.storage, v.kind) {
-                inputs[i] = r.start.unwrap_or(0.0);
-            }
-        }
+        let inputs = TABLE.real_starts(|s| match s {
+            Storage::Input(i) => Some(i),
+            _ => None,
+        });
         Leg {
             inputs,
             held: inputs,
@@ -102,20 +102,13 @@ impl Leg {
     /// The plant of the parameters as set.
     pub fn plant(&self) -> Plant {
         let p = &self.parameters;
-        let params = Params {
-            m1: p[0],
-            r1: p[1],
-            i1: p[2],
-            l1: p[3],
-            m2: p[4],
-            r2: p[5],
-            i2: p[6],
-            l2: p[7],
-            g: p[8],
-            beta1: p[9],
-            friction_model: friction_model_from_item(self.choices[0]).unwrap_or_default(),
-            grf_point: grf_point_from_item(self.choices[1]).unwrap_or_default(),
-        };
+        let params = params_from_values(
+            p[..parameter::SEGMENTS]
+                .try_into()
+                .expect("the segments first"),
+            friction_model_from_item(self.choices[0]).unwrap_or_default(),
+            grf_point_from_item(self.choices[1]).unwrap_or_default(),
+        );
         Plant {
             params,
             knee: KneeJoint {
@@ -131,13 +124,12 @@ impl Leg {
 
     /// The value of a real variable (the layer has checked `r`).
     fn real_value(&self, r: u32) -> f64 {
-        match (r, TABLE.variables[r as usize].storage) {
-            (vr::THETA2, _) => self.states[0],
-            (vr::OMEGA2, _) => self.states[1],
-            (_, Storage::Input(i)) => self.inputs[i],
-            (_, Storage::Output(i)) => self.outputs[i],
-            (_, Storage::Parameter(i)) => self.parameters[i],
-            (_, Storage::Choice(_)) => unreachable!("the layer checks the type"),
+        match TABLE.variables[r as usize].storage {
+            Storage::Input(i) => self.inputs[i],
+            Storage::Output(i) => self.outputs[i],
+            Storage::State(i) => self.states[i],
+            Storage::Parameter(i) => self.parameters[i],
+            Storage::Choice(_) => unreachable!("the layer checks the type"),
         }
     }
 
@@ -166,13 +158,11 @@ impl Leg {
         self.outputs[output::KNEE_POWER] = -u[input::KNEE_TORQUE] * rate;
     }
 
-    /// Settles the knee at the current inputs and states: the initial mode
-    /// and every event.
+    /// Settles the knee at the current inputs and states (the initial mode,
+    /// every event); whether the states jumped.
     fn settle(&mut self) -> bool {
         let plant = self.plant();
-        let changed = plant.handle_event(&self.held, &mut self.states, &mut self.mode);
-        self.events += 1;
-        changed
+        plant.handle_event(&self.held, &mut self.states, &mut self.mode)
     }
 }
 
@@ -208,7 +198,6 @@ impl Model for Leg {
             )));
         }
         self.settle();
-        self.events = 0;
         Ok(())
     }
 
@@ -235,14 +224,12 @@ impl Model for Leg {
     fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
         TABLE.check_reals(vrs, values, |r| self.real_value(r))?;
         for (&value, &r) in values.iter().zip(vrs) {
-            match (r, TABLE.variables[r as usize].storage) {
-                (vr::THETA2, _) => self.states[0] = value,
-                (vr::OMEGA2, _) => self.states[1] = value,
-                (_, Storage::Input(i)) => {
+            match TABLE.variables[r as usize].storage {
+                Storage::Input(i) => {
                     self.inputs[i] = value;
                     self.held[i] = value;
                 }
-                (_, Storage::Parameter(i)) => {
+                Storage::Parameter(i) => {
                     self.parameters[i] = value;
                     // The initial state follows its parameters until
                     // initialization ends (parameters are fixed then).
@@ -269,12 +256,7 @@ impl Model for Leg {
     }
 
     fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
-        for (&value, &r) in values.iter().zip(vrs) {
-            let v = &TABLE.variables[r as usize];
-            if !TABLE.choice_type(v).is_some_and(|c| c.has(value)) {
-                return Err(TABLE.not_a_code(v, value));
-            }
-        }
+        TABLE.check_codes(vrs, values)?;
         for (&value, &r) in values.iter().zip(vrs) {
             if let Storage::Choice(i) = TABLE.variables[r as usize].storage {
                 self.choices[i] = value;
@@ -358,7 +340,7 @@ impl Model for Leg {
         let d = self
             .plant()
             .derivatives(&self.held, &self.states, self.mode);
-        if !(d[1].is_finite()) {
+        if !d[1].is_finite() {
             return Err(Failure::discard(format!(
                 "the shank's acceleration is not finite at theta2 = {}, omega2 = {}",
                 self.states[0], self.states[1]
@@ -375,6 +357,7 @@ impl Model for Leg {
 
     fn update_discrete_states(&mut self, _: &Context) -> CallResult<EventUpdate> {
         let changed = self.settle();
+        self.events += 1;
         Ok(EventUpdate {
             states_changed: changed,
             ..EventUpdate::default()

@@ -105,23 +105,24 @@ impl Plant {
     pub fn handle_event(&self, u: &InputValues, x: &mut States, mode: &mut KneeMode) -> bool {
         let before = *x;
         let omega1 = u[input::OMEGA1];
-        // Two rounds at most: a lock that does not hold frees the knee.
+        // A few rounds at most: a lock that no longer holds frees the knee,
+        // which may then be at its other stop's condition.
         for _ in 0..3 {
             match *mode {
                 KneeMode::Free => {
                     let (phi, _) = leg(u, x).flexion();
                     let stop = if phi <= 0.0 {
-                        (KneeMode::AtExtensionStop, 0.0)
+                        KneeMode::AtExtensionStop
                     } else if phi >= self.flexion_stop() {
-                        (KneeMode::AtFlexionStop, self.flexion_stop())
+                        KneeMode::AtFlexionStop
                     } else {
                         break;
                     };
                     // On the stop exactly (the integrator stopped within
                     // the event tolerance of it).
-                    x[0] = u[input::THETA1] - stop.1;
+                    x[0] = u[input::THETA1] - self.knee.stop_flexion(stop).unwrap_or(0.0);
                     let rate = omega1 - x[1];
-                    let into = match stop.0 {
+                    let into = match stop {
                         KneeMode::AtExtensionStop => rate < 0.0,
                         _ => rate > 0.0,
                     };
@@ -132,10 +133,10 @@ impl Plant {
                         break; // it rebounds or moves away: free
                     }
                     let locked = [x[0], omega1];
-                    let (_, reaction) = self.acceleration(u, &locked, stop.0);
-                    if Params::stays_locked(stop.0, reaction) {
+                    let (_, reaction) = self.acceleration(u, &locked, stop);
+                    if Params::stays_locked(stop, reaction) {
                         *x = locked;
-                        *mode = stop.0;
+                        *mode = stop;
                     }
                     break;
                 }
@@ -287,12 +288,14 @@ pub fn integrate(
     let mut tau = 0.0;
     let mut events = 0;
     let mut k = 1;
+    // The indicators at the substep's start: the last substep's end, or
+    // computed anew after an event.
+    let mut z0 = plant.indicators(&path.at(tau), &x, mode);
     while k <= n {
         // The substeps' ends on one grid from the step's start (no sum of
         // rounded lengths), the last exactly at h.
         let next = if k == n { h } else { h * k as f64 / n as f64 };
         let dt = next - tau;
-        let z0 = plant.indicators(&path.at(tau), &x, mode);
         let xn = rk4(plant, path, &x, mode, tau, dt);
         if !(xn[0].is_finite() && xn[1].is_finite()) {
             return Err(StepFailure::NotFinite { time: t0 + tau });
@@ -310,10 +313,12 @@ pub fn integrate(
             if tau == next {
                 k += 1;
             }
+            z0 = plant.indicators(&path.at(tau), &x, mode);
             continue;
         }
         x = xn;
         tau = next;
+        z0 = z1;
         k += 1;
     }
     Ok((x, mode, events))

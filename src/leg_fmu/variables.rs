@@ -8,7 +8,6 @@ use crate::fmi::variables::{
     Causality, ChoiceType, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
 };
 use crate::knee_fmu::variables as knee;
-use crate::model::Params;
 
 /// The model identifier of the FMU.
 pub const MODEL_IDENTIFIER: &str = "TransfemoralLeg";
@@ -199,14 +198,12 @@ const fn choice(name: &'static str, index: usize) -> Variable {
     }
 }
 
-/// The shank's states are stored beside the outputs: index 0 θ2, 1 ω2.
+/// The shank's states (`Storage::State`): index 0 θ2, 1 ω2.
 /// Their initial values are parameters (theta2_start, omega2_start), not
 /// the states' own start values: system-simulation masters (libcosim,
 /// FMPy's SSP runner) set parameters from a parameter set but not outputs.
 pub const STATE_THETA2: usize = 0;
 pub const STATE_OMEGA2: usize = 1;
-
-const D: Params = Params::DEFAULT;
 
 /// Number of variables.
 pub const VARIABLE_COUNT: usize = 37;
@@ -234,13 +231,13 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         "theta2",
         "Absolute shank angle from the downward vertical, positive with the ankle ahead of the knee (a continuous state, from theta2_start)",
         attributes("rad", Some("deg"), None, None, None, None),
-        Storage::Output(STATE_THETA2),
+        Storage::State(STATE_THETA2),
     ),
     output(
         "omega2",
         "Shank angular velocity d(theta2)/dt (a continuous state, from omega2_start)",
         attributes("rad/s", Some("deg/s"), None, None, None, Some(vr::THETA2)),
-        Storage::Output(STATE_OMEGA2),
+        Storage::State(STATE_OMEGA2),
     ),
     output(
         "alpha2",
@@ -349,14 +346,10 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
 
 /// The parameter defaults: the knee FMU's segments, the paper's damper.
 pub fn default_parameters() -> [f64; parameter::COUNT] {
-    let mut values = [0.0; parameter::COUNT];
-    for v in VARIABLES.iter() {
-        if let (Storage::Parameter(i), Kind::Real(r)) = (v.storage, v.kind) {
-            values[i] = r.start.expect("a parameter has a start");
-        }
-    }
-    debug_assert_eq!(values[3], D.l1);
-    values
+    TABLE.real_starts(|s| match s {
+        Storage::Parameter(i) => Some(i),
+        _ => None,
+    })
 }
 
 /// A GUID derived from the variable table and the crate version.

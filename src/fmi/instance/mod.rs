@@ -34,6 +34,7 @@ mod test_model;
 
 pub use fmu_state::SavedState;
 pub use logging::{LOG_CATEGORIES, Logger};
+pub use model_exchange::Array;
 // The layer's vocabulary lives a floor below (`fmi/status.rs`,
 // `fmi/state_machine.rs`), where `fmi/model.rs` imports it too; named here
 // as well, where the instance's callers look for it.

@@ -8,6 +8,15 @@
 use super::{CallResult, Failure, Function, Instance, ModelState, Status};
 use crate::fmi::model::{EventUpdate, Model};
 
+/// The arrays of Model Exchange whose size the model declares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Array {
+    /// The continuous states, their derivatives and nominals (`nx`).
+    States,
+    /// The event indicators (`ni`).
+    EventIndicators,
+}
+
 impl<M: Model> Instance<M> {
     /// Any finite time is accepted, also past the stop time: integrators
     /// step past the end and interpolate back (CVode in FMPy's default run
@@ -36,19 +45,20 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// Checks that a state array (`what` = "nx") or the event-indicator
-    /// array ("ni") has the size the model declares.
-    pub fn check_size(&self, f: Function, what: &str, n: usize) -> CallResult {
-        let (expected, declared) = if what == "ni" {
-            (
-                M::EVENT_INDICATORS,
-                format!("numberOfEventIndicators = {}", M::EVENT_INDICATORS),
-            )
-        } else {
-            (
+    /// Checks that a state array (`nx`) or the event-indicator array (`ni`)
+    /// has the size the model declares.
+    pub fn check_size(&self, f: Function, array: Array, n: usize) -> CallResult {
+        let (what, expected, declared) = match array {
+            Array::States => (
+                "nx",
                 M::CONTINUOUS_STATES,
                 format!("{} <Derivatives>", M::CONTINUOUS_STATES),
-            )
+            ),
+            Array::EventIndicators => (
+                "ni",
+                M::EVENT_INDICATORS,
+                format!("numberOfEventIndicators = {}", M::EVENT_INDICATORS),
+            ),
         };
         if n == expected {
             return Ok(Status::Ok);
@@ -70,7 +80,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetContinuousStates.
     pub fn get_continuous_states(&self, x: &mut [f64]) -> CallResult {
-        self.check_size(Function::GetContinuousStates, "nx", x.len())?;
+        self.check_size(Function::GetContinuousStates, Array::States, x.len())?;
         self.model.continuous_states(x);
         Ok(Status::Ok)
     }
@@ -78,7 +88,7 @@ impl<M: Model> Instance<M> {
     /// fmi2SetContinuousStates: every value finite, or nothing is set.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> CallResult {
         let f = Function::SetContinuousStates;
-        self.check_size(f, "nx", x.len())?;
+        self.check_size(f, Array::States, x.len())?;
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(Failure::error(format!(
                 "{}: x[{i}] = {:?} rejected: the states must be finite; nothing was set",
@@ -96,7 +106,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetDerivatives.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> CallResult {
         let f = Function::GetDerivatives;
-        self.check_size(f, "nx", dx.len())?;
+        self.check_size(f, Array::States, dx.len())?;
         let ctx = &self.ctx;
         self.model
             .derivatives(ctx, dx)
@@ -108,7 +118,7 @@ impl<M: Model> Instance<M> {
     pub fn get_nominals(&self, nominals: &mut [f64]) -> CallResult {
         self.check_size(
             Function::GetNominalsOfContinuousStates,
-            "nx",
+            Array::States,
             nominals.len(),
         )?;
         self.model.nominals(nominals);
@@ -118,7 +128,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetEventIndicators.
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> CallResult {
         let f = Function::GetEventIndicators;
-        self.check_size(f, "ni", z.len())?;
+        self.check_size(f, Array::EventIndicators, z.len())?;
         let ctx = &self.ctx;
         self.model
             .event_indicators(ctx, z)
@@ -173,8 +183,12 @@ mod tests {
         assert_eq!(i.time(), 1.0);
         i.enter_continuous_time_mode().unwrap();
         assert_eq!(i.state(), ModelState::ContinuousTimeMode);
-        assert!(i.check_size(Function::GetDerivatives, "nx", 1).is_err());
-        i.check_size(Function::GetDerivatives, "nx", 0).unwrap();
+        assert!(
+            i.check_size(Function::GetDerivatives, Array::States, 1)
+                .is_err()
+        );
+        i.check_size(Function::GetDerivatives, Array::States, 0)
+            .unwrap();
     }
 
     use super::super::test_ball::{Ball, G, ball};
