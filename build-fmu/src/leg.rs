@@ -43,19 +43,36 @@ pub fn model_description() -> String {
         unknown(vr::OMEGA2, vec![vr::OMEGA2]),
         unknown(vr::ALPHA2, acceleration_dependencies()),
     ];
-    // In initialization the knowns are the inputs and the parameters (the
-    // states come from theta2_start and omega2_start).
+    // In initialization the knowns are the inputs and the parameters: the
+    // states are calculated from theta2_start and omega2_start, which stand
+    // for them in every initial unknown's dependencies.
     let parameters = of_causality(&TABLE, Causality::Parameter);
-    let with_parameters = |deps: &[u32]| [deps, &parameters].concat();
-    let start = by_name;
+    let (theta2_start, omega2_start) = (by_name("theta2_start"), by_name("omega2_start"));
+    let initial = |deps: Vec<u32>, with_parameters: bool| {
+        let mut known: Vec<u32> = deps
+            .into_iter()
+            .map(|vr| match vr {
+                vr::THETA2 => theta2_start,
+                vr::OMEGA2 => omega2_start,
+                other => other,
+            })
+            .collect();
+        if with_parameters {
+            known.extend(&parameters);
+        }
+        known
+    };
     let initial_unknowns = vec![
-        unknown(vr::THETA2, vec![start("theta2_start")]),
-        unknown(vr::OMEGA2, vec![start("omega2_start")]),
-        unknown(vr::ALPHA2, with_parameters(&acceleration_dependencies())),
-        unknown(vr::KNEE_ANGLE, vec![theta1, vr::THETA2]),
-        unknown(vr::KNEE_VELOCITY, vec![omega1, vr::OMEGA2]),
-        unknown(vr::KNEE_POWER, vec![omega1, torque, vr::OMEGA2]),
-        unknown(vr::KNEE_MODE, with_parameters(&acceleration_dependencies())),
+        unknown(vr::THETA2, vec![theta2_start]),
+        unknown(vr::OMEGA2, vec![omega2_start]),
+        unknown(vr::ALPHA2, initial(acceleration_dependencies(), true)),
+        unknown(vr::KNEE_ANGLE, initial(vec![theta1, vr::THETA2], false)),
+        unknown(vr::KNEE_VELOCITY, initial(vec![omega1, vr::OMEGA2], false)),
+        unknown(
+            vr::KNEE_POWER,
+            initial(vec![omega1, torque, vr::OMEGA2], false),
+        ),
+        unknown(vr::KNEE_MODE, initial(acceleration_dependencies(), true)),
     ];
     let specifics = ModelSpecifics {
         description: "The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse & Geletu 2024, solved forward): the thigh's motion, the hip accelerations, the ground reaction force and the knee actuator's torque in; the shank's angle and velocity as continuous states, the knee's extension and flexion stops as events (impact, lock, release)",

@@ -187,11 +187,11 @@
     <InitialUnknowns>
       <Unknown index="11" dependencies="36"/>
       <Unknown index="12" dependencies="37"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
-      <Unknown index="14" dependencies="1 11"/>
-      <Unknown index="15" dependencies="2 12"/>
-      <Unknown index="16" dependencies="2 10 12"/>
-      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
+      <Unknown index="14" dependencies="1 36"/>
+      <Unknown index="15" dependencies="2 37"/>
+      <Unknown index="16" dependencies="2 10 37"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
