@@ -10,8 +10,8 @@ from scipy.interpolate import CubicSpline
 
 from fmu_helpers import Opened
 
-DEFAULTS = {  # the table's defaults, restated: the test fails if they move
-    1: (120.0, 3.0, 0.25), 2: (55.0, 2.0, 0.15), 3: (2.0, 0.3, 1.0), 4: (6.0, 0.4, 0.05)}
+# Early stance's defaults (k, b, θ), restated: the law test fails if they move.
+EARLY_STANCE = (120.0, 3.0, 0.25)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def phase(f):
 def test_the_law_and_its_limit(controller, opened):
     assert validate_fmu(str(controller)) == []
     opened.init()
-    k, b, equilibrium = DEFAULTS[1]
+    k, b, equilibrium = EARLY_STANCE
     opened.set(knee_angle=0.4, knee_velocity=-1.5)
     assert opened.get("knee_torque")[0] == pytest.approx(k * (0.4 - equilibrium) + b * -1.5, abs=1e-12)
     opened.set(knee_angle=2.0, knee_velocity=5.0)
