@@ -12,6 +12,8 @@
 //! - [`trial`]: a gait lab's trial (joint centres, ground reaction force)
 //!   as the model's inputs: axes, units, gaps, events, strides.
 //! - [`study`]: the paper's study on a record (windows, force modes).
+//! - [`plant`]: the leg as a plant under a prescribed thigh, integrated
+//!   with its knee's stops as events; [`swing`]: the passive swing study.
 //! - [`table`]: kinematics and output tables (CSV).
 //! - [`text`]: numeric text tables (the fast reader), with their own error.
 //! - [`variables`]: the FMU's variable table, the single source of truth.
@@ -37,8 +39,10 @@ pub mod leg_fmu;
 pub mod model;
 pub mod opensim;
 pub mod osim;
+pub mod plant;
 pub mod playback;
 pub mod study;
+pub mod swing;
 pub mod table;
 pub mod text;
 pub mod trial;

@@ -100,9 +100,9 @@ pub(crate) struct ParamArgs {
     /// Hip friction β1, N·m·s/rad.
     #[arg(long)]
     beta1: Option<f64>,
-    /// Friction model for β2.
-    #[arg(long, value_enum, default_value = "paper")]
-    friction_model: Friction,
+    /// Friction model for β2 (default: paper; `swing`: relative, a knee damper).
+    #[arg(long, value_enum)]
+    friction_model: Option<Friction>,
     /// Where F1, F2 act: the paper's foot point (L2 along the shank), or the
     /// point given per row by the cop_dx, cop_dy columns (from the knee).
     /// Default: foot-point for `evaluate`, inputs (the measured centre of
@@ -147,8 +147,9 @@ impl ParamArgs {
             g: self.g.unwrap_or(d.g),
             beta1: self.beta1.unwrap_or(d.beta1),
             friction_model: match self.friction_model {
-                Friction::Paper => FrictionModel::PaperAbsolute,
-                Friction::Relative => FrictionModel::RelativeKnee,
+                None => d.friction_model,
+                Some(Friction::Paper) => FrictionModel::PaperAbsolute,
+                Some(Friction::Relative) => FrictionModel::RelativeKnee,
             },
             grf_point: match self.grf_point {
                 None => grf_point,

@@ -6,13 +6,17 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::Coefficients;
 use transfemoral_knee::study::{GrfMode, Study, StudyError, Window};
+use transfemoral_knee::swing::{SwingRecord, SwingStudy, describe};
 
-const COLORS: [RGBColor; 5] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
 ];
 
 /// A labelled set of coefficients.
@@ -307,5 +311,43 @@ pub(crate) fn stride_chart(
         y_label,
         &series,
         &markers,
+    )
+}
+
+/// The knee angle of each swing of `knee swing` beside the record, over the
+/// time after toe-off.
+pub(crate) fn swing_chart(
+    path: &Path,
+    record: &SwingRecord,
+    study: &SwingStudy,
+) -> Result<(), StudyError> {
+    let recorded = Series {
+        label: "recorded".into(),
+        points: record
+            .times()
+            .into_iter()
+            .zip(record.recorded_flexion())
+            .map(|(t, phi)| (t, phi.to_degrees()))
+            .collect(),
+    };
+    let series: Vec<Series> = std::iter::once(recorded)
+        .chain(study.swings.iter().map(|s| {
+            Series {
+                label: describe(&s.knee),
+                points: s
+                    .trajectory
+                    .iter()
+                    .map(|&(t, phi)| (t, phi.to_degrees()))
+                    .collect(),
+            }
+        }))
+        .collect();
+    chart(
+        path,
+        &format!("passive swing from toe-off: {}", record.source_name),
+        "time after toe-off, s",
+        "knee flexion, deg",
+        &series,
+        &[],
     )
 }

@@ -10,6 +10,7 @@ mod figures;
 mod grf;
 mod paper;
 mod plant;
+mod swing;
 mod wording;
 
 use args::{ParamArgs, StudyArgs};
@@ -78,6 +79,9 @@ enum Command {
     /// States and drives (CSV) → the leg's angular accelerations: the forward dynamics of the
     /// same equations, the thigh prescribed or both segments free.
     Plant(plant::PlantArgs),
+    /// The passive knee's swing (the plant, thigh as recorded) from toe-off to heel strike for
+    /// a list of beta2 (and spring) values beside the record, and the inverse torque's round trip.
+    Swing(swing::SwingArgs),
 }
 
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
@@ -160,5 +164,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Analyze(args) => args.run(),
         Command::Grf(args) => args.run(),
         Command::Plant(args) => args.run(),
+        Command::Swing(args) => args.run(),
     }
 }

@@ -15,7 +15,6 @@
 //! integrator's own solution; the substep is a parameter (`max_substep`,
 //! 0.5 ms by default: the shank's swing changes over tens of ms).
 
-pub mod plant;
 pub mod variables;
 
 use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
@@ -26,7 +25,7 @@ use crate::knee_fmu::variables::{
     friction_model_from_item, grf_point_from_item, params_from_values,
 };
 use crate::model::{KneeJoint, KneeMode};
-use plant::{InputPath, InputValues, Plant, States, StepFailure};
+use crate::plant::{self, InputPath, InputValues, Plant, States, StepFailure};
 use variables::{TABLE, input, output, parameter};
 
 /// An instance: the inputs as set, the inputs in use now (after a
@@ -298,13 +297,15 @@ impl Model for Leg {
             derivatives: self.input_derivatives,
         };
         let max_substep = self.parameters[parameter::MAX_SUBSTEP];
-        // The inputs may have jumped at this communication point (a torque
-        // that frees a locked knee): the knee settles at them first.
-        let (mut start_states, mut start_mode) = (self.states, self.mode);
-        let settled = plant.handle_event(&path.start, &mut start_states, &mut start_mode)
-            || start_mode != self.mode;
         let (states, mode, events) =
-            plant::integrate(&plant, &path, start_states, start_mode, h, max_substep, ctx.time)
+            plant::step(
+                &plant,
+                &path,
+                self.states,
+                self.mode,
+                (h, max_substep, ctx.time),
+                &mut |_, _, _| {},
+            )
                 .map_err(|failure| {
                     Failure::discard(match failure {
                         StepFailure::NotFinite { time } => format!(
@@ -320,7 +321,7 @@ impl Model for Leg {
                 })?;
         self.states = states;
         self.mode = mode;
-        self.events += events as u64 + u64::from(settled);
+        self.events += events as u64;
         self.held = path.at(h);
         self.input_derivatives = [0.0; input::COUNT];
         self.compute_outputs(&plant);

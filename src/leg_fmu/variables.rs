@@ -18,20 +18,9 @@ pub const TABLE: VariableTable = VariableTable {
     choices: &CHOICES,
 };
 
-/// Input indices (`Storage::Input`), in value-reference order.
-pub mod input {
-    pub const THETA1: usize = 0;
-    pub const OMEGA1: usize = 1;
-    pub const ALPHA1: usize = 2;
-    pub const HIP_AX: usize = 3;
-    pub const HIP_AY: usize = 4;
-    pub const F1: usize = 5;
-    pub const F2: usize = 6;
-    pub const COP_DX: usize = 7;
-    pub const COP_DY: usize = 8;
-    pub const KNEE_TORQUE: usize = 9;
-    pub const COUNT: usize = 10;
-}
+/// Input indices (`Storage::Input`), in value-reference order: the
+/// plant's own input layout.
+pub use crate::plant::input;
 
 /// Value references of the states and outputs.
 pub mod vr {

@@ -1,11 +1,27 @@
-//! The plant's dynamics as the FMU integrates them: the shank's state
-//! equations in each knee mode, the event indicators, what happens at an
-//! event, and the Co-Simulation integrator with its event location. Pure:
-//! the equations are the library's (`model::forward`); the FMI layer and
-//! its calls are in `mod.rs`.
+//! The leg as a plant, integrated: the shank's state equations under a
+//! prescribed thigh in each knee mode, the event indicators, what happens
+//! at an event, and the fixed-step integrator with its event location.
+//! `TransfemoralLeg.fmu` (`leg_fmu`) steps with it in Co-Simulation and
+//! the swing study (`swing`) runs it along a record. Pure: the equations
+//! are the model's (`model::forward`).
 
-use super::variables::input;
 use crate::model::{Drive, KneeJoint, KneeMode, LegState, Params};
+
+/// The plant's inputs, in this order (TransfemoralLeg's input value
+/// references follow it).
+pub mod input {
+    pub const THETA1: usize = 0;
+    pub const OMEGA1: usize = 1;
+    pub const ALPHA1: usize = 2;
+    pub const HIP_AX: usize = 3;
+    pub const HIP_AY: usize = 4;
+    pub const F1: usize = 5;
+    pub const F2: usize = 6;
+    pub const COP_DX: usize = 7;
+    pub const COP_DY: usize = 8;
+    pub const KNEE_TORQUE: usize = 9;
+    pub const COUNT: usize = 10;
+}
 
 /// A knee that rebounds from a stop slower than this locks (rad/s): with a
 /// restitution above 0, the rebounds shrink geometrically and would
@@ -87,10 +103,12 @@ impl Plant {
     pub fn indicators(&self, u: &InputValues, x: &States, mode: KneeMode) -> [f64; 2] {
         let (phi, _) = leg(u, x).flexion();
         let to_flexion_stop = self.flexion_stop() - phi;
+        // Without an extension stop its indicator never crosses.
+        let to_extension_stop = if self.knee.extension_stop { phi } else { 1.0 };
         match mode {
-            KneeMode::Free => [phi, to_flexion_stop],
+            KneeMode::Free => [to_extension_stop, to_flexion_stop],
             KneeMode::AtExtensionStop => [-self.acceleration(u, x, mode).1, to_flexion_stop],
-            KneeMode::AtFlexionStop => [phi, self.acceleration(u, x, mode).1],
+            KneeMode::AtFlexionStop => [to_extension_stop, self.acceleration(u, x, mode).1],
         }
     }
 
@@ -111,7 +129,7 @@ impl Plant {
             match *mode {
                 KneeMode::Free => {
                     let (phi, _) = leg(u, x).flexion();
-                    let stop = if phi <= 0.0 {
+                    let stop = if self.knee.extension_stop && phi <= 0.0 {
                         KneeMode::AtExtensionStop
                     } else if phi >= self.flexion_stop() {
                         KneeMode::AtFlexionStop
@@ -271,18 +289,41 @@ fn locate(
     earliest
 }
 
+/// A communication step of length `h`: the inputs may have jumped at its
+/// start (a torque that frees a locked knee, a record's next sample), so
+/// the knee settles at them first, then [`integrate`]. The events counted
+/// include the settling when it changed the states or the mode (seen by
+/// `on_event` at time 0).
+pub fn step(
+    plant: &Plant,
+    path: &InputPath,
+    mut x: States,
+    mut mode: KneeMode,
+    (h, max_substep, t0): (f64, f64, f64),
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
+) -> Result<(States, KneeMode, usize), StepFailure> {
+    let before = mode;
+    let settled = plant.handle_event(&path.start, &mut x, &mut mode) || mode != before;
+    if settled {
+        on_event(0.0, path.start[input::THETA1] - x[0], mode);
+    }
+    let (x, mode, events) = integrate(plant, path, x, mode, (h, max_substep, t0), on_event)?;
+    Ok((x, mode, events + usize::from(settled)))
+}
+
 /// Integrates a Co-Simulation step of length `h` from states `x` in `mode`
 /// with substeps of at most `max_substep`, locating and handling every
 /// event inside it. Returns the states, the mode and the number of events
-/// at the step's end; `t0` only names times in a failure.
+/// at the step's end; `t0` only names times in a failure. `on_event` sees
+/// each event: its time after the step's start, the knee's flexion and
+/// mode after it.
 pub fn integrate(
     plant: &Plant,
     path: &InputPath,
     mut x: States,
     mut mode: KneeMode,
-    h: f64,
-    max_substep: f64,
-    t0: f64,
+    (h, max_substep, t0): (f64, f64, f64),
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
 ) -> Result<(States, KneeMode, usize), StepFailure> {
     let n = (h / max_substep).ceil().max(1.0) as u64;
     let mut tau = 0.0;
@@ -305,7 +346,9 @@ pub fn integrate(
             let s = locate(plant, path, &x, mode, tau, dt, [z0, z1]);
             x = rk4(plant, path, &x, mode, tau, s);
             tau = if s == dt { next } else { tau + s };
-            plant.handle_event(&path.at(tau), &mut x, &mut mode);
+            let u = path.at(tau);
+            plant.handle_event(&u, &mut x, &mut mode);
+            on_event(tau, u[input::THETA1] - x[0], mode);
             events += 1;
             if events > MAX_EVENTS_PER_STEP {
                 return Err(StepFailure::Chatter { time: t0 + tau });
