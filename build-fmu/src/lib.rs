@@ -72,15 +72,18 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
     ];
     let record = transfemoral_knee::study::Study::winter(transfemoral_knee::Params::default())?;
     let first = record.kinematics.inputs(0.0, 0.0, 0.0, None)[0];
-    files.push((
-        PathBuf::from("modelDescription/ssp-loop/SystemStructure.ssd"),
-        loop_ssp::ssd(),
-    ));
-    for set in loop_ssp::parameter_sets(first.theta2, first.omega2) {
+    let passive_beta2 = loop_ssp::passive_beta2()?;
+    for variant in loop_ssp::Variant::ALL {
         files.push((
-            PathBuf::from(format!("modelDescription/ssp-loop/resources/{}", set.file)),
-            loop_ssp::ssv(&set),
+            PathBuf::from(format!("modelDescription/ssp-loop/{}", variant.ssd_file())),
+            loop_ssp::ssd(variant),
         ));
+        for set in loop_ssp::parameter_sets(variant, first.theta2, first.omega2, passive_beta2) {
+            files.push((
+                PathBuf::from(format!("modelDescription/ssp-loop/resources/{}", set.file)),
+                loop_ssp::ssv(&set),
+            ));
+        }
     }
     for set in ssp::parameter_sets(root)? {
         files.push((

@@ -3,7 +3,8 @@
 //! the knee controller (KneeController) reads the plant's knee angle and
 //! velocity and the load, and its torque command drives the plant's knee.
 //! Parameter sets: the plant's initial shank state from the record's first
-//! row, the controller's initial phase (Winter's record starts in swing).
+//! row, the controller's initial phase (Winter's record starts in swing);
+//! a variant with the passive knee (the swing study's damper, no torque).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
 use crate::ssp::{SSC, SSV, component, finish, open_system, start, write_units};
@@ -40,29 +41,115 @@ const LOOP: [(End, End); 4] = [
 /// A parameter set of one component: (name, value, unit; None: Integer).
 pub struct ComponentSet {
     pub file: &'static str,
-    pub description: &'static str,
+    pub description: String,
     pub values: Vec<(&'static str, f64, Option<&'static str>)>,
 }
 
+/// The loop's two systems in one package: the controlled knee
+/// (SystemStructure.ssd, the default) and the passive knee, a variant SSD
+/// beside it (SSP 1.0 §3: further .ssd files in the archive's root are
+/// variants of the system).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    Controlled,
+    Passive,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 2] = [Variant::Controlled, Variant::Passive];
+
+    /// The SSD's file name in the archive's root.
+    pub fn ssd_file(self) -> &'static str {
+        match self {
+            Variant::Controlled => "SystemStructure.ssd",
+            Variant::Passive => "PassiveKnee.ssd",
+        }
+    }
+
+    /// The plant's and the controller's parameter set files.
+    pub fn set_files(self) -> [&'static str; 2] {
+        match self {
+            Variant::Controlled => ["leg.ssv", "controller.ssv"],
+            Variant::Passive => ["leg-passive.ssv", "controller-passive.ssv"],
+        }
+    }
+}
+
+/// The passive knee's damper: the swing study's (`knee swing` on Winter's
+/// record, its default dampers, the knee damper β2 (ω2 − ω1)) closest to
+/// the recorded swing.
+pub fn passive_beta2() -> anyhow::Result<f64> {
+    use transfemoral_knee::model::{FrictionModel, KneeJoint, Params};
+    use transfemoral_knee::swing::{STUDY_BETA2, SwingRecord, SwingStudy};
+    let params = Params {
+        friction_model: FrictionModel::RelativeKnee,
+        ..Params::default()
+    };
+    let study = transfemoral_knee::study::Study::winter(params)?;
+    let record = SwingRecord::from_events(study.kinematics, &study.events, "Winter's Table A.1")?;
+    let knees: Vec<KneeJoint> = STUDY_BETA2
+        .iter()
+        .map(|&beta2| KneeJoint {
+            beta2,
+            ..KneeJoint::default()
+        })
+        .collect();
+    let swings = SwingStudy::run(&params, &record, &knees, 0.0)?;
+    Ok(swings.best().map_or(0.0, |s| s.knee.beta2))
+}
+
 /// The parameter sets bound to the plant and the controller, from the
-/// record's first row (θ2, ω2 at t = 0).
-pub fn parameter_sets(theta2: f64, omega2: f64) -> [ComponentSet; 2] {
-    [
-        ComponentSet {
-            file: "leg.ssv",
-            description: "The plant: the shank's angle and velocity at the record's first row, no damper (the controller is the knee)",
-            values: vec![
-                ("theta2_start", theta2, Some("rad")),
-                ("omega2_start", omega2, Some("rad/s")),
-                ("beta2", 0.0, Some("N.m.s/rad")),
-            ],
-        },
-        ComponentSet {
-            file: "controller.ssv",
-            description: "The controller: Winter's record starts in early swing",
-            values: vec![("initial_phase", 3.0, None)],
-        },
-    ]
+/// record's first row (θ2, ω2 at t = 0); the passive knee's damper
+/// `passive_beta2`.
+pub fn parameter_sets(
+    variant: Variant,
+    theta2: f64,
+    omega2: f64,
+    passive_beta2: f64,
+) -> [ComponentSet; 2] {
+    let [leg, controller] = variant.set_files();
+    let start = [
+        ("theta2_start", theta2, Some("rad")),
+        ("omega2_start", omega2, Some("rad/s")),
+    ];
+    let relative = transfemoral_knee::knee_fmu::variables::friction_model_item(
+        transfemoral_knee::model::FrictionModel::RelativeKnee,
+    );
+    match variant {
+        Variant::Controlled => [
+            ComponentSet {
+                file: leg,
+                description: "The plant: the shank's angle and velocity at the record's first row, no damper (the controller is the knee)".into(),
+                values: [&start[..], &[("beta2", 0.0, Some("N.m.s/rad"))]].concat(),
+            },
+            ComponentSet {
+                file: controller,
+                description: "The controller: Winter's record starts in early swing".into(),
+                values: vec![("initial_phase", 3.0, None)],
+            },
+        ],
+        Variant::Passive => [
+            ComponentSet {
+                file: leg,
+                description: format!(
+                    "The passive knee: the shank's angle and velocity at the record's first row, the knee damper beta2 (omega2 - omega1) = {passive_beta2} N.m.s/rad that `knee swing` finds closest to Winter's swing"
+                ),
+                values: [
+                    &start[..],
+                    &[
+                        ("beta2", passive_beta2, Some("N.m.s/rad")),
+                        ("friction_model", f64::from(relative), None),
+                    ],
+                ]
+                .concat(),
+            },
+            ComponentSet {
+                file: controller,
+                description: "No actuator: the controller's torque limited to 0".into(),
+                values: vec![("initial_phase", 3.0, None), ("torque_limit", 0.0, Some("N.m"))],
+            },
+        ],
+    }
 }
 
 /// One component's .ssv file.
@@ -77,7 +164,7 @@ pub fn ssv(set: &ComponentSet) -> String {
             ("xmlns:ssv", s(SSV)),
             ("version", s("1.0")),
             ("name", s(set.file.trim_end_matches(".ssv"))),
-            ("description", s(set.description)),
+            ("description", s(&set.description)),
         ],
     );
     open(&mut w, "ssv:Parameters", &[]);
@@ -107,15 +194,26 @@ pub fn ssv(set: &ComponentSet) -> String {
     finish(w)
 }
 
-/// The loop's SystemStructure.ssd.
-pub fn ssd() -> String {
+/// The loop's SSD of a variant.
+pub fn ssd(variant: Variant) -> String {
+    let [leg_set, controller_set] = variant.set_files();
     let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
     open_system(
         &mut w,
-        "TransfemoralLegLoop",
+        match variant {
+            Variant::Controlled => "TransfemoralLegLoop",
+            Variant::Passive => "TransfemoralLegLoop (passive knee)",
+        },
         &[],
         "Loop",
-        "A recorded trial moves the thigh of the leg as a plant; the knee controller closes its loop around the plant's knee",
+        match variant {
+            Variant::Controlled => {
+                "A recorded trial moves the thigh of the leg as a plant; the knee controller closes its loop around the plant's knee"
+            }
+            Variant::Passive => {
+                "A recorded trial moves the thigh of the leg as a plant; its knee is passive (the swing study's damper, no actuator torque)"
+            }
+        },
     );
     open(&mut w, "ssd:Elements", &[]);
     let mut playback: Vec<(&str, &str, &str)> =
@@ -131,7 +229,7 @@ pub fn ssd() -> String {
         ("knee_velocity", "output", "rad/s"),
         ("knee_power", "output", "W"),
     ]);
-    component(&mut w, "leg", "TransfemoralLeg.fmu", &leg, Some("leg.ssv"));
+    component(&mut w, "leg", "TransfemoralLeg.fmu", &leg, Some(leg_set));
     let controller = [
         ("knee_angle", "input", "rad"),
         ("knee_velocity", "input", "rad/s"),
@@ -143,7 +241,7 @@ pub fn ssd() -> String {
         "controller",
         "KneeController.fmu",
         &controller,
-        Some("controller.ssv"),
+        Some(controller_set),
     );
     close(&mut w, "ssd:Elements");
 

@@ -274,18 +274,20 @@ fn package_ssp(root: &Path, fmu: &Path, playback: &Path) -> Result<()> {
 fn package_loop_ssp(root: &Path, playback: &Path, leg: &Path, controller: &Path) -> Result<()> {
     let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
     let ssp = playback.with_file_name("TransfemoralLegLoop.ssp");
-    let mut entries = vec![
-        Entry {
-            path: "SystemStructure.ssd".into(),
-            contents: read("modelDescription/ssp-loop/SystemStructure.ssd")?,
+    let mut entries = vec![];
+    for variant in build_fmu::loop_ssp::Variant::ALL {
+        let file = variant.ssd_file();
+        entries.push(Entry {
+            path: file.into(),
+            contents: read(&format!("modelDescription/ssp-loop/{file}"))?,
             executable: false,
-        },
-        Entry {
-            path: "resources/GaitPlayback.fmu".into(),
-            contents: std::fs::read(playback)?,
-            executable: false,
-        },
-    ];
+        });
+    }
+    entries.extend([Entry {
+        path: "resources/GaitPlayback.fmu".into(),
+        contents: std::fs::read(playback)?,
+        executable: false,
+    }]);
     for (name, fmu) in [("TransfemoralLeg", leg), ("KneeController", controller)] {
         entries.push(Entry {
             path: format!("resources/{name}.fmu"),
@@ -293,7 +295,8 @@ fn package_loop_ssp(root: &Path, playback: &Path, leg: &Path, controller: &Path)
             executable: false,
         });
     }
-    for file in ["leg.ssv", "controller.ssv"] {
+    let sets = build_fmu::loop_ssp::Variant::ALL.map(|v| v.set_files());
+    for file in sets.into_iter().flatten() {
         entries.push(Entry {
             path: format!("resources/{file}"),
             contents: read(&format!("modelDescription/ssp-loop/resources/{file}"))?,

@@ -3,7 +3,9 @@
 
 use super::*;
 use transfemoral_knee::model::KneeJoint;
-use transfemoral_knee::swing::{Swing, SwingFigures, SwingRecord, SwingStudy, describe};
+use transfemoral_knee::swing::{
+    STUDY_BETA2, Swing, SwingFigures, SwingRecord, SwingStudy, describe,
+};
 
 /// The passive knee's swing from toe-off to heel strike for a list of
 /// dampers (and springs), beside the recorded knee angle.
@@ -21,7 +23,7 @@ pub(crate) struct SwingArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "0,0.5,1,1.5,2,3,4",
+        default_values_t = STUDY_BETA2,
         allow_negative_numbers = true
     )]
     beta2: Vec<f64>,

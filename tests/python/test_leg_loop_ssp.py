@@ -20,6 +20,12 @@ from test_ssp import schema
 
 STEP, STOP = 1e-3, 1.5
 THIGH = ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay", "F1", "F2"]
+# The package's two systems: each SSD and the parameter sets it binds to
+# the plant and the controller.
+VARIANTS = {
+    "controlled": ("SystemStructure.ssd", {"leg": "leg", "controller": "controller"}),
+    "passive": ("PassiveKnee.ssd", {"leg": "leg-passive", "controller": "controller-passive"}),
+}
 
 
 @pytest.fixture(scope="module")
@@ -33,21 +39,39 @@ def loop(fmu, tmp_path_factory):
 
 def test_the_loop_is_valid_against_the_ssp_schemas(loop):
     _, directory = loop
-    schema("SystemStructureDescription.xsd").assertValid(etree.parse(str(directory / "SystemStructure.ssd")))
     ssv = schema("SystemStructureParameterValues.xsd")
-    for name in ["leg", "controller"]:
-        ssv.assertValid(etree.parse(str(directory / "resources" / f"{name}.ssv")))
+    for ssd, sets in VARIANTS.values():
+        schema("SystemStructureDescription.xsd").assertValid(etree.parse(str(directory / ssd)))
+        for name in sets.values():
+            ssv.assertValid(etree.parse(str(directory / "resources" / f"{name}.ssv")))
     names = sorted(n for n in zipfile.ZipFile(loop[0]).namelist() if n.endswith(".fmu"))
     assert names == ["resources/GaitPlayback.fmu", "resources/KneeController.fmu", "resources/TransfemoralLeg.fmu"]
 
 
-def bound_values(directory):
-    """The values of the components' parameter bindings, by element (an
-    Integer as int, a Real as float)."""
+def test_the_passive_knee_has_the_swing_studys_damper_and_no_torque(loop, knee):
+    """The passive variant's damper is the one `knee swing` finds closest to
+    Winter's swing (its default dampers), in the knee-damper form; the
+    controller's torque is limited to zero."""
+    import re
+    from conftest import run
+    _, directory = loop
+    values = bound_values(directory, "passive")
+    best = re.search(r"closest to the record: beta2 = ([0-9.]+) ", run(knee, "swing").stdout)
+    assert values["leg.beta2"] == float(best.group(1))
+    assert values["leg.friction_model"] == 2  # relative: β2 (ω2 − ω1)
+    assert values["controller.torque_limit"] == 0.0
+    for key, value in bound_values(directory, "controlled").items():
+        if key not in ("leg.beta2",):
+            assert values[key] == value, key
+
+
+def bound_values(directory, variant):
+    """The values of a variant's parameter bindings, by element (an Integer
+    as int, a Real as float)."""
     ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
     values = {}
-    for element in ["leg", "controller"]:
-        tree = etree.parse(str(directory / "resources" / f"{element}.ssv"))
+    for element, file in VARIANTS[variant][1].items():
+        tree = etree.parse(str(directory / "resources" / f"{file}.ssv"))
         for p in tree.findall(".//ssv:Parameter", ns):
             real, integer = p.find("ssv:Real", ns), p.find("ssv:Integer", ns)
             value = float(real.get("value")) if real is not None else int(integer.get("value"))
@@ -107,15 +131,18 @@ def reference_loop(directory, values, steps, clock=None, exchange_in_initializat
             unit.close()
 
 
-def test_fmpy_runs_the_loop_as_the_reference_loop(loop):
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_fmpy_runs_the_loop_as_the_reference_loop(loop, variant):
+    """FMPy reads only SystemStructure.ssd and applies the parameter set it
+    is given, not the SSD's bindings: each variant's sets are passed as one,
+    named element.variable."""
     path, directory = loop
-    values = bound_values(directory)
-    # FMPy applies a parameter set given to simulate_ssp, not the SSD's
-    # bindings: pass them as one set, named element.variable.
+    values = bound_values(directory, variant)
+    files = VARIANTS[variant][1]
     parameter_set = read_ssv(str(directory / "resources" / "leg.ssv"))
     parameter_set.parameters = []
-    for element in ["leg", "controller"]:
-        for p in read_ssv(str(directory / "resources" / f"{element}.ssv")).parameters:
+    for element, file in files.items():
+        for p in read_ssv(str(directory / "resources" / f"{file}.ssv")).parameters:
             p.name = f"{element}.{p.name}"
             parameter_set.parameters.append(p)
     result = simulate_ssp(str(path), stop_time=STOP, step_size=STEP, parameter_set=parameter_set)
@@ -124,9 +151,12 @@ def test_fmpy_runs_the_loop_as_the_reference_loop(loop):
     np.testing.assert_allclose(result["leg.knee_angle"], ref[:, 1], rtol=0, atol=1e-9)
     np.testing.assert_allclose(result["controller.knee_torque"], ref[:, 2], rtol=0, atol=1e-9)
     assert result["leg.theta2"][0] != 0.0, "the plant's initial state was bound"
+    if variant == "passive":
+        assert np.all(result["controller.knee_torque"] == 0.0)
 
 
-def test_libcosim_runs_the_loop_as_the_reference_loop(loop):
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_libcosim_runs_the_loop_as_the_reference_loop(loop, variant):
     """libcosim applies the SSD's bindings itself; its row k holds the
     values after step k; its time is k·1e6 ns, as seconds k·1e6/1e9 and
     each step t_(k+1) − t_k (found by comparing the playback's outputs:
@@ -138,7 +168,10 @@ def test_libcosim_runs_the_loop_as_the_reference_loop(loop):
     _, directory = loop
     log_output_level(CosimLogLevel.ERROR)
     steps = int(round(STOP / STEP))
-    ex = CosimExecution.from_ssp_file(str(directory), step_size=1_000_000)
+    # libcosim loads a variant by its SSD's path.
+    ssd = VARIANTS[variant][0]
+    ex = CosimExecution.from_ssp_file(str(directory if ssd == "SystemStructure.ssd" else directory / ssd),
+                                      step_size=1_000_000)
     leg, ctl = ex.slave_index_from_instance_name("leg"), ex.slave_index_from_instance_name("controller")
     vr_leg = {v.name.decode(): v.reference for v in ex.slave_variables(leg)}
     vr_ctl = {v.name.decode(): v.reference for v in ex.slave_variables(ctl)}
@@ -149,12 +182,13 @@ def test_libcosim_runs_the_loop_as_the_reference_loop(loop):
         ex.step()
         got.append(observer.last_real_values(leg, [vr_leg["theta2"], vr_leg["knee_angle"]])
                    + observer.last_real_values(ctl, [vr_ctl["knee_torque"]]))
-    ref = reference_loop(directory, bound_values(directory), steps, clock=lambda k: k * 1_000_000 / 1e9,
+    ref = reference_loop(directory, bound_values(directory, variant), steps, clock=lambda k: k * 1_000_000 / 1e9,
                          exchange_in_initialization=True)
     np.testing.assert_allclose(np.array(got), ref, rtol=0, atol=1e-9)
 
 
-def test_ecos_runs_the_loop_as_the_reference_loop(loop):
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_ecos_runs_the_loop_as_the_reference_loop(loop, variant):
     """Ecos takes the bindings' values through its API (it does not apply
     the SSD's bindings), exchanges the outputs once in initialization and
     adds the step to its time, as FMPy does: the shank's angle equals the
@@ -166,7 +200,7 @@ def test_ecos_runs_the_loop_as_the_reference_loop(loop):
     from ecospy.lib import EcosLib
     path, directory = loop
     EcosLib.set_log_level("warn")
-    values = bound_values(directory)
+    values = bound_values(directory, variant)
     steps = int(round(STOP / STEP))
     sim = EcosSimulation(step_size=STEP, ssp_path=str(path))
     try:

@@ -207,3 +207,21 @@ def test_bad_settings_are_refused_with_what_to_pass(knee, args, words):
     assert result.returncode == 1, result
     for word in words:
         assert word in result.stderr, (word, result.stderr)
+
+
+@pytest.mark.parametrize("args, figure", [
+    ([], "swing_dampers.svg"),
+    (["--beta2", "0.5,1,1.5", "--stiffness", "3"], "swing_spring.svg"),
+])
+def test_the_document_quotes_the_study_and_its_figures_are_current(knee, tmp_path, args, figure):
+    """docs/forward-dynamics.md's tables are what `knee swing` prints today
+    and its figures what it draws (the project's own deterministic path)."""
+    from conftest import ROOT
+    doc = (ROOT / "docs" / "forward-dynamics.md").read_text()
+    printed = run(knee, "swing", *args, "--figure", tmp_path / figure).stdout.splitlines()
+    # The header and the rows; the spring's table leaves out the round trip.
+    for line in printed[1:-2] if not args else printed[1:-3]:
+        assert line.rstrip() in doc, line
+    committed = ROOT / "docs" / "figures" / figure
+    assert committed.read_bytes() == (tmp_path / figure).read_bytes(), \
+        f"{committed} is stale: run `knee swing {' '.join(args)} --figure docs/figures/{figure}`"
