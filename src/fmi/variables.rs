@@ -481,7 +481,14 @@ impl VariableTable {
 
     /// Whether `value` may be set on the real variable `v`: finite and within
     /// its range; the refusal names the value the variable keeps.
-    pub fn check_real(&self, v: &Variable, value: f64, kept: f64) -> Result<(), Failure> {
+    /// `kept` is asked only for a refusal (fmi2SetReal runs this for every
+    /// value it sets).
+    pub fn check_real(
+        &self,
+        v: &Variable,
+        value: f64,
+        kept: impl FnOnce() -> f64,
+    ) -> Result<(), Failure> {
         let inside = v.real().is_some_and(|r| {
             value.is_finite()
                 && r.min.is_none_or(|m| value >= m)
@@ -490,7 +497,7 @@ impl VariableTable {
         if inside {
             Ok(())
         } else {
-            Err(self.rejected_real(v, value, kept))
+            Err(self.rejected_real(v, value, kept()))
         }
     }
 
@@ -531,7 +538,7 @@ impl VariableTable {
         kept: impl Fn(u32) -> f64,
     ) -> Result<(), Failure> {
         for (&value, &r) in values.iter().zip(vrs) {
-            self.check_real(self.variable(r)?, value, kept(r))?;
+            self.check_real(self.variable(r)?, value, || kept(r))?;
         }
         Ok(())
     }

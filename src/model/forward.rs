@@ -23,7 +23,7 @@
 //! and −τ2 on the thigh, positive in extension (it turns θ2 forward, φ
 //! smaller); τ1 = τ_hip − τ2.
 
-use super::{Inputs, Params};
+use super::{FrictionModel, GrfPoint, Inputs, Params};
 use nalgebra::{Matrix2, Vector2};
 
 /// The knee as a mechanism between thigh and shank.
@@ -143,6 +143,34 @@ impl Params {
             + self.ground_reaction(&x)
     }
 
+    /// The shank's row of eq. 17 at a state: M21, M22 and everything but
+    /// M α, (C + G + B[ẍh, ÿh] + fm)₂. The same terms as [`Self::bias`]'s
+    /// second row, from the sines and cosines of θ2 and θ1 − θ2 only: the
+    /// thigh-prescribed plant evaluates this row at every integrator stage,
+    /// and the thigh's row would add θ1's (two thirds more libm calls).
+    fn shank_row(&self, knee: &KneeJoint, s: &LegState, drive: &Drive) -> (f64, f64, f64) {
+        let (sin_d, cos_d) = (s.theta1 - s.theta2).sin_cos();
+        let (sin2, cos2) = s.theta2.sin_cos();
+        let coupling = self.m2 * self.l1 * self.r2;
+        let s2 = self.m2 * self.r2;
+        let friction = match self.friction_model {
+            FrictionModel::PaperAbsolute => knee.beta2 * s.omega2,
+            FrictionModel::RelativeKnee => knee.beta2 * (s.omega2 - s.omega1),
+        };
+        // −Q2 (`Params::ground_reaction`): at the foot point −L2 (F1 cos θ2
+        // + F2 sin θ2); at a given point −(d_x F2 − d_y F1).
+        let ground = match self.grf_point {
+            GrfPoint::FootPoint => -(self.l2 * cos2 * drive.f1 + self.l2 * sin2 * drive.f2),
+            GrfPoint::Given => -(drive.cop_dx * drive.f2 - drive.cop_dy * drive.f1),
+        };
+        let bias = -coupling * sin_d * s.omega1 * s.omega1
+            + s2 * self.g * sin2
+            + (s2 * cos2 * drive.hip_ax + s2 * sin2 * drive.hip_ay)
+            + friction
+            + ground;
+        (coupling * cos_d, self.i2 + s2 * self.r2, bias)
+    }
+
     /// The shank's angular acceleration α2 with the thigh prescribed
     /// (θ1, ω1 in `s`, its acceleration `alpha1`) and the knee free: the
     /// second row of eq. 17 solved for α2.
@@ -153,9 +181,9 @@ impl Params {
         alpha1: f64,
         drive: &Drive,
     ) -> f64 {
-        let m = self.mass_matrix(s.theta1, s.theta2);
+        let (m21, m22, bias) = self.shank_row(knee, s, drive);
         let tau2 = knee.applied_torque(drive, s.flexion().0);
-        (tau2 - m[(1, 0)] * alpha1 - self.bias(knee, s, drive)[1]) / m[(1, 1)]
+        (tau2 - m21 * alpha1 - bias) / m22
     }
 
     /// The accelerations [α1, α2] with both segments free and the knee
@@ -181,13 +209,17 @@ impl Params {
         alpha1: Option<f64>,
         drive: &Drive,
     ) -> ([f64; 2], f64) {
+        let tau2 = knee.applied_torque(drive, s.flexion().0);
+        if let Some(alpha) = alpha1 {
+            let (m21, m22, bias) = self.shank_row(knee, s, drive);
+            return ([alpha, alpha], (m21 + m22) * alpha + bias - tau2);
+        }
         let m = self.mass_matrix(s.theta1, s.theta2);
         let bias = self.bias(knee, s, drive);
-        let tau2 = knee.applied_torque(drive, s.flexion().0);
-        let alpha = alpha1.unwrap_or_else(|| {
-            // Rows summed: the constraint's reaction cancels, τ1 + τ2 = τ_hip.
-            (drive.hip_torque - bias[0] - bias[1]) / (m[(0, 0)] + 2.0 * m[(0, 1)] + m[(1, 1)])
-        });
+        // Both free, the rows summed: the constraint's reaction cancels,
+        // τ1 + τ2 = τ_hip.
+        let alpha =
+            (drive.hip_torque - bias[0] - bias[1]) / (m[(0, 0)] + 2.0 * m[(0, 1)] + m[(1, 1)]);
         let reaction = (m[(1, 0)] + m[(1, 1)]) * alpha + bias[1] - tau2;
         ([alpha, alpha], reaction)
     }

@@ -87,3 +87,33 @@ def test_call_shapes_host_checks_the_fmu_against_the_bare_equations(fmu, tmp_pat
     swapped = ["r1", "m1"] + parameters[2:]
     done = host_run("cs", list(range(13)), "one", swapped)
     assert done.returncode != 0 and "disagree" in done.stderr and not done.stdout
+
+
+def test_plant_floor_host_compares_the_leg_with_its_own_c(fmu, tmp_path):
+    """benches/c/plant_floor.c (benches/plant.py): TransfemoralLeg's
+    derivatives and Co-Simulation steps equal the host's own C equations
+    and RK4 integrator before it reports; with the FMU given other
+    parameters than the floor it refuses."""
+    import sys
+    sys.path.insert(0, str(ROOT / "benches"))
+    import plant
+    host = tmp_path / "plant_floor"
+    result = compile_c(ROOT / "benches/c/plant_floor.c", host, [FMI_HEADERS], extra=["-O2"], libraries=["-lm"])
+    assert result.returncode == 0, result.stderr
+    leg = fmu.parent / "TransfemoralLeg.fmu"
+    with zipfile.ZipFile(leg) as z:
+        z.extractall(tmp_path / "leg")
+    plant.LIBRARY = tmp_path / "leg" / "binaries" / "linux64" / "TransfemoralLeg.so"
+    guid, variables = plant.description()
+    for shape in ["rhs", "inputs-rhs", "step"]:
+        done = subprocess.run(plant.command(host, guid, variables, shape, 2000), capture_output=True, text=True)
+        assert done.returncode == 0, (shape, done.stderr)
+        fields = dict(item.split("=") for item in done.stdout.split())
+        assert float(fields["floor_ns"]) > 0 and float(fields["ratio"]) > 0
+        # r2 and I2 swapped for the FMU only: the results differ, no report.
+        wrong = plant.command(host, guid, variables, shape, 2000)
+        vrs = wrong[6].split(",")
+        vrs[1], vrs[2] = vrs[2], vrs[1]
+        wrong[6] = ",".join(vrs)
+        done = subprocess.run(wrong, capture_output=True, text=True)
+        assert done.returncode != 0 and "differ" in done.stderr and not done.stdout, (shape, done)

@@ -47,35 +47,42 @@ impl<M: Model> Instance<M> {
 
     /// Checks that a state array (`nx`) or the event-indicator array (`ni`)
     /// has the size the model declares.
+    #[inline]
     pub fn check_size(&self, f: Function, array: Array, n: usize) -> CallResult {
-        let (what, expected, declared) = match array {
-            Array::States => (
-                "nx",
-                M::CONTINUOUS_STATES,
-                format!("{} <Derivatives>", M::CONTINUOUS_STATES),
-            ),
-            Array::EventIndicators => (
-                "ni",
-                M::EVENT_INDICATORS,
-                format!("numberOfEventIndicators = {}", M::EVENT_INDICATORS),
-            ),
+        let expected = match array {
+            Array::States => M::CONTINUOUS_STATES,
+            Array::EventIndicators => M::EVENT_INDICATORS,
         };
         if n == expected {
             return Ok(Status::Ok);
         }
-        Err(Failure::error(
-            if M::CONTINUOUS_STATES == 0 && M::EVENT_INDICATORS == 0 {
-                format!(
-                    "{}: {what} = {n}, but this FMU has no continuous states and no event indicators (numberOfEventIndicators = 0): pass 0",
-                    f.name()
-                )
-            } else {
-                format!(
-                    "{}: {what} = {n}, but this FMU has {expected} ({declared} in its modelDescription.xml): pass {expected}",
-                    f.name()
-                )
-            },
-        ))
+        Err(Self::wrong_size(f, array, n, expected))
+    }
+
+    /// The refusal of [`Self::check_size`], apart: the check runs in every
+    /// call of an integrator's right-hand side, the words only when a size
+    /// is wrong.
+    #[cold]
+    #[inline(never)]
+    fn wrong_size(f: Function, array: Array, n: usize, expected: usize) -> Failure {
+        let (what, declared) = match array {
+            Array::States => ("nx", format!("{} <Derivatives>", M::CONTINUOUS_STATES)),
+            Array::EventIndicators => (
+                "ni",
+                format!("numberOfEventIndicators = {}", M::EVENT_INDICATORS),
+            ),
+        };
+        Failure::error(if M::CONTINUOUS_STATES == 0 && M::EVENT_INDICATORS == 0 {
+            format!(
+                "{}: {what} = {n}, but this FMU has no continuous states and no event indicators (numberOfEventIndicators = 0): pass 0",
+                f.name()
+            )
+        } else {
+            format!(
+                "{}: {what} = {n}, but this FMU has {expected} ({declared} in its modelDescription.xml): pass {expected}",
+                f.name()
+            )
+        })
     }
 
     /// fmi2GetContinuousStates.

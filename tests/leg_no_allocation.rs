@@ -1,0 +1,162 @@
+//! TransfemoralLeg's hot paths make no heap allocation: an integrator's
+//! right-hand side in Model Exchange (fmi2SetReal of the inputs,
+//! fmi2SetTime, fmi2SetContinuousStates, fmi2GetDerivatives,
+//! fmi2GetEventIndicators, fmi2CompletedIntegratorStep) and a
+//! Co-Simulation step (fmi2SetReal, fmi2DoStep of 10 ms, fmi2GetReal),
+//! 10 000 times each, through the layer the C functions drive. A counting
+//! global allocator sees none; it counts on the test's own thread only.
+//! (A first version of the layer's array-size check formatted its message
+//! before it knew the size was wrong: 20 allocations per right-hand side.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use transfemoral_knee::fmi::instance::{Instance, InterfaceType};
+use transfemoral_knee::leg_fmu::Leg;
+use transfemoral_knee::leg_fmu::variables::TABLE;
+
+struct Counting;
+
+thread_local! {
+    /// Whether this thread's allocations are counted (const-initialised, so
+    /// reading it from the allocator does not allocate).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+fn counting() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
+
+fn count(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if counting() {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if counting() {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn vr(name: &str) -> u32 {
+    TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
+}
+
+const INPUTS: [&str; 10] = [
+    "theta1",
+    "omega1",
+    "alpha1",
+    "hip_ax",
+    "hip_ay",
+    "F1",
+    "F2",
+    "cop_dx",
+    "cop_dy",
+    "knee_torque",
+];
+
+/// An initialized instance whose knee a spring holds near 0.8 rad of
+/// flexion, away from both stops.
+fn leg(interface: InterfaceType) -> Instance<Leg> {
+    let mut i: Instance<Leg> = Instance::new("leg", interface, false, Box::new(|_, _, _| {}));
+    for (name, value) in [
+        ("stiffness", 40.0),
+        ("rest_flexion", 0.8),
+        ("beta2", 1.0),
+        ("theta2_start", -0.8),
+    ] {
+        i.set_real(&[vr(name)], &[value]).unwrap();
+    }
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    i
+}
+
+fn inputs_at(t: f64, values: &mut [f64; 10]) {
+    values[0] = 0.3 * (6.0 * t).sin();
+    values[1] = 1.8 * (6.0 * t).cos();
+    values[2] = -10.8 * (6.0 * t).sin();
+    values[9] = 2.0 * t.sin();
+}
+
+#[test]
+fn the_right_hand_side_and_the_step_do_not_allocate() {
+    // control: the counter does see an allocation
+    count(true);
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    count(false);
+    drop(probe);
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
+
+    let inputs: Vec<u32> = INPUTS.iter().map(|n| vr(n)).collect();
+    let outputs = [vr("theta2"), vr("omega2"), vr("knee_angle"), vr("alpha2")];
+    let mut values = [0.0; 10];
+    let mut out = [0.0; 4];
+
+    let mut me = leg(InterfaceType::ModelExchange);
+    me.new_discrete_states().unwrap();
+    me.enter_continuous_time_mode().unwrap();
+    let (mut x, mut dx, mut z) = ([-0.8, 0.0], [0.0; 2], [0.0; 2]);
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    count(true);
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-4;
+        inputs_at(t, &mut values);
+        me.set_real(&inputs, &values).unwrap();
+        me.set_time(t).unwrap();
+        me.set_continuous_states(&x).unwrap();
+        me.get_derivatives(&mut dx).unwrap();
+        me.get_event_indicators(&mut z).unwrap();
+        me.completed_integrator_step().unwrap();
+        x = [x[0] + 1e-4 * dx[0], x[1] + 1e-4 * dx[1]];
+    }
+    count(false);
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::SeqCst),
+        0,
+        "allocations in Model Exchange's right-hand side"
+    );
+    assert!(z.iter().all(|&v| v > 0.0), "the knee stayed free: {z:?}");
+
+    let mut cs = leg(InterfaceType::CoSimulation);
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    count(true);
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-2;
+        inputs_at(t, &mut values);
+        cs.set_real(&inputs, &values).unwrap();
+        cs.do_step(t, 1e-2).unwrap();
+        cs.get_real(&outputs, &mut out).unwrap();
+    }
+    count(false);
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::SeqCst),
+        0,
+        "allocations in the Co-Simulation step"
+    );
+    assert!(out.iter().all(|v| v.is_finite()));
+    assert!(
+        out[2] > 0.0 && out[2] < 2.4,
+        "the knee stayed free: {out:?}"
+    );
+}
