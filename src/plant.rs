@@ -35,6 +35,11 @@ pub const EVENT_TIME_TOLERANCE: f64 = 1e-12;
 /// knee chatters on a stop): the step is discarded.
 pub const MAX_EVENTS_PER_STEP: usize = 1000;
 
+/// More substeps than this in one communication step are refused: a step
+/// of 10⁸ s at 0.5 ms would otherwise run for years (a master may pass any
+/// finite step size). 10⁷ substeps take a few seconds.
+pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e7;
+
 /// The inputs in [`input`] order.
 pub type InputValues = [f64; input::COUNT];
 
@@ -210,8 +215,16 @@ impl InputPath {
 /// Why a Co-Simulation step could not be taken.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepFailure {
-    NotFinite { time: f64 },
-    Chatter { time: f64 },
+    NotFinite {
+        time: f64,
+    },
+    Chatter {
+        time: f64,
+    },
+    /// The step needs more than [`MAX_SUBSTEPS_PER_STEP`] substeps.
+    TooLong {
+        substeps: f64,
+    },
 }
 
 /// One classical Runge–Kutta step of length `dt` from `tau` in `mode`.
@@ -325,7 +338,11 @@ pub fn integrate(
     (h, max_substep, t0): (f64, f64, f64),
     on_event: &mut impl FnMut(f64, f64, KneeMode),
 ) -> Result<(States, KneeMode, usize), StepFailure> {
-    let n = (h / max_substep).ceil().max(1.0) as u64;
+    let substeps = (h / max_substep).ceil().max(1.0);
+    if substeps.is_nan() || substeps > MAX_SUBSTEPS_PER_STEP {
+        return Err(StepFailure::TooLong { substeps });
+    }
+    let n = substeps as u64;
     let mut tau = 0.0;
     let mut events = 0;
     let mut k = 1;

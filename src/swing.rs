@@ -364,6 +364,9 @@ pub fn simulate(
                     StepFailure::NotFinite { time } => {
                         fail(format!("the shank's state is not finite {time} s after toe-off"))
                     }
+                    StepFailure::TooLong { substeps } => {
+                        fail(format!("a record interval needs {substeps:e} substeps"))
+                    }
                     StepFailure::Chatter { time } => fail(format!(
                         "the knee chatters on its stop {time} s after toe-off (set the restitution to 0)"
                     )),

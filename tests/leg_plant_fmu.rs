@@ -236,3 +236,18 @@ fn model_exchange_gives_the_states_derivatives_and_the_impact() {
         -0.5 * speed
     );
 }
+
+/// The choice parameters the leg takes from the knee FMU (friction_model,
+/// grf_point) keep the knee's code lists: a row copied with the knee's own
+/// index into its code lists named the leg's knee_mode codes for grf_point
+/// (found by the leg's random call sequences: grf_point = 3 was accepted).
+#[test]
+fn the_choices_taken_from_the_knee_keep_their_codes() {
+    use transfemoral_knee::knee_fmu::variables::TABLE as KNEE;
+    for name in ["friction_model", "grf_point"] {
+        let leg = TABLE.choice_type(TABLE.by_name(name).unwrap()).unwrap();
+        let knee = KNEE.choice_type(KNEE.by_name(name).unwrap()).unwrap();
+        assert_eq!(leg.name, knee.name, "{name}");
+        assert_eq!(leg.items, knee.items, "{name}");
+    }
+}

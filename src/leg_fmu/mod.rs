@@ -312,6 +312,11 @@ impl Model for Leg {
                             "the step from t = {} s by {h} s was not taken: the shank's state is not finite at t = {time} s (the inputs drive it beyond the model); the state is as before the step, retry with a shorter step or other inputs",
                             ctx.time
                         ),
+                        StepFailure::TooLong { substeps } => format!(
+                            "the step from t = {} s by {h} s was not taken: it needs {substeps:e} substeps of max_substep = {max_substep} s, more than {:e}; the state is as before the step, take shorter steps or raise max_substep",
+                            ctx.time,
+                            plant::MAX_SUBSTEPS_PER_STEP
+                        ),
                         StepFailure::Chatter { time } => format!(
                             "the step from t = {} s by {h} s was not taken: the knee took more than {} events on its stops by t = {time} s; the state is as before the step, set restitution to 0 or retry with a shorter step",
                             ctx.time,

@@ -180,10 +180,21 @@ const fn parameter(
     }
 }
 
+/// A knee parameter with codes as this FMU's choice `index`: its codes are
+/// this table's `CHOICES[index]` (the knee's own index into its table
+/// would name another code list here).
 const fn choice(name: &'static str, index: usize) -> Variable {
+    let row = knee_row(name);
+    let Kind::Choice { start, .. } = row.kind else {
+        panic!("a choice of the knee FMU")
+    };
     Variable {
         storage: Storage::Choice(index),
-        ..knee_row(name)
+        kind: Kind::Choice {
+            type_index: index,
+            start,
+        },
+        ..row
     }
 }
 

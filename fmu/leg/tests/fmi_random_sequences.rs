@@ -1,0 +1,510 @@
+//! TransfemoralLeg through its C ABI: random FMI call sequences with random
+//! arguments, the continuous states and event indicators among them
+//! (fmi2SetContinuousStates, fmi2GetContinuousStates, fmi2GetDerivatives,
+//! fmi2GetEventIndicators, fmi2GetNominalsOfContinuousStates,
+//! fmi2CompletedIntegratorStep, fmi2NewDiscreteStates, with array sizes
+//! that are right and wrong, NULL arrays, NaN and ±∞ states). Invariants:
+//! nothing panics or hangs; the status is never Warning or Fatal; an
+//! illegal call returns Error and does not change the state; a wrong size
+//! or NULL array is an Error; OK values are finite; the state machine
+//! follows FMI 2.0's tables, restated here independently of
+//! `src/fmi/state_machine.rs` (section 3.2.3 for Model Exchange, 4.2.4 for
+//! Co-Simulation).
+//!
+//! A second property: every state such a sequence reaches serializes, reads
+//! back into a fresh instance and serializes to the same bytes.
+//!
+//! `PROPTEST_CASES` sets the number of sequences; the seed is fixed unless
+//! `PROPTEST_RNG_SEED` is given (`random`: soak).
+
+use proptest::prelude::*;
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+use transfemoral_knee::fmi::*;
+use transfemoral_knee::leg_fmu::variables::{TABLE, guid};
+use transfemoral_leg_fmu::*;
+
+/// The leg's continuous states and event indicators: the sizes a master
+/// must pass.
+const STATES: usize = 2;
+const INDICATORS: usize = 2;
+
+fn vr(name: &str) -> u32 {
+    TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
+}
+
+fn instantiate(kind: fmi2Type) -> fmi2Component {
+    let name = CString::new("random").unwrap();
+    let guid = CString::new(guid()).unwrap();
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    // SAFETY: valid strings and callbacks; the FMU copies what it keeps.
+    let c =
+        unsafe { fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &callbacks, 0, 0) };
+    assert!(!c.is_null(), "fmi2Instantiate refused");
+    c
+}
+
+fn config(cases: u32) -> proptest::test_runner::Config {
+    use proptest::test_runner::{Config, RngSeed};
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
+    let rng_seed = match std::env::var("PROPTEST_RNG_SEED") {
+        Ok(v) if v == "random" => RngSeed::Random,
+        Ok(v) => v.parse().map(RngSeed::Fixed).unwrap_or(RngSeed::Fixed(25)),
+        Err(_) => RngSeed::Fixed(25),
+    };
+    Config {
+        cases,
+        rng_seed,
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum St {
+    Instantiated,
+    Init,
+    Event,
+    Continuous,
+    StepComplete,
+    StepFailed,
+    Terminated,
+}
+
+/// The arrays of the states-and-events functions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Array {
+    GetStates,
+    Derivatives,
+    Indicators,
+    Nominals,
+}
+
+#[derive(Debug, Clone)]
+enum Op {
+    Setup(f64),
+    EnterInit,
+    ExitInit,
+    Terminate,
+    Reset,
+    SetReal(Vec<u32>, Vec<f64>),
+    GetReal(Vec<u32>),
+    SetInteger(u32, i32),
+    DoStep(f64, f64),
+    SetTime(f64),
+    EnterEventMode,
+    EnterContinuousTimeMode,
+    NewDiscreteStates,
+    CompletedIntegratorStep,
+    /// fmi2SetContinuousStates with these values (their count is nx), or
+    /// a NULL array of size n.
+    SetStates(Vec<f64>),
+    SetStatesNull(usize),
+    /// One of the array getters with an array of size n (NULL: `None`).
+    Get(Array, Option<usize>),
+    SaveState,
+    RestoreState,
+    SerializeRoundTrip,
+    Derivative(Vec<u32>, Vec<u32>),
+    InputDerivative(u32, i32, f64),
+}
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -3.0..3.0f64,
+        1 => -1e3..1e3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+        1 => Just(0.0),
+    ]
+}
+
+fn any_vr() -> impl Strategy<Value = u32> {
+    let n = TABLE.variables.len() as u32;
+    prop_oneof![8 => 0u32..n, 1 => Just(n), 1 => Just(u32::MAX)]
+}
+
+fn any_size() -> impl Strategy<Value = usize> {
+    prop_oneof![6 => Just(2usize), 1 => Just(0usize), 1 => Just(1usize), 1 => Just(3usize)]
+}
+
+fn any_array() -> impl Strategy<Value = Array> {
+    prop_oneof![
+        Just(Array::GetStates),
+        Just(Array::Derivatives),
+        Just(Array::Indicators),
+        Just(Array::Nominals)
+    ]
+}
+
+fn any_op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        1 => any_f64().prop_map(Op::Setup),
+        2 => Just(Op::EnterInit),
+        2 => Just(Op::ExitInit),
+        1 => Just(Op::Terminate),
+        1 => Just(Op::Reset),
+        1 => (0usize..5).prop_flat_map(|n| (
+            prop::collection::vec(any_vr(), n),
+            prop::collection::vec(any_f64(), n)
+        ))
+        .prop_map(|(v, x)| Op::SetReal(v, x)),
+        1 => prop::collection::vec(any_vr(), 0..5).prop_map(Op::GetReal),
+        1 => (any_vr(), -1i32..5).prop_map(|(v, x)| Op::SetInteger(v, x)),
+        2 => (prop_oneof![Just(0.0), Just(f64::NAN)], prop_oneof![4 => 0.001..0.05f64, 1 => Just(0.0), 1 => Just(-0.01), 1 => Just(f64::NAN), 1 => Just(1e308), 1 => Just(1e9)])
+            .prop_map(|(dt, h)| Op::DoStep(dt, h)),
+        1 => any_f64().prop_map(Op::SetTime),
+        1 => Just(Op::EnterEventMode),
+        2 => Just(Op::EnterContinuousTimeMode),
+        2 => Just(Op::NewDiscreteStates),
+        2 => Just(Op::CompletedIntegratorStep),
+        3 => any_size().prop_flat_map(|n| prop::collection::vec(any_f64(), n)).prop_map(Op::SetStates),
+        1 => (0usize..3).prop_map(Op::SetStatesNull),
+        4 => (any_array(), prop_oneof![6 => any_size().prop_map(Some), 1 => Just(None)])
+            .prop_map(|(a, n)| Op::Get(a, n)),
+        1 => Just(Op::SaveState),
+        1 => Just(Op::RestoreState),
+        1 => Just(Op::SerializeRoundTrip),
+        1 => (prop::collection::vec(any_vr(), 0..3), prop::collection::vec(any_vr(), 0..3))
+            .prop_map(|(u, k)| Op::Derivative(u, k)),
+        1 => (any_vr(), 0i32..3, any_f64()).prop_map(|(v, o, x)| Op::InputDerivative(v, o, x)),
+    ]
+}
+
+/// Is `op` allowed in `st` for the interface (FMI 2.0's state tables)?
+fn allowed(op: &Op, st: St, cs: bool) -> bool {
+    use St::*;
+    let after_init = matches!(
+        st,
+        Init | Event | Continuous | StepComplete | StepFailed | Terminated
+    );
+    match op {
+        Op::Setup(_) | Op::EnterInit => st == Instantiated,
+        Op::ExitInit => st == Init,
+        Op::Terminate => matches!(st, Event | Continuous | StepComplete | StepFailed),
+        Op::Reset | Op::SaveState | Op::RestoreState | Op::SerializeRoundTrip => true,
+        Op::SetReal(..) => matches!(st, Instantiated | Init | Event | Continuous | StepComplete),
+        Op::SetInteger(..) => matches!(st, Instantiated | Init | Event | StepComplete),
+        Op::GetReal(_) | Op::Derivative(..) => after_init,
+        Op::DoStep(..) => cs && st == StepComplete,
+        Op::InputDerivative(..) => cs && matches!(st, Instantiated | Init | StepComplete),
+        Op::SetTime(_) | Op::EnterEventMode => !cs && matches!(st, Event | Continuous),
+        Op::EnterContinuousTimeMode | Op::NewDiscreteStates => !cs && st == Event,
+        Op::CompletedIntegratorStep | Op::SetStates(_) | Op::SetStatesNull(_) => {
+            !cs && st == Continuous
+        }
+        // Section 3.2.3: the evaluations from initialization on, the
+        // nominals also before it.
+        Op::Get(Array::Nominals, _) => {
+            !cs && matches!(st, Instantiated | Init | Event | Continuous | Terminated)
+        }
+        Op::Get(..) => !cs && matches!(st, Init | Event | Continuous | Terminated),
+    }
+}
+
+/// Whether a legal call's arguments are wrong in a way that must be an
+/// Error: an array of the wrong size, a NULL array, a state that is not
+/// finite, a directional derivative (the leg declares none).
+fn refused_arguments(op: &Op) -> bool {
+    match op {
+        Op::SetStates(x) => x.len() != STATES || !x.iter().all(|v| v.is_finite()),
+        Op::SetStatesNull(_) => true,
+        Op::Get(array, n) => {
+            let size = if *array == Array::Indicators {
+                INDICATORS
+            } else {
+                STATES
+            };
+            *n != Some(size)
+        }
+        Op::Derivative(..) => true,
+        _ => false,
+    }
+}
+
+struct Harness {
+    c: fmi2Component,
+    cs: bool,
+    st: St,
+    time: f64,
+    saved: Option<(fmi2FMUstate, St, f64)>,
+}
+
+impl Harness {
+    fn new(cs: bool) -> Self {
+        Harness {
+            c: instantiate(cs as fmi2Type),
+            cs,
+            st: St::Instantiated,
+            time: 0.0,
+            saved: None,
+        }
+    }
+
+    /// One of the array getters; its values must be finite when it says OK.
+    unsafe fn get(&self, array: Array, n: Option<usize>) -> Result<fmi2Status, TestCaseError> {
+        let mut out = vec![0.0; n.unwrap_or(0)];
+        let p = if n.is_some() {
+            out.as_mut_ptr()
+        } else {
+            null_mut()
+        };
+        let len = n.unwrap_or(STATES);
+        let c = self.c;
+        // SAFETY: `p` is NULL or valid for `len` values.
+        let status = unsafe {
+            match array {
+                Array::GetStates => fmi2GetContinuousStates(c, p, len),
+                Array::Derivatives => fmi2GetDerivatives(c, p, len),
+                Array::Indicators => fmi2GetEventIndicators(c, p, len),
+                Array::Nominals => fmi2GetNominalsOfContinuousStates(c, p, len),
+            }
+        };
+        if status == 0 {
+            prop_assert!(
+                out.iter().all(|v| v.is_finite()),
+                "{array:?} OK with {out:?}"
+            );
+        }
+        Ok(status)
+    }
+
+    /// Runs one operation, checks the invariants, updates the model state.
+    fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        let legal = allowed(op, self.st, self.cs);
+        let c = self.c;
+        // SAFETY: every pointer passed is valid for its length, or NULL where the test wants NULL.
+        let status = unsafe {
+            match op {
+                Op::Setup(t) => fmi2SetupExperiment(c, 0, 0.0, *t, 0, 0.0),
+                Op::EnterInit => fmi2EnterInitializationMode(c),
+                Op::ExitInit => fmi2ExitInitializationMode(c),
+                Op::Terminate => fmi2Terminate(c),
+                Op::Reset => fmi2Reset(c),
+                Op::SetReal(v, x) => fmi2SetReal(c, v.as_ptr(), v.len(), x.as_ptr()),
+                Op::GetReal(v) => {
+                    let mut out = vec![0.0; v.len()];
+                    let s = fmi2GetReal(c, v.as_ptr(), v.len(), out.as_mut_ptr());
+                    if s == 0 {
+                        prop_assert!(out.iter().all(|x| x.is_finite()), "OK with {out:?}");
+                    }
+                    s
+                }
+                Op::SetInteger(v, x) => fmi2SetInteger(c, v, 1, x),
+                Op::DoStep(dt, h) => fmi2DoStep(c, self.time + dt, *h, 1),
+                Op::SetTime(t) => fmi2SetTime(c, *t),
+                Op::EnterEventMode => fmi2EnterEventMode(c),
+                Op::EnterContinuousTimeMode => fmi2EnterContinuousTimeMode(c),
+                Op::NewDiscreteStates => {
+                    let mut info = std::mem::zeroed::<fmi2EventInfo>();
+                    fmi2NewDiscreteStates(c, &mut info)
+                }
+                Op::CompletedIntegratorStep => {
+                    let (mut enter, mut terminate) = (0, 0);
+                    fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate)
+                }
+                Op::SetStates(x) => fmi2SetContinuousStates(c, x.as_ptr(), x.len()),
+                Op::SetStatesNull(n) => fmi2SetContinuousStates(c, null(), *n),
+                Op::Get(array, n) => self.get(*array, *n)?,
+                Op::SaveState => {
+                    let mut s = self.saved.map_or(null_mut(), |(p, _, _)| p);
+                    let status = fmi2GetFMUstate(c, &mut s);
+                    if status == 0 {
+                        self.saved = Some((s, self.st, self.time));
+                    }
+                    status
+                }
+                Op::RestoreState => match self.saved {
+                    Some((s, st, time)) => {
+                        let status = fmi2SetFMUstate(c, s);
+                        if status == 0 {
+                            self.st = st;
+                            self.time = time;
+                        }
+                        status
+                    }
+                    None => fmi2SetFMUstate(c, null_mut()),
+                },
+                Op::SerializeRoundTrip => {
+                    self.state_round_trips_exactly()?;
+                    0
+                }
+                Op::Derivative(u, k) => {
+                    let seeds = vec![1.0; k.len()];
+                    let mut out = vec![0.0; u.len()];
+                    fmi2GetDirectionalDerivative(
+                        c,
+                        u.as_ptr(),
+                        u.len(),
+                        k.as_ptr(),
+                        k.len(),
+                        seeds.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                }
+                Op::InputDerivative(v, o, x) => fmi2SetRealInputDerivatives(c, v, 1, o, x),
+            }
+        };
+        prop_assert!(
+            matches!(status, 0 | 2 | 3),
+            "{op:?} in {:?} returned {status}",
+            self.st
+        );
+        if !legal {
+            prop_assert_eq!(
+                status,
+                3,
+                "illegal {:?} in {:?} was not refused",
+                op,
+                self.st
+            );
+            return Ok(());
+        }
+        if refused_arguments(op) {
+            prop_assert_eq!(status, 3, "{:?} in {:?} was not refused", op, self.st);
+            return Ok(());
+        }
+        if status == 2 {
+            // A step that cannot be taken, or a derivative that is not finite.
+            prop_assert!(
+                matches!(op, Op::DoStep(..) | Op::Get(Array::Derivatives, _)),
+                "{op:?} discarded"
+            );
+            if matches!(op, Op::DoStep(..)) {
+                self.st = St::StepFailed;
+            }
+            return Ok(());
+        }
+        if status == 0 {
+            match op {
+                Op::EnterInit => self.st = St::Init,
+                Op::ExitInit => self.st = if self.cs { St::StepComplete } else { St::Event },
+                Op::Terminate => self.st = St::Terminated,
+                Op::Reset => {
+                    self.st = St::Instantiated;
+                    self.time = 0.0;
+                }
+                Op::Setup(t) => self.time = *t,
+                Op::DoStep(dt, h) => self.time = self.time + dt + h,
+                Op::EnterEventMode => self.st = St::Event,
+                Op::EnterContinuousTimeMode => self.st = St::Continuous,
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The instance's state serialized, read back into a fresh instance of
+    /// the same interface, and serialized again from there (as read, and
+    /// once more after fmi2SetFMUstate and fmi2GetFMUstate): the same bytes.
+    fn state_round_trips_exactly(&self) -> Result<(), TestCaseError> {
+        // SAFETY: live instances; every buffer has the stated length; each
+        // state is freed once by the instance that made it.
+        unsafe {
+            let serialized =
+                |c: fmi2Component, s: fmi2FMUstate| -> Result<Vec<u8>, TestCaseError> {
+                    let mut size = 0usize;
+                    prop_assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), 0);
+                    let mut bytes = vec![0 as fmi2Byte; size];
+                    prop_assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), 0);
+                    Ok(bytes.iter().map(|&b| b as u8).collect())
+                };
+            let mut state = null_mut();
+            prop_assert_eq!(fmi2GetFMUstate(self.c, &mut state), 0, "in {:?}", self.st);
+            let bytes = serialized(self.c, state);
+            fmi2FreeFMUstate(self.c, &mut state);
+            let bytes = bytes?;
+            let fresh = instantiate(self.cs as fmi2Type);
+            let mut back = null_mut();
+            let status =
+                fmi2DeSerializeFMUstate(fresh, bytes.as_ptr().cast(), bytes.len(), &mut back);
+            let outcome = (|| {
+                prop_assert_eq!(status, 0, "a state in {:?} was not read back", self.st);
+                prop_assert_eq!(&serialized(fresh, back)?, &bytes);
+                prop_assert_eq!(fmi2SetFMUstate(fresh, back), 0);
+                let mut again = null_mut();
+                prop_assert_eq!(fmi2GetFMUstate(fresh, &mut again), 0);
+                let again_bytes = serialized(fresh, again);
+                fmi2FreeFMUstate(fresh, &mut again);
+                prop_assert_eq!(&again_bytes?, &bytes);
+                Ok(())
+            })();
+            if !back.is_null() {
+                fmi2FreeFMUstate(fresh, &mut back);
+            }
+            fmi2FreeInstance(fresh);
+            outcome
+        }
+    }
+}
+
+impl Drop for Harness {
+    fn drop(&mut self) {
+        // SAFETY: the state and the instance are freed once.
+        unsafe {
+            if let Some((mut s, _, _)) = self.saved.take() {
+                fmi2FreeFMUstate(self.c, &mut s);
+            }
+            fmi2FreeInstance(self.c);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(20_000))]
+
+    #[test]
+    fn random_call_sequences_keep_the_invariants(cs in any::<bool>(), ops in prop::collection::vec(any_op(), 1..24)) {
+        let mut h = Harness::new(cs);
+        for op in &ops {
+            h.apply(op)?;
+        }
+    }
+}
+
+/// Operations that reach the states that are hard to serialize: a knee
+/// on a stop (the shank started on one, a restitution, a flexion stop
+/// near), input derivatives, start times moved, steps with events.
+fn state_making_op() -> impl Strategy<Value = Op> {
+    let (theta1, theta2_start, restitution) = (vr("theta1"), vr("theta2_start"), vr("restitution"));
+    let (flexion_stop, alpha1, torque) = (vr("flexion_stop"), vr("alpha1"), vr("knee_torque"));
+    prop_oneof![
+        6 => any_op(),
+        2 => (-1.0..1.0f64).prop_map(move |x| Op::SetReal(vec![theta2_start], vec![x])),
+        2 => (-1.0..1.0f64).prop_map(move |x| Op::SetReal(vec![theta1], vec![x])),
+        1 => (0.0..1.0f64).prop_map(move |x| Op::SetReal(vec![restitution], vec![x])),
+        1 => (0.1..0.8f64).prop_map(move |x| Op::SetReal(vec![flexion_stop], vec![x])),
+        2 => (-200.0..200.0f64).prop_map(move |x| Op::SetReal(vec![torque], vec![x])),
+        1 => (1i32..2, -50.0..50.0f64).prop_map(move |(order, x)| Op::InputDerivative(alpha1, order, x)),
+        3 => (Just(0.0), prop_oneof![0.001..0.05f64, 0.05..0.3f64]).prop_map(|(dt, h)| Op::DoStep(dt, h)),
+        2 => (-1.0..1.0f64, -5.0..5.0f64).prop_map(|(a, b)| Op::SetStates(vec![a, b])),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(5_000))]
+
+    /// Every state a legal or illegal call sequence reaches serializes, reads
+    /// back into a fresh instance and serializes to the same bytes.
+    #[test]
+    fn every_reachable_state_reads_back_to_the_same_bytes(cs in any::<bool>(), ops in prop::collection::vec(state_making_op(), 1..16)) {
+        let h = Harness::new(cs);
+        h.state_round_trips_exactly()?;
+        let mut h = h;
+        for op in &ops {
+            h.apply(op)?;
+            h.state_round_trips_exactly()?;
+        }
+    }
+}
