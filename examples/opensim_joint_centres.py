@@ -10,7 +10,9 @@ come from the scaled model's pose. This script uses OpenSim's Python API
    marker record unless --start/--end narrow it (the shipped setup stops at
    1.6 s, before the right stride ends);
 2. place the model in every IK frame and write the hip, knee and ankle joint
-   centres of both legs (the origins of the joints' child frames in ground)
+   centres of both legs (the origins of the joints' child frames in ground;
+   the joints found by the bodies they connect, so that gait2354's knee and
+   Rajagopal2016's walker knee are both found)
    as `<output>/joint_centres.trc`, in metres, with the marker names `knee
    analyze` looks for by default (RIGHT HIP, RIGHT KNEE, RIGHT ANKLE, LEFT
    ...);
@@ -26,6 +28,13 @@ come from the scaled model's pose. This script uses OpenSim's Python API
         --external-loads data/opensim-subject01/subject01_walk1_grf.xml \\
         --osim data/opensim-subject01/subject01_simbody.osim --leg right \\
         --compare target/subject01/inverse_dynamics.sto -o target/subject01/knee
+
+Rajagopal2016's walking trial (its IK setup names a scaled model that
+OpenSim's Scale writes; the scaled model is in the data's reference/):
+
+    .venv/bin/python examples/opensim_joint_centres.py \\
+        ../shared/data/opensim-rajagopal2016-walk/IK/ik_setup_walk.xml \\
+        --model data/opensim-rajagopal2016-walk/reference/subject_scaled_walk.osim -o target/rajagopal
 """
 
 import argparse
@@ -34,20 +43,60 @@ from pathlib import Path
 
 import opensim
 
-# Joint-centre marker per joint of the model (gait2354 names) and leg.
-JOINTS = {
-    "right": {"HIP": "hip_r", "KNEE": "knee_r", "ANKLE": "ankle_r"},
-    "left": {"HIP": "hip_l", "KNEE": "knee_l", "ANKLE": "ankle_l"},
-}
+# The joint-centre markers per leg, in the order the joints are found.
+CENTRES = ["HIP", "KNEE", "ANKLE"]
 
 
-def run_inverse_kinematics(setup, output, start, end):
+def leg_joints(model, state):
+    """The hip, knee and ankle joints of each leg, found by the bodies they
+    connect rather than by name (gait2354 calls the knee `knee_r`,
+    Rajagopal2016 `walker_knee_r` and gives the femur a second child, the
+    patella): from the pelvis (the body the ground's joint carries), a
+    leg's hip is a joint whose child body's subtree reaches lowest in the
+    default pose (the foot), and its knee and ankle are, at each body down
+    the chain, the child joint whose subtree reaches lowest. The right leg
+    is the one on OpenSim's +z side."""
+    children = {}
+    for joint in model.getJointSet():
+        parent = joint.getParentFrame().findBaseFrame().getName()
+        children.setdefault(parent, []).append(joint)
+    ground = model.getGround().getName()
+    (root,) = children[ground]
+    pelvis = root.getChildFrame().findBaseFrame().getName()
+
+    def lowest(joint):
+        """The lowest body origin (ground y, m) in the joint's child subtree."""
+        body = joint.getChildFrame().findBaseFrame()
+        below = [lowest(j) for j in children.get(body.getName(), [])]
+        return min([body.getPositionInGround(state)[1], *below])
+
+    def down(body):
+        return min(children[body], key=lowest)
+
+    hips = sorted(children[pelvis], key=lowest)[:2]
+    legs = {}
+    for hip in hips:
+        femur = hip.getChildFrame().findBaseFrame().getName()
+        knee = down(femur)
+        ankle = down(knee.getChildFrame().findBaseFrame().getName())
+        legs[hip.getChildFrame().getPositionInGround(state)[2]] = [hip, knee, ankle]
+    left, right = (legs[z] for z in sorted(legs))
+    return {"right": right, "left": left}
+
+
+def run_inverse_kinematics(setup, output, start, end, model_file=None):
     tool = opensim.InverseKinematicsTool(str(setup))
+    if model_file is not None:
+        tool.setModel(opensim.Model(str(model_file)))
+        tool.set_model_file(str(model_file))
     # Paths in the setup are relative to it: OpenSim resolves them from the
     # working directory, so run from the setup's folder.
     here = os.getcwd()
     os.chdir(setup.parent)
     try:
+        if not Path(tool.get_model_file()).exists():
+            raise SystemExit(f"{setup}: its model_file {tool.get_model_file()} does not exist (relative to the "
+                             "setup's folder); run OpenSim's Scale first, or pass the scaled model with --model")
         model = opensim.Model(tool.get_model_file())
         markers = opensim.TimeSeriesTableVec3(tool.get_marker_file())
         times = markers.getIndependentColumn()
@@ -72,8 +121,10 @@ def write_joint_centres(model_file, ik_file, trc_file, rate):
     labels = motion.getColumnLabels()
     coordinates = model.getCoordinateSet()
     in_degrees = motion.getTableMetaDataAsString("inDegrees").strip().lower() == "yes"
-    names = [f"{leg.upper()} {joint}" for leg, joints in JOINTS.items() for joint in joints]
-    joints = [model.getJointSet().get(j) for joints in JOINTS.values() for j in joints.values()]
+    legs = leg_joints(model, state)
+    names = [f"{leg.upper()} {centre}" for leg in legs for centre in CENTRES]
+    joints = [joint for chain in legs.values() for joint in chain]
+    print("joints: " + ", ".join(f"{n} = {j.getName()}" for n, j in zip(names, joints)))
     table = opensim.TimeSeriesTableVec3()
     table.setColumnLabels(names)
     for i, t in enumerate(motion.getIndependentColumn()):
@@ -130,6 +181,7 @@ def main():
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--start", type=float, help="first time, s (default: the marker file's)")
     parser.add_argument("--end", type=float, help="last time, s (default: the marker file's)")
+    parser.add_argument("--model", type=Path, help="the scaled model (default: the IK setup's model_file)")
     parser.add_argument("--inverse-dynamics", metavar="ID_SETUP", type=Path, nargs="?",
                         const=True, help="also run OpenSim's inverse dynamics (default setup: "
                                          "subject01_Setup_InverseDynamics.xml beside the IK setup)")
@@ -137,7 +189,8 @@ def main():
     setup = args.setup.resolve()
     output = args.output.resolve()
     output.mkdir(parents=True, exist_ok=True)
-    model_file, ik_file, rate = run_inverse_kinematics(setup, output, args.start, args.end)
+    model_file, ik_file, rate = run_inverse_kinematics(setup, output, args.start, args.end,
+                                                       args.model.resolve() if args.model else None)
     trc_file = output / "joint_centres.trc"
     write_joint_centres(model_file, ik_file, trc_file, rate)
     print(f"wrote {ik_file} and {trc_file}")
