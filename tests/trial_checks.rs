@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use transfemoral_knee::Params;
 use transfemoral_knee::model::GrfPoint;
 use transfemoral_knee::opensim::{Storage, TrcFile};
-use transfemoral_knee::trial::{self, ForceRecord, JointCentres, Trial, TrialOptions};
+use transfemoral_knee::trial::{
+    self, ForceRecord, JointCentres, LibraryWords, Trial, TrialOptions,
+};
 
 const DIR: &str = "data/opensim-subject01";
 const NAMES: [&str; 3] = ["RIGHT HIP", "RIGHT KNEE", "RIGHT ANKLE"];
@@ -360,7 +362,74 @@ fn the_walking_direction_comes_from_the_force_where_there_is_one() {
     relabel(&mut c, &mut r, |[x, y, z]| [-x, y, -z]);
     let turned = trial::build(c, Some(r), &window).unwrap();
     assert_eq!(turned.forward.to_string(), "-x", "{:?}", turned.notes);
-    // Without a force, the swing decides (and is wrong on this window).
-    let swing = trial::build(centres(), None, &window).unwrap();
-    assert_eq!(swing.forward.to_string(), "-x");
+    // Without a force nothing tells on this window: subject01 walks on a
+    // treadmill (the hip stays within 5 cm), and the right ankle is in
+    // stance throughout, whose sweep back the swing cue took for a swing
+    // (it said -x and mirrored the trial). Refused, with the hint.
+    let Err(refused) = trial::build(centres(), None, &window) else {
+        panic!("not refused")
+    };
+    let words = refused.worded(&LibraryWords);
+    assert!(
+        words.contains("cannot be told") && words.contains("TrialOptions::forward"),
+        "{words}"
+    );
+    // The whole trial holds swings: the swing decides, +x.
+    let whole = trial::build(centres(), None, &TrialOptions::default()).unwrap();
+    assert_eq!(whole.forward.to_string(), "+x", "{:?}", whole.notes);
+}
+
+/// On a treadmill the hip stays; running, the ankle's motion relative to
+/// the hip is nearly as fast forward as back; without a force nothing
+/// tells the direction, and the trial is refused with the hint to give it
+/// (a mirrored trial gives torques of the wrong sign). Synthetic: a hip
+/// held at the lab's origin, the ankle swinging on a circle of 0.9 m about
+/// it, forward in 45 % of the cycle and back in 55 % (running's short
+/// stance on a belt at speed: the two speeds 1.2 times apart); with the
+/// hip progressing at 3 m/s the same motion is a run overground and reads
+/// as +x.
+#[test]
+fn a_treadmill_run_without_force_is_refused_with_the_hint_to_give_the_direction() {
+    use std::f64::consts::PI;
+    let dt = 0.005;
+    let trial_of = |speed: f64| {
+        let mut c = centres();
+        let n = 400;
+        (c.dt, c.t0) = (dt, 0.0);
+        let (mut hip, mut knee, mut ankle) = (vec![], vec![], vec![]);
+        for t in (0..n).map(|i| i as f64 * dt) {
+            // The swing angle: forward over 0.45 of a 0.7 s cycle, back over 0.55.
+            let p = (t / 0.7).fract();
+            let a: f64 = if p < 0.45 {
+                -0.5 + p / 0.45
+            } else {
+                0.5 - (p - 0.45) / 0.55
+            } * 0.9;
+            let h = [speed * t, 0.95, 0.1];
+            hip.push(h);
+            knee.push([h[0] + 0.45 * a.sin(), h[1] - 0.45 * a.cos(), 0.1]);
+            ankle.push([
+                h[0] + 0.9 * a.sin(),
+                h[1] - 0.9 * a.cos() + 0.05 * (PI * p).sin(),
+                0.1,
+            ]);
+        }
+        (c.hip, c.knee, c.ankle) = (hip, knee, ankle);
+        c
+    };
+    let Err(refused) = trial::build(trial_of(0.0), None, &TrialOptions::default()) else {
+        panic!("not refused")
+    };
+    let words = refused.worded(&LibraryWords);
+    assert!(
+        words.contains("cannot be told") && words.contains("TrialOptions::forward"),
+        "{words}"
+    );
+    let overground = trial::build(trial_of(3.0), None, &TrialOptions::default()).unwrap();
+    assert_eq!(
+        overground.forward.to_string(),
+        "+x",
+        "{:?}",
+        overground.notes
+    );
 }

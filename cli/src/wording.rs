@@ -23,6 +23,10 @@ impl Wording for Flags {
             Hint::ChooseVertical => "; pass --vertical to choose".into(),
             Hint::ChooseForward => "; pass --forward to choose".into(),
             Hint::HorizontalForward => " (--forward)".into(),
+            Hint::GiveForward => {
+                "; pass --forward with the axis the subject walks towards (e.g. --forward +x)"
+                    .into()
+            }
             Hint::NameJointCentres { from_pose } => format!(
                 " (name the joint centres with --hip, --knee, --ankle{})",
                 if from_pose {
@@ -68,6 +72,7 @@ mod tests {
             (Hint::ChooseVertical, "--vertical"),
             (Hint::ChooseForward, "--forward"),
             (Hint::HorizontalForward, "--forward"),
+            (Hint::GiveForward, "--forward +x"),
             (
                 Hint::NameJointCentres { from_pose: true },
                 "--hip, --knee, --ankle",

@@ -312,14 +312,16 @@ fn unloaded_in_stance(
 /// running, overground and on a treadmill. The force along the axis,
 /// weighted by the time from the stance's middle (−1 at heel strike, +1 at
 /// toe-off), summed over the record's complete stances ([`force_events`])
-/// and divided by the sum of its magnitudes: a clear sign is beyond ±0.2.
-/// None without a complete stance or with no clear sign.
+/// and divided by the sum of its magnitudes: −1 for a pure
+/// braking-then-propulsion pattern towards the negative end, +1 towards
+/// the positive end ([`CLEAR_FORCE_CUE`] is a clear sign). None without a
+/// complete stance.
 pub(super) fn direction_from_force(
     record: &ForceRecord,
     index: usize,
     up: Axis,
     threshold: f64,
-) -> Option<bool> {
+) -> Option<f64> {
     let e_u = up.unit();
     let vertical: Vec<f64> = record.force.iter().map(|f| dot(*f, e_u)).collect();
     let (mut signed, mut magnitude) = (0.0, 0.0);
@@ -340,9 +342,11 @@ pub(super) fn direction_from_force(
             magnitude += weighted.abs();
         }
     }
-    let cue = signed / magnitude;
-    (magnitude > 0.0 && cue.abs() > 0.2).then_some(cue < 0.0)
+    (magnitude > 0.0).then_some(signed / magnitude)
 }
+
+/// A force cue beyond ±this tells the walking direction.
+pub(super) const CLEAR_FORCE_CUE: f64 = 0.2;
 
 /// Heel strikes (the vertical force rises through `threshold`) and toe-offs
 /// (it falls through it), at the linearly interpolated crossing times.

@@ -3,7 +3,7 @@
 //! when detected), and the projection of the joint centres onto the
 //! sagittal plane (x forward, y up).
 
-use super::force::direction_from_force;
+use super::force::{CLEAR_FORCE_CUE, direction_from_force};
 use super::{
     Axis, ForceRecord, Hint, JointCentres, Note, TrialError, TrialOptions, data_error, hinted,
 };
@@ -178,18 +178,70 @@ pub(super) fn walking_direction(
     let fastest_forward = v.iter().cloned().fold(0.0, f64::max);
     let fastest_back = -v.iter().cloned().fold(0.0, f64::min);
     let by_swing = fastest_back > fastest_forward;
-    // The force's braking and propulsion decide where there is a force:
-    // the ankle's swing misleads on a short window (subject01 from 0.6 to
+    // A swing is the fastest motion of the ankle relative to the hip, well
+    // above the stance's sweep; on a treadmill at running speed the two
+    // come close, and the swing's sign is no cue.
+    let (faster, slower) = (
+        fastest_back.max(fastest_forward),
+        fastest_back.min(fastest_forward),
+    );
+    // The swing is a cue only where the window holds a swing and a stance
+    // (both motions): in a window of stance alone the stance's sweep is
+    // the fastest motion.
+    let swing_is_clear = faster > 0.0 && faster >= CLEAR_SWING * slower && slower >= 0.2 * faster;
+    // Overground, the hip progresses: its mean velocity along the axis over
+    // the window. On a treadmill it stays, and this is no cue.
+    let n = centres.hip.len();
+    let progression =
+        (centres.hip[n - 1][index] - centres.hip[0][index]) / (centres.dt * (n.max(2) - 1) as f64);
+    let by_progression = (progression.abs() > CLEAR_PROGRESSION).then_some(progression < 0.0);
+    // The force's braking and propulsion decide where they are clear: the
+    // ankle's swing misleads on a short window (subject01 from 0.6 to
     // 1.0 s) and on a treadmill at running speed.
-    let by_force = force.and_then(|f| direction_from_force(f, index, up, options.force_threshold));
-    let negative = by_force.unwrap_or(by_swing);
+    let force_cue = force.and_then(|f| direction_from_force(f, index, up, options.force_threshold));
+    let by_force = force_cue
+        .filter(|c| c.abs() > CLEAR_FORCE_CUE)
+        .map(|c| c < 0.0);
+    let along = Axis {
+        index,
+        negative: false,
+    };
+    let force_words = match (force, force_cue) {
+        (None, _) => "there is no force record".to_string(),
+        (Some(_), None) => "the force record has no complete stance".to_string(),
+        (Some(_), Some(c)) => format!(
+            "the force's braking and propulsion give no clear sign (their cue is {c:.2}; a clear one is beyond ±{CLEAR_FORCE_CUE})"
+        ),
+    };
+    let negative = match (by_force.or(by_progression), swing_is_clear) {
+        (Some(f), _) => f,
+        (None, true) => by_swing,
+        (None, false) => {
+            return Err(hinted(
+                &centres.file,
+                &centres.names[2],
+                format!(
+                    "the walking direction along {along} cannot be told: {force_words}; the hip progresses by {progression:.2} m/s (a cue beyond ±{CLEAR_PROGRESSION} m/s: not on a treadmill); and the ankle's fastest motion relative to the hip, {fastest_forward:.2} m/s towards {along} and {fastest_back:.2} m/s away, is no clear swing (a swing is {CLEAR_SWING} to 5 times the other way's)"
+                ),
+                Hint::GiveForward,
+            ));
+        }
+    };
     let axis = Axis { index, negative };
     let cue = match by_force {
         Some(f) if f != by_swing => {
-            "detected from the braking and propulsion of the force in each stance, where the ankle's swing pointed the other way"
+            "detected from the braking and propulsion of the force in each stance, where the ankle's swing pointed the other way".to_string()
         }
-        Some(_) => "detected from the braking and propulsion of the force in each stance",
-        None => "detected from the swing of the ankle",
+        Some(_) => "detected from the braking and propulsion of the force in each stance".to_string(),
+        None => match by_progression {
+            Some(p) if swing_is_clear && p != by_swing => format!(
+                "detected from the hip's progression, {progression:.2} m/s, where the ankle's swing pointed the other way; {force_words}"
+            ),
+            Some(_) => format!(
+                "detected from the hip's progression, {progression:.2} m/s; {force_words}"
+            ),
+            None => format!("detected from the swing of the ankle; {force_words}"),
+        },
     };
     if axis
         != (Axis {
@@ -197,6 +249,7 @@ pub(super) fn walking_direction(
             negative: false,
         })
         || by_force.is_some_and(|f| f != by_swing)
+        || (by_force.is_none() && by_progression.is_some_and(|p| swing_is_clear && p != by_swing))
     {
         notes.push(Note::hinted(
             format!(
@@ -212,6 +265,16 @@ pub(super) fn walking_direction(
     }
     Ok(axis)
 }
+
+/// The ankle's fastest motion relative to the hip one way is a swing when
+/// it is at least this many times its fastest the other way (walking:
+/// about 3).
+const CLEAR_SWING: f64 = 1.5;
+
+/// The hip's mean velocity along the axis beyond ±this (m/s) tells the
+/// walking direction overground (slow walking is 0.5 m/s and more; on a
+/// treadmill the hip stays within a few cm/s).
+const CLEAR_PROGRESSION: f64 = 0.3;
 
 /// The joint centres in the sagittal plane of `forward` and `up`.
 pub(super) fn sagittal(centres: &JointCentres, forward: Axis, up: Axis) -> Markers {

@@ -25,6 +25,8 @@ pub enum Hint {
     ChooseForward,
     /// The walking direction given is the vertical axis.
     HorizontalForward,
+    /// The walking direction could not be told from the trial: give it.
+    GiveForward,
     /// Name the joint centres as the file names them; `from_pose`: a trial
     /// without joint-centre markers can get them from a model's pose.
     NameJointCentres { from_pose: bool },
@@ -60,6 +62,9 @@ impl Wording for LibraryWords {
             Hint::ChooseVertical => "; TrialOptions::up chooses it".into(),
             Hint::ChooseForward => "; TrialOptions::forward chooses it".into(),
             Hint::HorizontalForward => " (TrialOptions::forward)".into(),
+            Hint::GiveForward => {
+                "; set TrialOptions::forward to the axis the subject walks towards (e.g. +x)".into()
+            }
             Hint::NameJointCentres { from_pose } => format!(
                 " (name the joint centres as the file names them{})",
                 if from_pose { format!("; {FROM_POSE}") } else { String::new() }

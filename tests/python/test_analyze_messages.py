@@ -99,3 +99,23 @@ def test_a_trial_without_force_is_an_error_unless_asked_for(knee, tmp_path):
     assert "--grf" in refused.stderr and "--no-force" in refused.stderr
     asked = knee_run(knee, "analyze", "--markers", markers, "--no-force", "-o", tmp_path / "b")
     assert asked.returncode == 0, asked.stderr
+
+
+def test_a_walking_direction_nothing_tells_is_refused_with_the_flag_to_give_it(knee, tmp_path):
+    """subject01 walks on a treadmill: on 0.6–1.0 s, without its force, the
+    hip does not progress and the right ankle is in stance throughout, so
+    neither cue holds; the run is refused with --forward to give instead of
+    mirroring the trial (which gave torques of the wrong sign)."""
+    markers = TRIAL / "derived" / "joint_centres.trc"
+    refused = knee_run(knee, "analyze", "--markers", markers, "--no-force", "--start", 0.6, "--end", 1.0,
+                       "-o", tmp_path / "a")
+    assert refused.returncode == 1
+    assert "the walking direction along +x cannot be told" in refused.stderr, refused.stderr
+    assert "--forward +x" in refused.stderr and "TrialOptions" not in refused.stderr
+    given = knee_run(knee, "analyze", "--markers", markers, "--no-force", "--start", 0.6, "--end", 1.0,
+                     "--forward", "+x", "-o", tmp_path / "b")
+    assert given.returncode == 0, given.stderr
+    # With its force the braking and propulsion decide, and the note says so.
+    forced = subject01(knee, tmp_path, "--start", 0.6, "--end", 1.0, "--osim", TRIAL / "subject01_simbody.osim")
+    assert forced.returncode == 0, forced.stderr
+    assert "braking and propulsion" in forced.stdout + forced.stderr
