@@ -114,6 +114,57 @@ def run_inverse_kinematics(setup, output, start, end, model_file=None):
         os.chdir(here)
 
 
+def flexion_coordinates(model, chain):
+    """The hip's and the knee's flexion coordinate: each joint's first
+    coordinate (hip_flexion_r, knee_angle_r), the one its first rotation
+    follows in OpenSim's gait models."""
+    return [joint.get_coordinates(0) for joint in chain[:2]]
+
+
+def rotation_axis(model, state, joint, coordinate, step=1e-6):
+    """The unit axis, in ground, about which the joint's child body turns
+    relative to its parent per unit of the coordinate (a central difference
+    of the relative rotation; a coupled joint's own axis at this pose)."""
+    import numpy as np
+    value = coordinate.getValue(state)
+    child = joint.getChildFrame().findBaseFrame()
+    rotations = []
+    for delta in (step, -step):
+        coordinate.setValue(state, value + delta, False)
+        model.realizePosition(state)
+        r = child.getTransformInGround(state).R()
+        rotations.append(np.array([[r.get(i, j) for j in range(3)] for i in range(3)]))
+    coordinate.setValue(state, value, False)
+    model.realizePosition(state)
+    d = rotations[0] @ rotations[1].T
+    w = np.array([d[2, 1] - d[1, 2], d[0, 2] - d[2, 0], d[1, 0] - d[0, 1]])
+    return w / np.linalg.norm(w)
+
+
+def flexion_sense(coordinate):
+    """+1 where the coordinate grows in flexion (Rajagopal2016's knee_angle_r,
+    0 to 120°), −1 where in extension (gait2354's, −120° to 10°): the end
+    of its range farther from 0 is flexion."""
+    low, high = coordinate.getRangeMin(), coordinate.getRangeMax()
+    return 1.0 if abs(high) >= abs(low) else -1.0
+
+
+def centre_slide(model, state, joint, coordinate, step=1e-6):
+    """How far the joint's centre (its child frame's origin) moves in ground
+    per unit of the coordinate, m: a central difference."""
+    import numpy as np
+    value = coordinate.getValue(state)
+    points = []
+    for delta in (step, -step):
+        coordinate.setValue(state, value + delta, False)
+        model.realizePosition(state)
+        p = joint.getChildFrame().getPositionInGround(state)
+        points.append(np.array([p[0], p[1], p[2]]))
+    coordinate.setValue(state, value, False)
+    model.realizePosition(state)
+    return (points[0] - points[1]) / (2 * step)
+
+
 def write_joint_centres(model_file, ik_file, trc_file, rate):
     model = opensim.Model(str(model_file))
     state = model.initSystem()
@@ -125,8 +176,18 @@ def write_joint_centres(model_file, ik_file, trc_file, rate):
     names = [f"{leg.upper()} {centre}" for leg in legs for centre in CENTRES]
     joints = [joint for chain in legs.values() for joint in chain]
     print("joints: " + ", ".join(f"{n} = {j.getName()}" for n, j in zip(names, joints)))
+    # The hip's and the knee's flexion axes, as a point 0.1 m along each
+    # axis from the joint centre ("RIGHT HIP AXIS", "RIGHT KNEE AXIS"):
+    # `knee analyze` takes the torques about them.
+    flexion = {leg: flexion_coordinates(model, chain) for leg, chain in legs.items()}
+    axis_names = [f"{leg.upper()} {centre} AXIS" for leg in legs for centre in CENTRES[:2]]
+    # Where the knee centre slides with flexion (OpenSim's knees couple
+    # translations to the knee angle), the centre moved by its displacement
+    # per radian of flexion ("RIGHT KNEE SLIDE"): `knee analyze --compare`
+    # reads ID's knee moment, a generalized force, as the moment it holds.
+    axis_names += [f"{leg.upper()} KNEE SLIDE" for leg in legs]
     table = opensim.TimeSeriesTableVec3()
-    table.setColumnLabels(names)
+    table.setColumnLabels(names + axis_names)
     for i, t in enumerate(motion.getIndependentColumn()):
         row = motion.getRowAtIndex(i)
         for j, label in enumerate(labels):
@@ -136,9 +197,22 @@ def write_joint_centres(model_file, ik_file, trc_file, rate):
                 value = value * 3.141592653589793 / 180.0
             coordinate.setValue(state, value, False)
         model.realizePosition(state)
-        centres = opensim.RowVectorVec3(len(joints))
+        centres = opensim.RowVectorVec3(len(joints) + len(axis_names))
         for k, joint in enumerate(joints):
             centres[k] = joint.getChildFrame().getPositionInGround(state)
+        k = len(joints)
+        for leg, chain in legs.items():
+            for joint, coordinate in zip(chain[:2], flexion[leg]):
+                centre = joint.getChildFrame().getPositionInGround(state)
+                axis = rotation_axis(model, state, joint, coordinate)
+                centres[k] = opensim.Vec3(*(centre[c] + 0.1 * axis[c] for c in range(3)))
+                k += 1
+        for leg, chain in legs.items():
+            knee, coordinate = chain[1], flexion[leg][1]
+            slide = centre_slide(model, state, knee, coordinate) * flexion_sense(coordinate)
+            centre = knee.getChildFrame().getPositionInGround(state)
+            centres[k] = opensim.Vec3(*(centre[c] + slide[c] for c in range(3)))
+            k += 1
         table.appendRow(t, centres)
     table.addTableMetaDataString("DataRate", rate)
     table.addTableMetaDataString("Units", "m")
@@ -151,15 +225,19 @@ def write_joint_centres(model_file, ik_file, trc_file, rate):
         os.chdir(here)
 
 
-def run_inverse_dynamics(setup, ik_file, output):
+def run_inverse_dynamics(setup, ik_file, output, model_file=None, lowpass=None):
     tool = opensim.InverseDynamicsTool(str(setup))
     here = os.getcwd()
     os.chdir(setup.parent)
     try:
         motion = opensim.TimeSeriesTable(str(ik_file))
         times = motion.getIndependentColumn()
-        # The model is the setup's own model_file (a model handed over from
-        # Python would be freed under the tool).
+        # The model is the setup's own model_file, or --model's, by name (a
+        # model handed over from Python would be freed under the tool).
+        if model_file is not None:
+            tool.setModelFileName(str(model_file))
+        if lowpass is not None:
+            tool.setLowpassCutoffFrequency(lowpass)
         tool.setCoordinatesFileName(str(ik_file))
         tool.setStartTime(times[0])
         tool.setEndTime(times[-1])
@@ -181,7 +259,9 @@ def main():
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--start", type=float, help="first time, s (default: the marker file's)")
     parser.add_argument("--end", type=float, help="last time, s (default: the marker file's)")
-    parser.add_argument("--model", type=Path, help="the scaled model (default: the IK setup's model_file)")
+    parser.add_argument("--model", type=Path, help="the scaled model, for IK and ID (default: each setup's model_file)")
+    parser.add_argument("--id-lowpass", type=float, metavar="HZ",
+                        help="ID's low-pass of the coordinates (default: the ID setup's)")
     parser.add_argument("--inverse-dynamics", metavar="ID_SETUP", type=Path, nargs="?",
                         const=True, help="also run OpenSim's inverse dynamics (default setup: "
                                          "subject01_Setup_InverseDynamics.xml beside the IK setup)")
@@ -197,7 +277,8 @@ def main():
     if args.inverse_dynamics:
         id_setup = (setup.parent / "subject01_Setup_InverseDynamics.xml"
                     if args.inverse_dynamics is True else args.inverse_dynamics.resolve())
-        print(f"wrote {run_inverse_dynamics(id_setup, ik_file, output)}")
+        model = args.model.resolve() if args.model else None
+        print(f"wrote {run_inverse_dynamics(id_setup, ik_file, output, model, args.id_lowpass)}")
 
 
 if __name__ == "__main__":

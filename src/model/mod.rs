@@ -271,6 +271,22 @@ impl Params {
         )
     }
 
+    /// The force the thigh exerts on the shank at the knee, [forward, up],
+    /// N: the shank's Newton equation, m2 a2 = F_knee + F_ground − m2 g ŷ,
+    /// with a2 its centre of mass's acceleration (MODEL.md §1's x2, y2
+    /// differentiated twice).
+    pub fn knee_reaction(&self, x: &Inputs) -> [f64; 2] {
+        let (s1, c1) = x.theta1.sin_cos();
+        let (s2, c2) = x.theta2.sin_cos();
+        let ax = x.hip_ax
+            + self.l1 * (x.alpha1 * c1 - x.omega1 * x.omega1 * s1)
+            + self.r2 * (x.alpha2 * c2 - x.omega2 * x.omega2 * s2);
+        let ay = x.hip_ay
+            + self.l1 * (x.alpha1 * s1 + x.omega1 * x.omega1 * c1)
+            + self.r2 * (x.alpha2 * s2 + x.omega2 * x.omega2 * c2);
+        [self.m2 * ax - x.f1, self.m2 * ay - x.f2 + self.m2 * self.g]
+    }
+
     /// m1 r1 + m2 L1: first moment of mass of the chain about the hip, through θ1.
     fn first_moment1(&self) -> f64 {
         self.m1 * self.r1 + self.m2 * self.l1

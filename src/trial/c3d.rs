@@ -91,6 +91,7 @@ impl JointCentres {
             ankle: next(),
             unit: c3d.point_unit.clone(),
             unit_metres: metres,
+            axes: None,
         })
     }
 }

@@ -21,6 +21,24 @@ pub struct JointCentres {
     /// What the file says its unit is (for the messages) and its size, m.
     pub unit: String,
     pub unit_metres: f64,
+    /// Where the file gives them, a point on the hip's and on the knee's
+    /// flexion axis per frame (the axis runs through the joint centre and
+    /// this point): the torques are then taken about these axes
+    /// ([`with_axes`](Self::with_axes)).
+    pub axes: Option<FlexionAxes>,
+}
+
+/// A second point on each joint's flexion axis, per frame, in the lab, m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlexionAxes {
+    /// The marker names in the file.
+    pub names: [String; 2],
+    pub hip: Vec<[f64; 3]>,
+    pub knee: Vec<[f64; 3]>,
+    /// Where the knee centre slides with flexion (a coupled knee, such as
+    /// OpenSim's walker knee): the centre moved by its displacement per
+    /// radian of flexion, with the marker's name.
+    pub knee_slide: Option<(String, Vec<[f64; 3]>)>,
 }
 
 impl JointCentres {
@@ -85,20 +103,91 @@ impl JointCentres {
             }
             .into(),
             unit_metres: trc.unit.metres(),
+            axes: None,
         })
+    }
+
+    /// The hip's and the knee's flexion axes from the markers `names` (a
+    /// point on each axis besides the joint centre, e.g. an epicondyle, or
+    /// what examples/opensim_joint_centres.py writes from the model's
+    /// joints), on the centres' frames.
+    pub fn with_axes(
+        mut self,
+        trc: &crate::opensim::TrcFile,
+        names: [&str; 2],
+    ) -> Result<Self, TrialError> {
+        let mut series = Vec::new();
+        for name in names {
+            let points = trc.marker(&self.file, name).map_err(|_| {
+                data_error(
+                    &self.file,
+                    name,
+                    format!(
+                        "no such marker for a flexion axis; the file has {}",
+                        trc.markers.join(", ")
+                    ),
+                )
+            })?;
+            series.push(points);
+        }
+        let knee = series.pop().expect("two axes");
+        let hip = series.pop().expect("two axes");
+        self.axes = Some(FlexionAxes {
+            names: names.map(str::to_owned),
+            hip,
+            knee,
+            knee_slide: None,
+        });
+        Ok(self)
+    }
+
+    /// The knee centre's slide with flexion from the marker `name` (the
+    /// centre moved by its displacement per radian of flexion), beside the
+    /// axes.
+    pub fn with_knee_slide(
+        mut self,
+        trc: &crate::opensim::TrcFile,
+        name: &str,
+    ) -> Result<Self, TrialError> {
+        let points = trc.marker(&self.file, name).map_err(|_| {
+            data_error(
+                &self.file,
+                name,
+                format!(
+                    "no such marker for the knee's slide; the file has {}",
+                    trc.markers.join(", ")
+                ),
+            )
+        })?;
+        if let Some(axes) = &mut self.axes {
+            axes.knee_slide = Some((name.to_owned(), points));
+        }
+        Ok(self)
+    }
+
+    /// Every track: the three centres and, where given, the axis points.
+    fn tracks(&mut self) -> Vec<&mut Vec<[f64; 3]>> {
+        let mut tracks = vec![&mut self.hip, &mut self.knee, &mut self.ankle];
+        if let Some(axes) = &mut self.axes {
+            tracks.push(&mut axes.hip);
+            tracks.push(&mut axes.knee);
+            if let Some((_, slide)) = &mut axes.knee_slide {
+                tracks.push(slide);
+            }
+        }
+        tracks
     }
 
     pub(super) fn len(&self) -> usize {
         self.hip.len()
     }
 
-    /// Hip, knee or ankle (k = 0, 1, 2).
+    /// Hip, knee or ankle (k = 0, 1, 2), the hip's or the knee's axis
+    /// point (3, 4: with axes).
     pub(super) fn series(&mut self, k: usize) -> &mut Vec<[f64; 3]> {
-        match k {
-            0 => &mut self.hip,
-            1 => &mut self.knee,
-            _ => &mut self.ankle,
-        }
+        let mut tracks = self.tracks();
+        let k = k.min(tracks.len() - 1);
+        tracks.swap_remove(k)
     }
 
     /// Keeps the frames from `start` to `end` (s).
@@ -124,7 +213,7 @@ impl JointCentres {
                 ),
             ));
         }
-        for s in [&mut self.hip, &mut self.knee, &mut self.ankle] {
+        for s in self.tracks() {
             *s = s[first..=last].to_vec();
         }
         self.t0 += first as f64 * self.dt;
@@ -134,12 +223,10 @@ impl JointCentres {
     /// Where the joint centres have gaps, keeps the longest stretch of
     /// frames without one (and says so); an error if it is under 4 frames.
     pub(super) fn keep_longest_window(&mut self, notes: &mut Vec<Note>) -> Result<(), TrialError> {
-        let valid: Vec<bool> = (0..self.len())
-            .map(|i| {
-                [&self.hip, &self.knee, &self.ankle]
-                    .iter()
-                    .all(|s| s[i].iter().all(|v| v.is_finite()))
-            })
+        let n = self.len();
+        let tracks = self.tracks();
+        let valid: Vec<bool> = (0..n)
+            .map(|i| tracks.iter().all(|s| s[i].iter().all(|v| v.is_finite())))
             .collect();
         let (mut best, mut run_start) = ((0, 0), 0);
         for i in 0..=valid.len() {
@@ -183,15 +270,24 @@ impl JointCentres {
         notes: &mut Vec<Note>,
     ) -> Result<(), TrialError> {
         let mut filled = 0;
-        for k in 0..3 {
+        let tracks = self.tracks().len();
+        for k in 0..tracks {
             for a in 0..3 {
                 let mut x: Vec<f64> = self.series(k).iter().map(|v| v[a]).collect();
                 let missing = x.iter().filter(|v| v.is_nan()).count();
                 if let Some((start, len)) = fill_gaps(&mut x, max) {
                     let interior = start > 0 && start + len < x.len();
+                    let name = match (&self.axes, k) {
+                        (Some(axes), 3 | 4) => axes.names[k - 3].clone(),
+                        (Some(axes), _) if k > 4 => axes
+                            .knee_slide
+                            .as_ref()
+                            .map_or(String::new(), |(n, _)| n.clone()),
+                        _ => self.names[k].clone(),
+                    };
                     return Err(hinted(
                         &self.file,
-                        &self.names[k],
+                        &name,
                         format!(
                             "no value from {:.4} to {:.4} s ({len} frames)",
                             self.time_of(start),

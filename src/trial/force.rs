@@ -154,6 +154,61 @@ pub struct SagittalForce {
     /// Knee joint centre → where the force acts, forward and up, m.
     pub cop_dx: Vec<f64>,
     pub cop_dy: Vec<f64>,
+    /// Where the joint centres come with flexion axes: what taking the
+    /// torques about those axes adds to the planar model's knee torque τ2
+    /// and hip torque, per frame, N·m ([`axis_terms`]).
+    pub about_axes: Option<AxisTerms>,
+}
+
+/// The ground reaction force's moment about a joint centre taken about
+/// the joint's flexion axis instead of the lab's medio-lateral axis: what
+/// that adds to the knee's and the hip's torque, N·m per frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AxisTerms {
+    pub knee: Vec<f64>,
+    pub hip: Vec<f64>,
+    /// Where the knee centre slides with flexion: its displacement per
+    /// radian of flexion in the sagittal plane (forward, up), m/rad.
+    pub knee_slide: Option<Vec<[f64; 2]>>,
+}
+
+/// The terms of [`AxisTerms`] at one frame. With `a` the planar model's
+/// positive rotation axis (forward × up: a thigh or shank turning its
+/// distal end forward), knee flexion turns the shank about −a and hip
+/// flexion the thigh about +a. The planar torques are the joint moments
+/// about a; quasi-statically the joint moment is −M, M the force's moment
+/// about the centre ((p − c) × F + T). About the flexion axes n_k (signed
+/// so that n_k · a < 0) and n_h (n_h · a > 0): τ2 gains M · (n_k + a), the
+/// hip torque −M_h · (n_h − a). The segments' own weight and inertia stay
+/// planar: out of the plane they are small beside the force in stance.
+fn axis_terms_at(
+    a: [f64; 3],
+    (force, point, torque): ([f64; 3], [f64; 3], [f64; 3]),
+    (hip, hip_axis): ([f64; 3], [f64; 3]),
+    (knee, knee_axis): ([f64; 3], [f64; 3]),
+) -> (f64, f64) {
+    let unit = |from: [f64; 3], to: [f64; 3], sign_along: f64| {
+        let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+        let norm = dot(d, d).sqrt();
+        let s = if dot(d, a) * sign_along >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        d.map(|v| s * v / norm)
+    };
+    let moment = |c: [f64; 3]| {
+        let r = [point[0] - c[0], point[1] - c[1], point[2] - c[2]];
+        let m = cross(r, force);
+        [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]]
+    };
+    let n_k = unit(knee, knee_axis, -1.0);
+    let n_h = unit(hip, hip_axis, 1.0);
+    let m_k = moment(knee);
+    let m_h = moment(hip);
+    let knee_term = dot(m_k, [n_k[0] + a[0], n_k[1] + a[1], n_k[2] + a[2]]);
+    let hip_term = -dot(m_h, [n_h[0] - a[0], n_h[1] - a[1], n_h[2] - a[2]]);
+    (knee_term, hip_term)
 }
 
 /// The force at the trial's frames (cropping the trial to the record's
@@ -178,9 +233,32 @@ pub(super) fn add_force(
     let kinematics = &trial.kinematics;
     let offset = ((kinematics.time[0] - centres.t0) / centres.dt).round() as usize;
     let mut f = SagittalForce::default();
+    let mut terms = centres.axes.as_ref().map(|_| AxisTerms::default());
     let mut folded = false;
     for (i, &t) in kinematics.time.iter().enumerate() {
         let (force, point, torque) = record.at(t);
+        if let (Some(terms), Some(axes)) = (&mut terms, &centres.axes) {
+            let j = offset + i;
+            let (knee_term, hip_term) = axis_terms_at(
+                lateral,
+                (force, point, torque),
+                (centres.hip[j], axes.hip[j]),
+                (centres.knee[j], axes.knee[j]),
+            );
+            terms.knee.push(knee_term);
+            terms.hip.push(hip_term);
+            if let Some((_, slide)) = &axes.knee_slide {
+                let d = [
+                    slide[j][0] - centres.knee[j][0],
+                    slide[j][1] - centres.knee[j][1],
+                    slide[j][2] - centres.knee[j][2],
+                ];
+                terms
+                    .knee_slide
+                    .get_or_insert_with(Vec::new)
+                    .push([dot(d, e_f), dot(d, e_u)]);
+            }
+        }
         let (f1, f2) = (dot(force, e_f), dot(force, e_u));
         let mut dx = dot(point, e_f) - kx[offset + i];
         let dy = dot(point, e_u) - ky[offset + i];
@@ -201,6 +279,13 @@ pub(super) fn add_force(
             record.columns[2]
         )));
     }
+    if let (Some(_), Some(axes)) = (&terms, &centres.axes) {
+        trial.notes.push(Note::from(format!(
+            "the knee and hip torques are taken about their flexion axes (through the joint centres and {} and {}), the ground reaction force's moment out of the sagittal plane included",
+            axes.names[1], axes.names[0]
+        )));
+    }
+    f.about_axes = terms;
     trial.force = Some(f);
     // Events from the vertical force, on the record's own samples.
     let vertical: Vec<f64> = record.force.iter().map(|v| dot(*v, e_u)).collect();

@@ -24,8 +24,8 @@ mod force;
 mod frame;
 mod hint;
 
-pub use centres::JointCentres;
-pub use force::{ForceRecord, SagittalForce, force_events};
+pub use centres::{FlexionAxes, JointCentres};
+pub use force::{AxisTerms, ForceRecord, SagittalForce, force_events};
 pub use hint::{FROM_POSE, Hint, LibraryWords, Note, Wording};
 
 use crate::gait::{self, EventKind, GaitError, Markers};
@@ -261,6 +261,24 @@ pub struct Trial {
 }
 
 impl Trial {
+    /// Where the trial has flexion axes, the model's outputs taken about
+    /// them ([`force::AxisTerms`]): the knee torque τ2 and its ground
+    /// reaction part, the hip torque, τ1 = τ_hip − τ2 and the knee power
+    /// follow. Without axes, unchanged.
+    pub fn about_axes(&self, outputs: &mut [crate::Outputs]) {
+        let Some(terms) = self.force.as_ref().and_then(|f| f.about_axes.as_ref()) else {
+            return;
+        };
+        let k = &self.kinematics;
+        for (i, y) in outputs.iter_mut().enumerate() {
+            y.tau2 += terms.knee[i];
+            y.tau2_components.grf += terms.knee[i];
+            y.tau_hip += terms.hip[i];
+            y.tau1 = y.tau_hip - y.tau2;
+            y.knee_power = y.tau2 * (k.omega2[i] - k.omega1[i]);
+        }
+    }
+
     /// The model inputs per frame (β2 as given; the force, if any, at the
     /// point it acts).
     pub fn inputs(&self, beta2: f64) -> Vec<Inputs> {

@@ -3,9 +3,11 @@ against the file's own Plug-in Gait moments, read with ezc3d.
 
 Conversion of Plug-in Gait's moments (POINT:MOMENT_UNITS "Nmm"; the values
 are per kg of body mass, as Plug-in Gait writes them without a mass
-parameter): A22:RKneeMoment and A22:RHipMoment are internal moments in the
-distal segment's axes; their x component is the flexion–extension moment,
-positive in extension. The model's τ2 is positive in extension (counter-
+parameter): A22:RKneeMoment and A22:RHipMoment are in the distal segment's
+axes, described by Vicon as external moments ("Plug-in Gait lower body
+forces and moments"); their x component is the flexion–extension moment,
+positive for an external flexion moment, which is the internal extension
+moment of the same size. The model's τ2 is positive in extension (counter-
 clockwise on the shank seen from the right, x forward) and τ_hip positive in
 flexion (counter-clockwise on the thigh), so τ2 = +Mx·m/1000 and
 τ_hip = −Mx·m/1000 (N·m), with m the body mass. The file has no body mass:

@@ -28,7 +28,7 @@ def subject01_inputs(knee, tmp_path_factory):
     run(knee, "analyze", "--markers", SUBJECT01 / "derived" / "joint_centres.trc",
         "--grf", SUBJECT01 / "subject01_walk1_grf.mot",
         "--external-loads", SUBJECT01 / "subject01_walk1_grf.xml",
-        "--osim", SUBJECT01 / "subject01_simbody.osim", "--leg", "right", "-o", out)
+        "--osim", SUBJECT01 / "subject01_simbody.osim", "--leg", "right", "--no-axes", "-o", out)
     parameters = json.loads((out / "summary.json").read_text())["parameters"]
     start = {k: parameters[k] for k in ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2"]} | {"grf_point": 2}
     return out / "inputs.csv", read_csv(out / "torques.csv"), start

@@ -110,15 +110,42 @@ def errors(knee, results, tmp_path, leg, *extra):
             "--compare", results / "inverse_dynamics.sto", *extra)
     torques = read_csv(out / "torques.csv")
     ident = storage(results / "inverse_dynamics.sto")
+    summary = json.loads((out / "summary.json").read_text())
     side = leg[0]
     hs, to, hs2 = stride_windows(leg, torques["time"])
+    time = torques["time"]
+    knee_reference = np.interp(time, ident["time"], ident[f"knee_angle_{side}_moment"])
+    if "--no-axes" not in extra:
+        knee_reference = knee_reference + slide_work(results, out, leg, summary["parameters"])
     table = {}
-    for joint, model, reference in [("knee", torques["tau2"], ident[f"knee_angle_{side}_moment"]),
+    for joint, model, reference in [("knee", torques["tau2"], knee_reference),
                                     ("hip", torques["tau_hip"], ident[f"hip_flexion_{side}_moment"])]:
-        table[joint] = {phase: rmse(torques["time"], model, ident["time"], reference, a, b)
+        reference_time = time if joint == "knee" else ident["time"]
+        table[joint] = {phase: rmse(time, model, reference_time, reference, a, b)
                         for phase, (a, b) in {"stride": (hs, hs2), "stance": (hs, to),
                                               "swing": (to, hs2)}.items()}
-    return table, json.loads((out / "summary.json").read_text()), out, (hs, to, hs2)
+    return table, summary, out, (hs, to, hs2)
+
+
+def slide_work(results, out, leg, p):
+    """gait2354's knee centre slides with flexion (a coupled knee), so ID's
+    knee_angle moment is a generalized force: the joint's moment about the
+    flexion axis plus the knee force's work along the slide. Its moment part
+    (in the model's sense) is the ID value plus F · ∂p/∂φ, restated here:
+    F the force of the thigh on the shank from MODEL.md's positions
+    differentiated twice (the shank's Newton equation), the slide from the
+    example's KNEE SLIDE marker (the knee centre moved by its displacement
+    per radian of flexion), both in the sagittal plane (x forward, y up)."""
+    x = read_csv(out / "inputs.csv")
+    trc_time, columns = vec3_columns(results / "joint_centres.trc")
+    name = leg.upper()
+    rows = [int(np.argmin(np.abs(np.array(trc_time) - t))) for t in x["time"]]
+    slide = (columns[f"{name} KNEE SLIDE"] - columns[f"{name} KNEE"])[rows]
+    th1, th2, w1, w2, a1, a2 = (x[c] for c in ["theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2"])
+    ax = x["hip_ax"] + p["L1"] * (a1 * np.cos(th1) - w1**2 * np.sin(th1)) + p["r2"] * (a2 * np.cos(th2) - w2**2 * np.sin(th2))
+    ay = x["hip_ay"] + p["L1"] * (a1 * np.sin(th1) + w1**2 * np.cos(th1)) + p["r2"] * (a2 * np.sin(th2) + w2**2 * np.cos(th2))
+    fx, fy = p["m2"] * ax - x["F1"], p["m2"] * ay - x["F2"] + p["m2"] * p["g"]
+    return fx * slide[:, 0] + fy * slide[:, 1]
 
 
 def vec3_columns(path):
@@ -213,6 +240,8 @@ def test_the_stride_table_is_the_frames_at_101_points(knee, tmp_path):
     ident = storage(DERIVED / "inverse_dynamics.sto")
     # OpenSim's moment at the frames, then at the stride's points, both linear.
     at_frames = np.interp(torques["time"], ident["time"], ident["knee_angle_r_moment"])
+    # As the moment it holds about the knee's flexion axis (the knee centre slides).
+    at_frames = at_frames + slide_work(DERIVED, out, "right", summary["parameters"])
     np.testing.assert_allclose([float(r["opensim_knee_moment"]) for r in rows],
                                np.interp(times, torques["time"], at_frames), rtol=1e-12, atol=1e-12)
     assert summary["strides"][0]["stance_percent"] == pytest.approx(100 * (to - hs) / (hs2 - hs))
@@ -220,7 +249,8 @@ def test_the_stride_table_is_the_frames_at_101_points(knee, tmp_path):
 
 
 def test_inputs_csv_through_knee_evaluate_gives_the_same_torques(knee, tmp_path):
-    _, _, out, _ = errors(knee, DERIVED, tmp_path, "right")
+    # The planar model alone (--no-axes): inputs.csv carries no flexion axes.
+    _, _, out, _ = errors(knee, DERIVED, tmp_path, "right", "--no-axes")
     summary = json.loads((out / "summary.json").read_text())
     p = summary["parameters"]
     flags = ["--m1", p["m1"], "--r1", p["r1"], "--I1", p["I1"], "--L1", p["L1"],
@@ -270,7 +300,8 @@ def test_the_fmu_gives_the_same_torques_on_the_trial(fmu, knee, tmp_path):
     with grf_point = 2 and the subject's segments equals `knee analyze`."""
     from fmpy import simulate_fmu
 
-    _, summary, out, _ = errors(knee, DERIVED, tmp_path, "right")
+    # The planar model alone (--no-axes): the FMU's inputs carry no flexion axes.
+    _, summary, out, _ = errors(knee, DERIVED, tmp_path, "right", "--no-axes")
     columns = read_csv(out / "inputs.csv")
     names = [n for n in columns if n != "time"]
     signals = np.zeros(len(columns["time"]), dtype=[("time", float)] + [(n, float) for n in names])

@@ -93,6 +93,7 @@ impl AnalyzeArgs {
                     ankle: lab(&m.ankle),
                     unit: "m".into(),
                     unit_metres: 1.0,
+                    axes: None,
                 };
                 (centres, self.force_record(leg)?)
             }
@@ -206,12 +207,38 @@ impl AnalyzeArgs {
             }
             trc.unit = unit;
         }
-        JointCentres::from_trc(
+        let centres = JointCentres::from_trc(
             &self.markers,
             &trc,
             [names[0].as_str(), names[1].as_str(), names[2].as_str()],
         )
-        .map_err(crate::wording::flags)
+        .map_err(crate::wording::flags)?;
+        // The flexion axes: named by flags, or by the example's convention
+        // (the centre's name and " AXIS") where the file has both.
+        let by_convention = [format!("{} AXIS", names[0]), format!("{} AXIS", names[1])];
+        let axes = match (&self.hip_axis, &self.knee_axis) {
+            _ if self.no_axes => None,
+            (Some(h), Some(k)) => Some([h.clone(), k.clone()]),
+            (None, None) => by_convention
+                .iter()
+                .all(|n| trc.markers.contains(n))
+                .then_some(by_convention),
+            _ => bail!("pass both --hip-axis and --knee-axis (or neither)"),
+        };
+        let Some([h, k]) = axes else {
+            return Ok(centres);
+        };
+        let centres = centres
+            .with_axes(&trc, [h.as_str(), k.as_str()])
+            .map_err(crate::wording::flags)?;
+        // The knee centre's slide with flexion, by the same convention.
+        let slide = format!("{} SLIDE", names[1]);
+        if trc.markers.contains(&slide) {
+            return centres
+                .with_knee_slide(&trc, &slide)
+                .map_err(crate::wording::flags);
+        }
+        Ok(centres)
     }
 
     /// The leg's force set from the GRF file, chosen by the ExternalLoads

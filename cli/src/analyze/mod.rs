@@ -64,6 +64,21 @@ pub(crate) struct AnalyzeArgs {
     /// Ankle joint-centre marker (default "RIGHT ANKLE" / "LEFT ANKLE").
     #[arg(long)]
     ankle: Option<String>,
+    /// A marker on the hip's flexion axis besides the hip centre, and one on
+    /// the knee's (e.g. the medial epicondyle): the torques are taken about
+    /// these axes, the ground reaction force's moment out of the sagittal
+    /// plane included. Default: the markers named as the hip and knee
+    /// centres with " AXIS" where the file has them
+    /// (examples/opensim_joint_centres.py writes them from the model's
+    /// joints), else the lab's medio-lateral axis.
+    #[arg(long, requires = "knee_axis")]
+    hip_axis: Option<String>,
+    #[arg(long, requires = "hip_axis")]
+    knee_axis: Option<String>,
+    /// Take the torques about the lab's medio-lateral axis even where the
+    /// file gives the flexion axes.
+    #[arg(long, conflicts_with_all = ["hip_axis", "knee_axis"])]
+    no_axes: bool,
     /// The markers' length unit, overriding the file's header.
     #[arg(long, value_enum)]
     marker_unit: Option<UnitArg>,
@@ -206,6 +221,7 @@ impl AnalyzeArgs {
                     .with_context(|| format!("{}: frame at {t} s", self.markers.display()))?,
             );
         }
+        trial.about_axes(&mut outputs);
         let evaluated = Evaluated {
             params,
             body_mass,

@@ -56,6 +56,7 @@ impl AnalyzeArgs {
         let knee: Vec<f64> = outputs.iter().map(|o| o.tau2).collect();
         let hip: Vec<f64> = outputs.iter().map(|o| o.tau_hip).collect();
         let reference = self.reference(leg, trial, model, [&knee, &hip], notes)?;
+        let reference = reference.map(|r| self.moment_about_the_axis(trial, ev, r, notes));
         let stride = match trial.strides.len() {
             0 => None,
             n if self.stride >= 1 && self.stride <= n => Some(trial.strides[self.stride - 1]),
@@ -284,6 +285,40 @@ impl AnalyzeArgs {
             }
         }
         Ok(Some(reference))
+    }
+
+    /// A knee whose centre slides with flexion (the trial gives the slide):
+    /// the reference's knee value is a generalized force, Q = n · M + F ·
+    /// ∂p/∂φ (the moment about the flexion axis and the work of the knee's
+    /// force F on the thigh's side along the centre's slide p(φ)); the model
+    /// gives the moment. The reference is compared as the moment it holds:
+    /// its knee value (in τ2's sense, −Q) plus F · ∂p/∂φ, with F the shank's
+    /// knee force of the model (`Params::knee_reaction`).
+    fn moment_about_the_axis(
+        &self,
+        trial: &Trial,
+        ev: &Evaluated,
+        (mut knee, hip): Reference,
+        notes: &mut Vec<String>,
+    ) -> Reference {
+        let slide = trial
+            .force
+            .as_ref()
+            .and_then(|f| f.about_axes.as_ref())
+            .and_then(|a| a.knee_slide.as_ref());
+        if let Some(slide) = slide {
+            for (i, value) in knee.iter_mut().enumerate() {
+                if let Some(v) = value {
+                    let f = ev.params.knee_reaction(&ev.inputs[i]);
+                    *v += f[0] * slide[i][0] + f[1] * slide[i][1];
+                }
+            }
+            notes.push(format!(
+                "the knee centre slides with flexion (the trial's knee slide): {}'s knee moment, a generalized force, is compared as the moment about the flexion axis it holds (less the knee force's work along the slide)",
+                self.compare.as_ref().map_or(String::new(), |p| p.display().to_string())
+            ));
+        }
+        (knee, hip)
     }
 
     /// inputs.csv (what `knee evaluate --grf-point inputs` reads) and

@@ -1,0 +1,145 @@
+"""Rajagopal2016's walking trial, the second OpenSim subject, end to end:
+OpenSim 4.6's Scale (both of the pipeline's stages), IK (through
+examples/opensim_joint_centres.py, which writes the joint centres, the
+joints' flexion axes and the knee's slide) and ID on the IK result, run
+afresh; `knee analyze` against that ID within the bounds of
+docs/real-data.md; the fresh run against the committed files within what
+an optimizer's last digits can move on another CPU; the document's table
+against the committed files (a deterministic path); and the flexion-axis
+term against its restatement in numpy from the marker file and the force
+record."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import opensim
+import pytest
+
+from conftest import ROOT, read_csv, run
+
+DATA = ROOT / "data" / "opensim-rajagopal2016-walk"
+EXAMPLE = ROOT / "examples" / "opensim_joint_centres.py"
+JOINT_CENTRE_M = 5e-4  # a fresh IK's joint centres against the committed ones
+RMSE_NM = 0.05  # a fresh chain's errors against the committed files'
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    """Scale, IK and ID made here, in a copy of the data (the setups write
+    beside themselves)."""
+    root = tmp_path_factory.mktemp("rajagopal") / "walk"
+    shutil.copytree(DATA, root)
+    for path in root.rglob("*"):
+        path.chmod(0o755 if path.is_dir() else 0o644)
+    script = ("import opensim, sys\nopensim.Logger.setLevelString('error')\n"
+              "for setup in sys.argv[1:]:\n    assert opensim.ScaleTool(setup).run(), setup\n")
+    subprocess.run([sys.executable, "-c", script, "scale_setup_walk_scaleOnly.xml", "scale_setup_walk.xml"],
+                   cwd=root / "Scale", check=True, capture_output=True)
+    out = root / "out"
+    subprocess.run([sys.executable, EXAMPLE, root / "IK" / "ik_setup_walk.xml", "--model",
+                    root / "Scale" / "subject_scaled_walk.osim", "-o", out, "--inverse-dynamics",
+                    root / "ID" / "id_setup_walk.xml", "--id-lowpass", "6"], check=True, capture_output=True)
+    return root, out
+
+
+def analyze(knee, markers, osim, reference, out, *extra):
+    run(knee, "analyze", "--markers", markers, "--grf", DATA / "ExpData" / "grf_walk.mot",
+        "--external-loads", DATA / "ID" / "grf_walk.xml", "--osim", osim, "--leg", "right",
+        "--compare", reference, "-o", out, *extra)
+    return json.loads((out / "summary.json").read_text())
+
+
+def committed(knee, tmp_path, *extra):
+    return analyze(knee, DATA / "derived" / "joint_centres.trc", DATA / "reference" / "subject_scaled_walk.osim",
+                   DATA / "reference" / "inverse_dynamics.sto", tmp_path / ("committed" + "".join(extra)), *extra)
+
+
+def vec3(path):
+    table = opensim.TimeSeriesTableVec3(str(path))
+    return {label: np.array([[table.getDependentColumn(label)[i][k] for k in range(3)]
+                             for i in range(table.getNumRows())]) for label in table.getColumnLabels()}
+
+
+def test_the_fresh_chain_agrees_with_the_committed_files(knee, fresh, tmp_path):
+    root, out = fresh
+    ours, kept = vec3(out / "joint_centres.trc"), vec3(DATA / "derived" / "joint_centres.trc")
+    assert list(ours) == list(kept)
+    for label in ours:
+        distance = np.linalg.norm(ours[label] - kept[label], axis=1)
+        # The slide marker is the centre plus m per radian: a derivative, looser.
+        bound = 5e-3 if label.endswith("SLIDE") else JOINT_CENTRE_M
+        assert distance.max() <= bound, f"{label}: {distance.max() * 1000:.3f} mm"
+    again = analyze(knee, out / "joint_centres.trc", root / "Scale" / "subject_scaled_walk.osim",
+                    out / "inverse_dynamics.sto", tmp_path / "fresh")
+    kept_summary = committed(knee, tmp_path)
+    for joint in ["knee", "hip"]:
+        for phase in ["stride", "stance", "swing"]:
+            a, b = again[f"{joint}_rmse"][phase], kept_summary[f"{joint}_rmse"][phase]
+            assert abs(a - b) <= RMSE_NM, (joint, phase, a, b)
+
+
+def test_the_model_is_within_the_documented_bounds_of_opensims_id(knee, fresh, tmp_path):
+    """Right stride against the fresh ID: knee stance ≤ 4 N·m (measured
+    2.76), swing ≤ 3 (2.66; the issue's 2.5 is not reached: the segments'
+    own out-of-plane dynamics and the locked ankle, docs/real-data.md),
+    hip stance ≤ 4.5 (4.31; the issue's 4 is not reached); about the lab's
+    axis (`--no-axes`) the knee's stance is 8.2."""
+    root, out = fresh
+    args = (out / "joint_centres.trc", root / "Scale" / "subject_scaled_walk.osim", out / "inverse_dynamics.sto")
+    summary = analyze(knee, *args, tmp_path / "axes")
+    lab = analyze(knee, *args, tmp_path / "lab", "--no-axes")
+    print(summary["knee_rmse"], summary["hip_rmse"], lab["knee_rmse"], lab["hip_rmse"])
+    assert summary["knee_rmse"]["stance"] <= 4.0
+    assert summary["knee_rmse"]["swing"] <= 3.0
+    assert summary["hip_rmse"]["stance"] <= 4.5
+    assert lab["knee_rmse"]["stance"] >= 7.0
+    assert summary["knee_rmse"]["stance"] < lab["knee_rmse"]["stance"] / 2
+
+
+def test_the_documents_table_is_the_committed_files(knee, tmp_path):
+    doc = (ROOT / "docs" / "real-data.md").read_text()
+    for extra, suffix in [((), ""), (("--no-axes",), ", `--no-axes`")]:
+        summary = committed(knee, tmp_path, *extra)
+        for joint in ["knee", "hip"]:
+            r = summary[f"{joint}_rmse"]
+            row = "| Rajagopal2016 {}{} | {:.2f} | {:.2f} | {:.2f} |".format(
+                joint, suffix, r["stride"], r["stance"], r["swing"])
+            assert row in doc, f"docs/real-data.md is stale: {row}"
+
+
+def test_the_flexion_axis_term_is_the_forces_moment_about_the_axis(knee, tmp_path):
+    """What the axes add to the knee torque, (τ2 with axes) − (τ2 about the
+    lab's axis), restated in numpy: the force record's moment about the
+    knee centre (lever to the centre of pressure × force + free torque, the
+    record interpolated at the frames) dotted with n + z, n the knee's
+    flexion axis from the AXIS marker turned to flexion (−z side): within
+    1e-6 N·m."""
+    with_axes = tmp_path / "a"
+    committed(knee, tmp_path)
+    analyze(knee, DATA / "derived" / "joint_centres.trc", DATA / "reference" / "subject_scaled_walk.osim",
+            DATA / "reference" / "inverse_dynamics.sto", with_axes)
+    analyze(knee, DATA / "derived" / "joint_centres.trc", DATA / "reference" / "subject_scaled_walk.osim",
+            DATA / "reference" / "inverse_dynamics.sto", tmp_path / "b", "--no-axes")
+    a, b = read_csv(with_axes / "torques.csv"), read_csv(tmp_path / "b" / "torques.csv")
+    term = a["tau2"] - b["tau2"]
+    markers = vec3(DATA / "derived" / "joint_centres.trc")
+    trc_time = np.arange(len(markers["RIGHT KNEE"])) / 100.0
+    rows = [int(np.argmin(np.abs(trc_time - t))) for t in a["time"]]
+    knee_centre = markers["RIGHT KNEE"][rows]
+    n = markers["RIGHT KNEE AXIS"][rows] - knee_centre
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    n *= np.where(n[:, 2] < 0, 1.0, -1.0)[:, None]
+    grf = opensim.TimeSeriesTable(str(DATA / "ExpData" / "grf_walk.mot"))
+    gt = np.array(grf.getIndependentColumn())
+    col = lambda name: np.interp(a["time"], gt, np.array(grf.getDependentColumn(name).to_numpy()))  # noqa: E731
+    force = np.stack([col(f"ground_force_r_v{c}") for c in "xyz"], 1)
+    point = np.stack([col(f"ground_force_r_p{c}") for c in "xyz"], 1)
+    torque = np.stack([col(f"ground_torque_r_{c}") for c in "xyz"], 1)
+    moment = np.cross(point - knee_centre, force) + torque
+    want = np.sum(moment * (n + np.array([0.0, 0.0, 1.0])), axis=1)
+    np.testing.assert_allclose(term, want, rtol=0, atol=1e-6)
+    # Large in stance (up to several N·m), nothing in swing.
+    assert np.abs(want).max() > 5.0
