@@ -433,3 +433,50 @@ fn a_treadmill_run_without_force_is_refused_with_the_hint_to_give_the_direction(
         overground.notes
     );
 }
+
+/// The flexion axes: axis points along the lab's medio-lateral axis add
+/// nothing (the planar model's own axis); the model's axes of the example
+/// (subject01's derived file) add the force's moment out of the plane in
+/// stance and nothing where there is no force, and survive a crop.
+#[test]
+fn flexion_axes_along_the_lab_axis_add_nothing_and_the_models_add_in_stance() {
+    let path = PathBuf::from(DIR).join("derived/joint_centres.trc");
+    let trc = TrcFile::read(&path).unwrap();
+    let axes = ["RIGHT HIP AXIS", "RIGHT KNEE AXIS"];
+    let window = TrialOptions {
+        start: Some(0.5),
+        end: Some(2.0),
+        ..TrialOptions::default()
+    };
+    let with_axes = centres().with_axes(&trc, axes).unwrap();
+    let mut along_lab = with_axes.clone();
+    let lab = along_lab.axes.as_mut().unwrap();
+    for (points, centre) in [
+        (&mut lab.hip, &along_lab.hip),
+        (&mut lab.knee, &along_lab.knee),
+    ] {
+        for (p, c) in points.iter_mut().zip(centre) {
+            *p = [c[0], c[1], c[2] + 0.1];
+        }
+    }
+    let terms = |c: JointCentres| {
+        let t = trial::build(c, Some(force()), &window).unwrap();
+        t.force.unwrap().about_axes.unwrap()
+    };
+    let zero = terms(along_lab);
+    assert!(zero.knee.iter().chain(&zero.hip).all(|v| v.abs() < 1e-9));
+    let model = terms(with_axes);
+    let largest = model.knee.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(largest > 1.0, "{largest}");
+    let t = trial::build(centres(), Some(force()), &window).unwrap();
+    let f = t.force.unwrap();
+    for (i, term) in model.knee.iter().enumerate() {
+        if f.f2[i].abs() < 1e-9 && f.f1[i].abs() < 1e-9 {
+            assert!(
+                term.abs() < 1e-9,
+                "a term without force at frame {i}: {term}"
+            );
+        }
+    }
+    assert_eq!(model.knee.len(), t.kinematics.len());
+}
