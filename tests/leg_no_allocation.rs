@@ -8,54 +8,13 @@
 //! (A first version of the layer's array-size check formatted its message
 //! before it knew the size was wrong: 20 allocations per right-hand side.)
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "support/counting_allocator.rs"]
+mod counting;
 use transfemoral_knee::fmi::instance::{Instance, InterfaceType};
 use transfemoral_knee::leg_fmu::Leg;
 use transfemoral_knee::leg_fmu::variables::TABLE;
 
-struct Counting;
-
-thread_local! {
-    /// Whether this thread's allocations are counted (const-initialised, so
-    /// reading it from the allocator does not allocate).
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-fn counting() -> bool {
-    COUNTING.try_with(Cell::get).unwrap_or(false)
-}
-
-fn count(on: bool) {
-    COUNTING.with(|c| c.set(on));
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if counting() {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if counting() {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use counting::{allocations, count, reset};
 
 fn vr(name: &str) -> u32 {
     TABLE.value_reference(TABLE.by_name(name).expect("a variable"))
@@ -106,7 +65,7 @@ fn the_right_hand_side_and_the_step_do_not_allocate() {
     let probe = std::hint::black_box(vec![1u8; 16]);
     count(false);
     drop(probe);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
+    assert!(allocations() > 0);
 
     let inputs: Vec<u32> = INPUTS.iter().map(|n| vr(n)).collect();
     let outputs = [vr("theta2"), vr("omega2"), vr("knee_angle"), vr("alpha2")];
@@ -117,7 +76,7 @@ fn the_right_hand_side_and_the_step_do_not_allocate() {
     me.new_discrete_states().unwrap();
     me.enter_continuous_time_mode().unwrap();
     let (mut x, mut dx, mut z) = ([-0.8, 0.0], [0.0; 2], [0.0; 2]);
-    ALLOCATIONS.store(0, Ordering::SeqCst);
+    reset();
     count(true);
     for k in 0..10_000 {
         let t = k as f64 * 1e-4;
@@ -132,14 +91,14 @@ fn the_right_hand_side_and_the_step_do_not_allocate() {
     }
     count(false);
     assert_eq!(
-        ALLOCATIONS.load(Ordering::SeqCst),
+        allocations(),
         0,
         "allocations in Model Exchange's right-hand side"
     );
     assert!(z.iter().all(|&v| v > 0.0), "the knee stayed free: {z:?}");
 
     let mut cs = leg(InterfaceType::CoSimulation);
-    ALLOCATIONS.store(0, Ordering::SeqCst);
+    reset();
     count(true);
     for k in 0..10_000 {
         let t = k as f64 * 1e-2;
@@ -149,11 +108,7 @@ fn the_right_hand_side_and_the_step_do_not_allocate() {
         cs.get_real(&outputs, &mut out).unwrap();
     }
     count(false);
-    assert_eq!(
-        ALLOCATIONS.load(Ordering::SeqCst),
-        0,
-        "allocations in the Co-Simulation step"
-    );
+    assert_eq!(allocations(), 0, "allocations in the Co-Simulation step");
     assert!(out.iter().all(|v| v.is_finite()));
     assert!(
         out[2] > 0.0 && out[2] < 2.4,

@@ -12,6 +12,8 @@
 //! the seed is fixed unless `PROPTEST_RNG_SEED` is given (`random`: soak).
 
 mod common;
+#[path = "../../../tests/support/fmu_state.rs"]
+mod fmu_state;
 
 use proptest::prelude::*;
 use std::ptr::{null, null_mut};
@@ -290,47 +292,9 @@ impl Harness {
 }
 
 impl Harness {
-    /// The instance's state serialized, read back into a fresh instance of
-    /// the same interface, and serialized again from there (as read, and
-    /// once more after fmi2SetFMUstate and fmi2GetFMUstate): the same bytes.
     fn state_round_trips_exactly(&self) -> Result<(), TestCaseError> {
-        // SAFETY: live instances; every buffer has the stated length; each
-        // state is freed once by the instance that made it.
-        unsafe {
-            let serialized =
-                |c: fmi2Component, s: fmi2FMUstate| -> Result<Vec<u8>, TestCaseError> {
-                    let mut size = 0usize;
-                    prop_assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), 0);
-                    let mut bytes = vec![0 as fmi2Byte; size];
-                    prop_assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), 0);
-                    Ok(bytes.iter().map(|&b| b as u8).collect())
-                };
-            let mut state = null_mut();
-            prop_assert_eq!(fmi2GetFMUstate(self.c, &mut state), 0, "in {:?}", self.st);
-            let bytes = serialized(self.c, state);
-            fmi2FreeFMUstate(self.c, &mut state);
-            let bytes = bytes?;
-            let fresh = common::instantiate("fresh", self.cs as i32);
-            let mut back = null_mut();
-            let status =
-                fmi2DeSerializeFMUstate(fresh, bytes.as_ptr().cast(), bytes.len(), &mut back);
-            let outcome = (|| {
-                prop_assert_eq!(status, 0, "a state in {:?} was not read back", self.st);
-                prop_assert_eq!(&serialized(fresh, back)?, &bytes);
-                prop_assert_eq!(fmi2SetFMUstate(fresh, back), 0);
-                let mut again = null_mut();
-                prop_assert_eq!(fmi2GetFMUstate(fresh, &mut again), 0);
-                let again_bytes = serialized(fresh, again);
-                fmi2FreeFMUstate(fresh, &mut again);
-                prop_assert_eq!(&again_bytes?, &bytes);
-                Ok(())
-            })();
-            if !back.is_null() {
-                fmi2FreeFMUstate(fresh, &mut back);
-            }
-            fmi2FreeInstance(fresh);
-            outcome
-        }
+        let fresh = common::instantiate("fresh", self.cs as i32);
+        fmu_state::round_trips_exactly(self.c, fresh, &self.st)
     }
 }
 

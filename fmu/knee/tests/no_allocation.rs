@@ -6,52 +6,11 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "../../../tests/support/counting_allocator.rs"]
+mod counting;
 use transfemoral_knee_fmu::*;
 
-struct Counting;
-
-thread_local! {
-    /// Whether this thread's allocations are counted (const-initialised, so
-    /// reading it from the allocator does not allocate).
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-fn counting() -> bool {
-    COUNTING.try_with(Cell::get).unwrap_or(false)
-}
-
-fn count(on: bool) {
-    COUNTING.with(|c| c.set(on));
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if counting() {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if counting() {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use counting::{allocations, count, reset};
 
 #[test]
 fn set_step_get_do_not_allocate() {
@@ -60,7 +19,7 @@ fn set_step_get_do_not_allocate() {
     let probe = std::hint::black_box(vec![1u8; 16]);
     count(false);
     drop(probe);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0);
+    assert!(allocations() > 0);
 
     let inputs = common::input_vrs();
     let all_outputs: Vec<u32> = (0..transfemoral_knee::Outputs::COUNT)
@@ -86,7 +45,7 @@ fn set_step_get_do_not_allocate() {
                 let mut values = vec![0.0; vrs.len()];
                 let mut out = vec![0.0; outputs.len()];
                 let dt = 1e-3;
-                ALLOCATIONS.store(0, Ordering::SeqCst);
+                reset();
                 count(true);
                 for k in 0..10_000 {
                     let t = k as f64 * dt;
@@ -113,7 +72,7 @@ fn set_step_get_do_not_allocate() {
                 }
                 count(false);
                 assert_eq!(
-                    ALLOCATIONS.load(Ordering::SeqCst),
+                    allocations(),
                     0,
                     "allocations in the step path (fmuType {kind}, inputs {shape:?}, one call: {one_call}, {n_outputs} outputs)"
                 );

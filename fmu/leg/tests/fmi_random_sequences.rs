@@ -24,6 +24,12 @@ use transfemoral_knee::fmi::*;
 use transfemoral_knee::leg_fmu::variables::{TABLE, guid};
 use transfemoral_leg_fmu::*;
 
+#[path = "../../../tests/support/fmu_state.rs"]
+mod fmu_state;
+#[path = "../../../tests/support/proptest_config.rs"]
+mod proptest_settings;
+use proptest_settings::proptest_config;
+
 /// The leg's continuous states and event indicators: the sizes a master
 /// must pass.
 const STATES: usize = 2;
@@ -48,25 +54,6 @@ fn instantiate(kind: fmi2Type) -> fmi2Component {
         unsafe { fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &callbacks, 0, 0) };
     assert!(!c.is_null(), "fmi2Instantiate refused");
     c
-}
-
-fn config(cases: u32) -> proptest::test_runner::Config {
-    use proptest::test_runner::{Config, RngSeed};
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(cases);
-    let rng_seed = match std::env::var("PROPTEST_RNG_SEED") {
-        Ok(v) if v == "random" => RngSeed::Random,
-        Ok(v) => v.parse().map(RngSeed::Fixed).unwrap_or(RngSeed::Fixed(25)),
-        Err(_) => RngSeed::Fixed(25),
-    };
-    Config {
-        cases,
-        rng_seed,
-        failure_persistence: None,
-        ..Config::default()
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -405,47 +392,9 @@ impl Harness {
         Ok(())
     }
 
-    /// The instance's state serialized, read back into a fresh instance of
-    /// the same interface, and serialized again from there (as read, and
-    /// once more after fmi2SetFMUstate and fmi2GetFMUstate): the same bytes.
     fn state_round_trips_exactly(&self) -> Result<(), TestCaseError> {
-        // SAFETY: live instances; every buffer has the stated length; each
-        // state is freed once by the instance that made it.
-        unsafe {
-            let serialized =
-                |c: fmi2Component, s: fmi2FMUstate| -> Result<Vec<u8>, TestCaseError> {
-                    let mut size = 0usize;
-                    prop_assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), 0);
-                    let mut bytes = vec![0 as fmi2Byte; size];
-                    prop_assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), 0);
-                    Ok(bytes.iter().map(|&b| b as u8).collect())
-                };
-            let mut state = null_mut();
-            prop_assert_eq!(fmi2GetFMUstate(self.c, &mut state), 0, "in {:?}", self.st);
-            let bytes = serialized(self.c, state);
-            fmi2FreeFMUstate(self.c, &mut state);
-            let bytes = bytes?;
-            let fresh = instantiate(self.cs as fmi2Type);
-            let mut back = null_mut();
-            let status =
-                fmi2DeSerializeFMUstate(fresh, bytes.as_ptr().cast(), bytes.len(), &mut back);
-            let outcome = (|| {
-                prop_assert_eq!(status, 0, "a state in {:?} was not read back", self.st);
-                prop_assert_eq!(&serialized(fresh, back)?, &bytes);
-                prop_assert_eq!(fmi2SetFMUstate(fresh, back), 0);
-                let mut again = null_mut();
-                prop_assert_eq!(fmi2GetFMUstate(fresh, &mut again), 0);
-                let again_bytes = serialized(fresh, again);
-                fmi2FreeFMUstate(fresh, &mut again);
-                prop_assert_eq!(&again_bytes?, &bytes);
-                Ok(())
-            })();
-            if !back.is_null() {
-                fmi2FreeFMUstate(fresh, &mut back);
-            }
-            fmi2FreeInstance(fresh);
-            outcome
-        }
+        let fresh = instantiate(self.cs as fmi2Type);
+        fmu_state::round_trips_exactly(self.c, fresh, &self.st)
     }
 }
 
@@ -462,7 +411,7 @@ impl Drop for Harness {
 }
 
 proptest! {
-    #![proptest_config(config(20_000))]
+    #![proptest_config(proptest_config(20_000))]
 
     #[test]
     fn random_call_sequences_keep_the_invariants(cs in any::<bool>(), ops in prop::collection::vec(any_op(), 1..24)) {
@@ -493,7 +442,7 @@ fn state_making_op() -> impl Strategy<Value = Op> {
 }
 
 proptest! {
-    #![proptest_config(config(5_000))]
+    #![proptest_config(proptest_config(5_000))]
 
     /// Every state a legal or illegal call sequence reaches serializes, reads
     /// back into a fresh instance and serializes to the same bytes.
