@@ -5,7 +5,7 @@
 //! the swing study (`swing`) runs it along a record. Pure: the equations
 //! are the model's (`model::forward`).
 
-use crate::model::{Drive, KneeJoint, KneeMode, LegState, Params};
+use crate::model::{Drive, KneeJoint, KneeMode, LegState, Params, ShankPartials};
 
 /// The plant's inputs, in this order (TransfemoralLeg's input value
 /// references follow it).
@@ -93,6 +93,28 @@ impl Plant {
                         .locked_leg(&self.knee, &s, Some(alpha1), &drive(u));
                 (alpha[1], reaction)
             }
+        }
+    }
+
+    /// ∂α2/∂(the shank's state, the inputs) in `mode`: free, the shank's
+    /// row of eq. 17 differentiated; locked, α2 = α1.
+    pub fn acceleration_partials(
+        &self,
+        u: &InputValues,
+        x: &States,
+        mode: KneeMode,
+    ) -> ShankPartials {
+        match mode {
+            KneeMode::Free => self.params.shank_acceleration_partials(
+                &self.knee,
+                &leg(u, x),
+                u[input::ALPHA1],
+                &drive(u),
+            ),
+            _ => ShankPartials {
+                alpha1: 1.0,
+                ..ShankPartials::default()
+            },
         }
     }
 

@@ -337,3 +337,62 @@ fn the_extension_stop_holds_while_the_torques_extend_and_releases_when_they_flex
     assert!(!Params::stays_locked(KneeMode::AtFlexionStop, -1.0));
     assert_eq!(knee.stop_flexion(KneeMode::AtExtensionStop), Some(0.0));
 }
+
+/// The free shank's hand-derived ∂α2/∂(state, inputs) against central
+/// differences of `shank_acceleration` itself, on 500 random states for
+/// both friction models and both force points: within 1e-6 of the
+/// derivative's scale (a difference step of 1e-6 of each quantity's size).
+#[test]
+fn the_shank_accelerations_partials_are_its_derivatives() {
+    let mut rng = StdRng::seed_from_u64(7);
+    for p in all_params() {
+        for _ in 0..500 {
+            let x = random_inputs(&mut rng);
+            let knee = KneeJoint {
+                beta2: x.beta2,
+                stiffness: 40.0,
+                rest_flexion: 0.3,
+                ..KneeJoint::default()
+            };
+            let torque = rng.random_range(-50.0..50.0);
+            let partials = p.shank_acceleration_partials(
+                &knee,
+                &state_of(&x),
+                x.alpha1,
+                &drive_of(&x, torque, 0.0),
+            );
+            // (the analytic value, how the quantity moves in (x, torque), its size)
+            type Nudge = fn(&mut Inputs, &mut f64, f64);
+            let cases: [(f64, Nudge, f64); 12] = [
+                (partials.theta2, |x, _, h| x.theta2 += h, 1.0),
+                (partials.omega2, |x, _, h| x.omega2 += h, 1.0),
+                (partials.theta1, |x, _, h| x.theta1 += h, 1.0),
+                (partials.omega1, |x, _, h| x.omega1 += h, 1.0),
+                (partials.alpha1, |x, _, h| x.alpha1 += h, 10.0),
+                (partials.hip_ax, |x, _, h| x.hip_ax += h, 1.0),
+                (partials.hip_ay, |x, _, h| x.hip_ay += h, 1.0),
+                (partials.f1, |x, _, h| x.f1 += h, 100.0),
+                (partials.f2, |x, _, h| x.f2 += h, 100.0),
+                (partials.cop_dx, |x, _, h| x.cop_dx += h, 0.1),
+                (partials.cop_dy, |x, _, h| x.cop_dy += h, 0.1),
+                (partials.knee_torque, |_, t, h| *t += h, 10.0),
+            ];
+            for (i, (analytic, nudge, size)) in cases.into_iter().enumerate() {
+                let h = 1e-6 * size;
+                let at = |sign: f64| {
+                    let (mut y, mut t) = (x, torque);
+                    nudge(&mut y, &mut t, sign * h);
+                    p.shank_acceleration(&knee, &state_of(&y), y.alpha1, &drive_of(&y, t, 0.0))
+                };
+                let numeric = (at(1.0) - at(-1.0)) / (2.0 * h);
+                let scale = 1.0 + numeric.abs();
+                assert!(
+                    (analytic - numeric).abs() <= 1e-6 * scale,
+                    "partial {i} ({:?}, {:?}): {analytic} vs {numeric}",
+                    p.friction_model,
+                    p.grf_point
+                );
+            }
+        }
+    }
+}

@@ -251,3 +251,106 @@ fn the_choices_taken_from_the_knee_keep_their_codes() {
         assert_eq!(leg.items, knee.items, "{name}");
     }
 }
+
+/// fmi2GetDirectionalDerivative in Model Exchange against central
+/// differences through the FMU itself (fmi2SetContinuousStates or
+/// fmi2SetReal of each known, fmi2GetDerivatives and fmi2GetReal of the
+/// unknowns): every state derivative and Real output with respect to each
+/// state and input, a damped, sprung knee under a moving thigh with a
+/// force at the foot point (both points and both friction models:
+/// `tests/forward_dynamics.rs`), within 1e-6 of each column's scale.
+#[test]
+fn directional_derivatives_are_the_fmus_own_derivatives() {
+    let mut i = leg(
+        InterfaceType::ModelExchange,
+        &[("beta2", 0.8), ("stiffness", 30.0), ("theta2_start", -0.2)],
+    );
+    i.new_discrete_states().unwrap();
+    i.enter_continuous_time_mode().unwrap();
+    let inputs = [
+        ("theta1", 0.4),
+        ("omega1", 1.5),
+        ("alpha1", -6.0),
+        ("hip_ax", 0.7),
+        ("hip_ay", -1.2),
+        ("F1", 80.0),
+        ("F2", 500.0),
+        ("cop_dx", 0.05),
+        ("cop_dy", -0.4),
+        ("knee_torque", 12.0),
+    ];
+    for (name, value) in inputs {
+        i.set_real(&[vr_of(name)], &[value]).unwrap();
+    }
+    let x0 = [-0.2, 0.9];
+    i.set_continuous_states(&x0).unwrap();
+    let unknowns = [
+        "omega2",
+        "alpha2",
+        "knee_angle",
+        "knee_velocity",
+        "knee_power",
+    ];
+    let unknown_vrs: Vec<u32> = unknowns.iter().map(|n| vr_of(n)).collect();
+    let values = |i: &mut Instance<Leg>| -> Vec<f64> {
+        let mut dx = [0.0; 2];
+        i.get_derivatives(&mut dx).unwrap();
+        let mut out = vec![0.0; 3];
+        i.get_real(
+            &[
+                vr_of("knee_angle"),
+                vr_of("knee_velocity"),
+                vr_of("knee_power"),
+            ],
+            &mut out,
+        )
+        .unwrap();
+        vec![dx[0], dx[1], out[0], out[1], out[2]]
+    };
+    let knowns: Vec<(&str, f64)> = [("theta2", -0.2), ("omega2", 0.9)]
+        .into_iter()
+        .chain(inputs)
+        .collect();
+    for (name, value) in knowns {
+        let mut analytic = vec![0.0; unknowns.len()];
+        i.get_directional_derivative(&unknown_vrs, &[vr_of(name)], &[1.0], &mut analytic)
+            .unwrap();
+        let h = 1e-6 * value.abs().max(1.0);
+        let mut at = |delta: f64| {
+            match name {
+                "theta2" => i.set_continuous_states(&[x0[0] + delta, x0[1]]).map(|_| ()),
+                "omega2" => i.set_continuous_states(&[x0[0], x0[1] + delta]).map(|_| ()),
+                _ => i.set_real(&[vr_of(name)], &[value + delta]).map(|_| ()),
+            }
+            .unwrap();
+            let v = values(&mut i);
+            match name {
+                "theta2" | "omega2" => i.set_continuous_states(&x0).map(|_| ()),
+                _ => i.set_real(&[vr_of(name)], &[value]).map(|_| ()),
+            }
+            .unwrap();
+            v
+        };
+        let (plus, minus) = (at(h), at(-h));
+        for (k, unknown) in unknowns.iter().enumerate() {
+            let numeric = (plus[k] - minus[k]) / (2.0 * h);
+            assert!(
+                (analytic[k] - numeric).abs() <= 1e-6 * (1.0 + numeric.abs()),
+                "d{unknown}/d{name}: {} vs {numeric}",
+                analytic[k]
+            );
+        }
+    }
+    // Refusals name the variable and leave the instance usable.
+    let mut out = [0.0];
+    let refused = i
+        .get_directional_derivative(&[vr_of("knee_mode")], &[vr_of("theta1")], &[1.0], &mut out)
+        .unwrap_err();
+    assert!(refused.message.contains("knee_mode"), "{}", refused.message);
+    let refused = i
+        .get_directional_derivative(&[vr_of("alpha2")], &[vr_of("beta2")], &[1.0], &mut out)
+        .unwrap_err();
+    assert!(refused.message.contains("beta2"), "{}", refused.message);
+    i.get_directional_derivative(&[vr_of("alpha2")], &[vr_of("alpha1")], &[1.0], &mut out)
+        .unwrap();
+}

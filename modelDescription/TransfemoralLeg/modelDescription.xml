@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="TransfemoralLeg" guid="{83e61569-4142-5ab8-9e87-050d6d977e4c}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
-  <ModelExchange modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" completedIntegratorStepNotNeeded="true"/>
-  <CoSimulation modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
+  <ModelExchange modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" completedIntegratorStepNotNeeded="true"/>
+  <CoSimulation modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="rad">
       <BaseUnit rad="1"/>

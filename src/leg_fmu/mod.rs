@@ -15,6 +15,7 @@
 //! integrator's own solution; the substep is a parameter (`max_substep`,
 //! 0.5 ms by default: the shank's swing changes over tens of ms).
 
+mod jacobian;
 pub mod variables;
 
 use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
@@ -53,7 +54,7 @@ const CAPABILITIES: Capabilities = Capabilities {
     max_input_derivative_order: 1,
     can_interpolate_inputs: true,
     can_handle_variable_communication_step_size: true,
-    provides_directional_derivative: false,
+    provides_directional_derivative: true,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     can_not_use_memory_management_functions: true,
@@ -354,6 +355,17 @@ impl Model for Leg {
         }
         dx.copy_from_slice(&d);
         Ok(())
+    }
+
+    fn directional_derivative(
+        &mut self,
+        _: &Context,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seeds: &[f64],
+        out: &mut [f64],
+    ) -> CallResult {
+        self.jacobian_product(unknowns, knowns, seeds, out)
     }
 
     fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {

@@ -93,6 +93,24 @@ impl LegState {
     }
 }
 
+/// ∂α2/∂(each) of the free shank with the thigh prescribed, per unit of
+/// the quantity (s⁻², s⁻¹, …).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShankPartials {
+    pub theta2: f64,
+    pub omega2: f64,
+    pub theta1: f64,
+    pub omega1: f64,
+    pub alpha1: f64,
+    pub hip_ax: f64,
+    pub hip_ay: f64,
+    pub f1: f64,
+    pub f2: f64,
+    pub cop_dx: f64,
+    pub cop_dy: f64,
+    pub knee_torque: f64,
+}
+
 /// Where the knee is on its stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KneeMode {
@@ -184,6 +202,59 @@ impl Params {
         let (m21, m22, bias) = self.shank_row(knee, s, drive);
         let tau2 = knee.applied_torque(drive, s.flexion().0);
         (tau2 - m21 * alpha1 - bias) / m22
+    }
+
+    /// The partial derivatives of the free shank's acceleration α2
+    /// ([`Self::shank_acceleration`]) with respect to the shank's state and
+    /// the plant's inputs, differentiated by hand from the second row of
+    /// eq. 17: α2 = N / M22, N = τ2 − M21 α1 − (C + G + B[ẍh, ÿh] + fm)₂.
+    pub fn shank_acceleration_partials(
+        &self,
+        knee: &KneeJoint,
+        s: &LegState,
+        alpha1: f64,
+        drive: &Drive,
+    ) -> ShankPartials {
+        let (sin_d, cos_d) = (s.theta1 - s.theta2).sin_cos();
+        let (sin2, cos2) = s.theta2.sin_cos();
+        let c = self.m2 * self.l1 * self.r2;
+        let s2 = self.m2 * self.r2;
+        let m22 = self.i2 + s2 * self.r2;
+        let k = knee.stiffness;
+        let (friction_omega1, friction_omega2) = match self.friction_model {
+            FrictionModel::PaperAbsolute => (0.0, knee.beta2),
+            FrictionModel::RelativeKnee => (-knee.beta2, knee.beta2),
+        };
+        // ∂(−Q2)/∂θ2 and ∂(−Q2)/∂(F1, F2, d_x, d_y).
+        let (ground_theta2, ground_f1, ground_f2, ground_dx, ground_dy) = match self.grf_point {
+            GrfPoint::FootPoint => (
+                -self.l2 * (-sin2 * drive.f1 + cos2 * drive.f2),
+                -self.l2 * cos2,
+                -self.l2 * sin2,
+                0.0,
+                0.0,
+            ),
+            GrfPoint::Given => (0.0, drive.cop_dy, -drive.cop_dx, -drive.f2, drive.f1),
+        };
+        let omega1_sq = s.omega1 * s.omega1;
+        let bias_theta2 = c * cos_d * omega1_sq
+            + s2 * self.g * cos2
+            + s2 * (-sin2 * drive.hip_ax + cos2 * drive.hip_ay)
+            + ground_theta2;
+        ShankPartials {
+            theta2: (-k - c * sin_d * alpha1 - bias_theta2) / m22,
+            omega2: -friction_omega2 / m22,
+            theta1: (k + c * sin_d * alpha1 + c * cos_d * omega1_sq) / m22,
+            omega1: (2.0 * c * sin_d * s.omega1 - friction_omega1) / m22,
+            alpha1: -c * cos_d / m22,
+            hip_ax: -s2 * cos2 / m22,
+            hip_ay: -s2 * sin2 / m22,
+            f1: -ground_f1 / m22,
+            f2: -ground_f2 / m22,
+            cop_dx: -ground_dx / m22,
+            cop_dy: -ground_dy / m22,
+            knee_torque: 1.0 / m22,
+        }
     }
 
     /// The accelerations [α1, α2] with both segments free and the knee

@@ -3,7 +3,8 @@
 //! (fmi2SetContinuousStates, fmi2GetContinuousStates, fmi2GetDerivatives,
 //! fmi2GetEventIndicators, fmi2GetNominalsOfContinuousStates,
 //! fmi2CompletedIntegratorStep, fmi2NewDiscreteStates, with array sizes
-//! that are right and wrong, NULL arrays, NaN and ±∞ states). Invariants:
+//! that are right and wrong, NULL arrays, NaN and ±∞ states) and
+//! fmi2GetDirectionalDerivative. Invariants:
 //! nothing panics or hangs; the status is never Warning or Fatal; an
 //! illegal call returns Error and does not change the state; a wrong size
 //! or NULL array is an Error; OK values are finite; the state machine
@@ -202,7 +203,9 @@ fn allowed(op: &Op, st: St, cs: bool) -> bool {
 
 /// Whether a legal call's arguments are wrong in a way that must be an
 /// Error: an array of the wrong size, a NULL array, a state that is not
-/// finite, a directional derivative (the leg declares none).
+/// finite, a directional derivative of what is not a state or a Real
+/// output (value references 10 to 15) or with respect to what is not a
+/// state or an input (0 to 11).
 fn refused_arguments(op: &Op) -> bool {
     match op {
         Op::SetStates(x) => x.len() != STATES || !x.iter().all(|v| v.is_finite()),
@@ -215,7 +218,9 @@ fn refused_arguments(op: &Op) -> bool {
             };
             *n != Some(size)
         }
-        Op::Derivative(..) => true,
+        Op::Derivative(u, k) => {
+            !(u.iter().all(|r| (10..=15).contains(r)) && k.iter().all(|r| *r <= 11))
+        }
         _ => false,
     }
 }
@@ -343,11 +348,16 @@ impl Harness {
                 Op::InputDerivative(v, o, x) => fmi2SetRealInputDerivatives(c, v, 1, o, x),
             }
         };
+        // A warning only from a directional derivative that is not finite
+        // (written, with the warning: FMI 2.0.4 §2.1.3 allows it no Discard).
         prop_assert!(
-            matches!(status, 0 | 2 | 3),
+            matches!(status, 0 | 2 | 3) || (status == 1 && matches!(op, Op::Derivative(..))),
             "{op:?} in {:?} returned {status}",
             self.st
         );
+        if status == 1 {
+            return Ok(());
+        }
         if !legal {
             prop_assert_eq!(
                 status,
