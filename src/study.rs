@@ -20,6 +20,9 @@ pub enum StudyError {
     Analysis(#[from] AnalysisError),
     #[error("{0}")]
     Window(String),
+    /// A stride window on a record without two heel strikes.
+    #[error("the record has no full stride (two heel strikes): take the whole record as the window (Window::Record)")]
+    NoStride,
 }
 
 /// The samples a tracking error is taken over.
@@ -102,11 +105,7 @@ impl Study {
     pub fn range(&self, window: Window) -> Result<RangeInclusive<usize>, StudyError> {
         match window {
             Window::Record => Ok(0..=self.kinematics.len() - 1),
-            Window::Stride => self.events.first_stride().ok_or_else(|| {
-                StudyError::Window(
-                    "the record has no full stride (two heel strikes): use --window record".into(),
-                )
-            }),
+            Window::Stride => self.events.first_stride().ok_or(StudyError::NoStride),
         }
     }
 

@@ -28,7 +28,7 @@ use transfemoral_knee::model::{
     DEFAULT_BETA2, FrictionModel, GrfPoint, Inputs, Params, input_index,
 };
 use transfemoral_knee::opensim;
-use transfemoral_knee::study::{GrfMode, Study, TABLE2, Window};
+use transfemoral_knee::study::{GrfMode, Study, StudyError, TABLE2, Window};
 use transfemoral_knee::table::{
     InputColumns, KinematicsTable, Source, evaluate_plain, write_outputs,
 };
@@ -115,6 +115,16 @@ fn main() -> ExitCode {
     match outcome(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            // The library's words for a window are its own; the flag is ours.
+            let no_stride = e
+                .chain()
+                .any(|c| matches!(c.downcast_ref(), Some(StudyError::NoStride)));
+            if no_stride {
+                eprintln!(
+                    "Error: the record has no full stride (two heel strikes): pass --window record"
+                );
+                return ExitCode::FAILURE;
+            }
             eprintln!("Error: {e}");
             let mut causes = e.chain().skip(1).peekable();
             if causes.peek().is_some() {

@@ -119,3 +119,17 @@ def test_a_walking_direction_nothing_tells_is_refused_with_the_flag_to_give_it(k
     forced = subject01(knee, tmp_path, "--start", 0.6, "--end", 1.0, "--osim", TRIAL / "subject01_simbody.osim")
     assert forced.returncode == 0, forced.stderr
     assert "braking and propulsion" in forced.stdout + forced.stderr
+
+
+def test_a_stride_window_without_a_stride_names_the_flag_and_the_library_none(knee, tmp_path):
+    """`knee table2` on a record without two heel strikes: the CLI names
+    its flag (--window record); the library's words name its own option."""
+    import math
+    markers = tmp_path / "short.csv"
+    rows = ["time,hip_x,hip_y,knee_x,knee_y,ankle_x,ankle_y"]
+    rows += [f"{i * 0.01},{i * 0.01},1.0,{i * 0.01 + 0.05 * math.sin(i * 0.01)},0.55,{i * 0.01},0.1" for i in range(40)]
+    markers.write_text("\n".join(rows) + "\n")
+    result = knee_run(knee, "table2", "--markers", markers)
+    assert result.returncode == 1
+    assert "no full stride" in result.stderr and "--window record" in result.stderr, result.stderr
+    assert "Window::Record" not in result.stderr
