@@ -133,3 +133,21 @@ def test_a_stride_window_without_a_stride_names_the_flag_and_the_library_none(kn
     assert result.returncode == 1
     assert "no full stride" in result.stderr and "--window record" in result.stderr, result.stderr
     assert "Window::Record" not in result.stderr
+
+
+def test_a_c3d_without_force_plates_is_an_error_unless_asked_for(knee, tmp_path):
+    """A C3D whose FORCE_PLATFORM:USED is 0 (sample_03 rewritten by ezc3d so)
+    gave F1 = F2 = 0 and no word; it is refused naming the parameter and
+    the flags, and --no-force analyses it."""
+    import ezc3d
+    c3d = ezc3d.c3d(str(PIG))
+    c3d["parameters"]["FORCE_PLATFORM"]["USED"]["value"] = [0]
+    plateless = tmp_path / "plateless.c3d"
+    c3d.write(str(plateless))
+    refused = knee_run(knee, "analyze", "--markers", plateless, "-o", tmp_path / "a")
+    assert refused.returncode == 1
+    assert "plateless.c3d: no ground reaction force for the right foot" in refused.stderr, refused.stderr
+    assert "FORCE_PLATFORM:USED = 0" in refused.stderr
+    assert "--grf" in refused.stderr and "--no-force" in refused.stderr
+    asked = knee_run(knee, "analyze", "--markers", plateless, "--no-force", "--mass", 60, "-o", tmp_path / "b")
+    assert asked.returncode == 0, asked.stderr
