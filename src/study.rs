@@ -21,7 +21,9 @@ pub enum StudyError {
     #[error("{0}")]
     Window(String),
     /// A stride window on a record without two heel strikes.
-    #[error("the record has no full stride (two heel strikes): take the whole record as the window (Window::Record)")]
+    #[error(
+        "the record has no full stride (two heel strikes): take the whole record as the window (Window::Record)"
+    )]
     NoStride,
 }
 

@@ -173,28 +173,14 @@ pub(super) fn walking_direction(
     } else {
         horizontal[1]
     };
-    let r = relative(index);
-    let v: Vec<f64> = r.windows(2).map(|w| (w[1] - w[0]) / centres.dt).collect();
-    let fastest_forward = v.iter().cloned().fold(0.0, f64::max);
-    let fastest_back = -v.iter().cloned().fold(0.0, f64::min);
-    let by_swing = fastest_back > fastest_forward;
-    // A swing is the fastest motion of the ankle relative to the hip, well
-    // above the stance's sweep; on a treadmill at running speed the two
-    // come close, and the swing's sign is no cue.
-    let (faster, slower) = (
-        fastest_back.max(fastest_forward),
-        fastest_back.min(fastest_forward),
-    );
-    // The swing is a cue only where the window holds a swing and a stance
-    // (both motions): in a window of stance alone the stance's sweep is
-    // the fastest motion.
-    let swing_is_clear = faster > 0.0 && faster >= CLEAR_SWING * slower && slower >= 0.2 * faster;
-    // Overground, the hip progresses: its mean velocity along the axis over
-    // the window. On a treadmill it stays, and this is no cue.
-    let n = centres.hip.len();
-    let progression =
-        (centres.hip[n - 1][index] - centres.hip[0][index]) / (centres.dt * (n.max(2) - 1) as f64);
-    let by_progression = (progression.abs() > CLEAR_PROGRESSION).then_some(progression < 0.0);
+    let MotionCues {
+        fastest_forward,
+        fastest_back,
+        by_swing,
+        swing_is_clear,
+        progression,
+        by_progression,
+    } = motion_cues(centres, &relative(index), index);
     // The force's braking and propulsion decide where they are clear: the
     // ankle's swing misleads on a short window (subject01 from 0.6 to
     // 1.0 s) and on a treadmill at running speed.
@@ -264,6 +250,56 @@ pub(super) fn walking_direction(
         ));
     }
     Ok(axis)
+}
+
+/// The cues of the joint centres' own motion along the axis `index`:
+/// the ankle's swing relative to the hip (`relative`) and the hip's
+/// progression.
+struct MotionCues {
+    fastest_forward: f64,
+    fastest_back: f64,
+    /// The swing says the negative end.
+    by_swing: bool,
+    swing_is_clear: bool,
+    progression: f64,
+    /// The progression says: the negative end (Some(true)), the positive
+    /// (Some(false)), nothing clear (None).
+    by_progression: Option<bool>,
+}
+
+fn motion_cues(centres: &JointCentres, relative: &[f64], index: usize) -> MotionCues {
+    let v: Vec<f64> = relative
+        .windows(2)
+        .map(|w| (w[1] - w[0]) / centres.dt)
+        .collect();
+    let fastest_forward = v.iter().cloned().fold(0.0, f64::max);
+    let fastest_back = -v.iter().cloned().fold(0.0, f64::min);
+    let by_swing = fastest_back > fastest_forward;
+    // A swing is the fastest motion of the ankle relative to the hip, well
+    // above the stance's sweep; on a treadmill at running speed the two
+    // come close, and the swing's sign is no cue.
+    let (faster, slower) = (
+        fastest_back.max(fastest_forward),
+        fastest_back.min(fastest_forward),
+    );
+    // The swing is a cue only where the window holds a swing and a stance
+    // (both motions): in a window of stance alone the stance's sweep is
+    // the fastest motion.
+    let swing_is_clear = faster > 0.0 && faster >= CLEAR_SWING * slower && slower >= 0.2 * faster;
+    // Overground, the hip progresses: its mean velocity along the axis over
+    // the window. On a treadmill it stays, and this is no cue.
+    let n = centres.hip.len();
+    let progression =
+        (centres.hip[n - 1][index] - centres.hip[0][index]) / (centres.dt * (n.max(2) - 1) as f64);
+    let by_progression = (progression.abs() > CLEAR_PROGRESSION).then_some(progression < 0.0);
+    MotionCues {
+        fastest_forward,
+        fastest_back,
+        by_swing,
+        swing_is_clear,
+        progression,
+        by_progression,
+    }
 }
 
 /// The ankle's fastest motion relative to the hip one way is a swing when
