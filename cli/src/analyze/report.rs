@@ -322,7 +322,8 @@ impl AnalyzeArgs {
     }
 
     /// inputs.csv (what `knee evaluate --grf-point inputs` reads) and
-    /// torques.csv (what it writes).
+    /// torques.csv (what it writes, plus the flexion axes' terms where the
+    /// trial has axes).
     fn write_frames(
         &self,
         trial: &Trial,
