@@ -480,3 +480,43 @@ fn flexion_axes_along_the_lab_axis_add_nothing_and_the_models_add_in_stance() {
     }
     assert_eq!(model.knee.len(), t.kinematics.len());
 }
+
+/// A flexion-axis marker that gives no axis is refused, not turned into
+/// NaN torques or a wrong sign: one on the joint centre (no direction),
+/// one 60° off the lab's medio-lateral axis (a wrong marker); the message
+/// names the marker, the time and what to do.
+#[test]
+fn a_flexion_axis_marker_that_gives_no_axis_is_refused() {
+    let path = PathBuf::from(DIR).join("derived/joint_centres.trc");
+    let trc = TrcFile::read(&path).unwrap();
+    let with_axes = centres()
+        .with_axes(&trc, ["RIGHT HIP AXIS", "RIGHT KNEE AXIS"])
+        .unwrap();
+    let cases: [(fn([f64; 3]) -> [f64; 3], &str); 2] = [
+        (|c| c, "within 1 mm of RIGHT KNEE"),
+        (
+            |c| {
+                let r = 0.1;
+                let tilt = 60f64.to_radians();
+                [c[0] + r * tilt.sin(), c[1], c[2] + r * tilt.cos()]
+            },
+            "60.0° off the lab's medio-lateral axis",
+        ),
+    ];
+    for (place, words) in cases {
+        let mut c = with_axes.clone();
+        let centres_knee = c.knee.clone();
+        let axes = c.axes.as_mut().unwrap();
+        for (p, k) in axes.knee.iter_mut().zip(&centres_knee) {
+            *p = place(*k);
+        }
+        let Err(refused) = trial::build(c, Some(force()), &TrialOptions::default()) else {
+            panic!("not refused: {words}")
+        };
+        let text = refused.worded(&LibraryWords);
+        assert!(
+            text.contains(words) && text.contains("RIGHT KNEE AXIS") && text.contains("with_axes"),
+            "{text}"
+        );
+    }
+}

@@ -27,6 +27,9 @@ impl Wording for Flags {
                 "; pass --forward with the axis the subject walks towards (e.g. --forward +x)"
                     .into()
             }
+            Hint::OtherAxes => {
+                "; name other markers with --hip-axis and --knee-axis, or pass --no-axes for the lab's axis".into()
+            }
             Hint::NameJointCentres { from_pose } => format!(
                 " (name the joint centres with --hip, --knee, --ankle{})",
                 if from_pose {
@@ -73,6 +76,7 @@ mod tests {
             (Hint::ChooseForward, "--forward"),
             (Hint::HorizontalForward, "--forward"),
             (Hint::GiveForward, "--forward +x"),
+            (Hint::OtherAxes, "--no-axes"),
             (
                 Hint::NameJointCentres { from_pose: true },
                 "--hip, --knee, --ankle",

@@ -181,35 +181,47 @@ pub struct AxisTerms {
 /// so that n_k · a < 0) and n_h (n_h · a > 0): τ2 gains M · (n_k + a), the
 /// hip torque −M_h · (n_h − a). The segments' own weight and inertia stay
 /// planar: out of the plane they are small beside the force in stance.
+/// An axis point within 1 mm of its centre gives no axis, and an axis more
+/// than [`MAX_AXIS_TILT_DEG`] off the lab's medio-lateral axis is no
+/// flexion axis of a walking leg (a wrong marker): both are refused, with
+/// which joint (0 hip, 1 knee) and the tilt found.
 fn axis_terms_at(
     a: [f64; 3],
     (force, point, torque): ([f64; 3], [f64; 3], [f64; 3]),
     (hip, hip_axis): ([f64; 3], [f64; 3]),
     (knee, knee_axis): ([f64; 3], [f64; 3]),
-) -> (f64, f64) {
-    let unit = |from: [f64; 3], to: [f64; 3], sign_along: f64| {
+) -> Result<(f64, f64), (usize, f64)> {
+    let unit = |from: [f64; 3], to: [f64; 3], sign_along: f64, joint: usize| {
         let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
         let norm = dot(d, d).sqrt();
-        let s = if dot(d, a) * sign_along >= 0.0 {
-            1.0
-        } else {
-            -1.0
-        };
-        d.map(|v| s * v / norm)
+        if norm.is_nan() || norm < 1e-3 {
+            return Err((joint, f64::NAN));
+        }
+        let along = dot(d, a) / norm;
+        let tilt = along.abs().min(1.0).acos().to_degrees();
+        if tilt > MAX_AXIS_TILT_DEG {
+            return Err((joint, tilt));
+        }
+        let s = if along * sign_along >= 0.0 { 1.0 } else { -1.0 };
+        Ok(d.map(|v| s * v / norm))
     };
     let moment = |c: [f64; 3]| {
         let r = [point[0] - c[0], point[1] - c[1], point[2] - c[2]];
         let m = cross(r, force);
         [m[0] + torque[0], m[1] + torque[1], m[2] + torque[2]]
     };
-    let n_k = unit(knee, knee_axis, -1.0);
-    let n_h = unit(hip, hip_axis, 1.0);
+    let n_k = unit(knee, knee_axis, -1.0, 1)?;
+    let n_h = unit(hip, hip_axis, 1.0, 0)?;
     let m_k = moment(knee);
     let m_h = moment(hip);
     let knee_term = dot(m_k, [n_k[0] + a[0], n_k[1] + a[1], n_k[2] + a[2]]);
     let hip_term = -dot(m_h, [n_h[0] - a[0], n_h[1] - a[1], n_h[2] - a[2]]);
-    (knee_term, hip_term)
+    Ok((knee_term, hip_term))
 }
+
+/// A flexion axis given by markers may be this far off the lab's
+/// medio-lateral axis, degrees (Rajagopal2016's walker knee: up to 20°).
+pub(super) const MAX_AXIS_TILT_DEG: f64 = 45.0;
 
 /// The force at the trial's frames (cropping the trial to the record's
 /// time, said), and the events of its vertical force. `smoothed` are the
@@ -244,7 +256,24 @@ pub(super) fn add_force(
                 (force, point, torque),
                 (centres.hip[j], axes.hip[j]),
                 (centres.knee[j], axes.knee[j]),
-            );
+            )
+            .map_err(|(joint, tilt)| {
+                let (marker, centre) = (&axes.names[joint], &centres.names[joint]);
+                hinted(
+                    &centres.file,
+                    marker,
+                    if tilt.is_nan() {
+                        format!(
+                            "at t = {t} s the point is within 1 mm of {centre}: it gives no flexion axis"
+                        )
+                    } else {
+                        format!(
+                            "at t = {t} s the axis through {centre} and this marker is {tilt:.1}° off the lab's medio-lateral axis (at most {MAX_AXIS_TILT_DEG}° for a flexion axis): is it the right marker?"
+                        )
+                    },
+                    Hint::OtherAxes,
+                )
+            })?;
             terms.knee.push(knee_term);
             terms.hip.push(hip_term);
             if let Some((_, slide)) = &axes.knee_slide {

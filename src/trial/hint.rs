@@ -27,6 +27,9 @@ pub enum Hint {
     HorizontalForward,
     /// The walking direction could not be told from the trial: give it.
     GiveForward,
+    /// A flexion axis from markers is no axis: name other markers, or take
+    /// the lab's medio-lateral axis.
+    OtherAxes,
     /// Name the joint centres as the file names them; `from_pose`: a trial
     /// without joint-centre markers can get them from a model's pose.
     NameJointCentres { from_pose: bool },
@@ -64,6 +67,9 @@ impl Wording for LibraryWords {
             Hint::HorizontalForward => " (TrialOptions::forward)".into(),
             Hint::GiveForward => {
                 "; set TrialOptions::forward to the axis the subject walks towards (e.g. +x)".into()
+            }
+            Hint::OtherAxes => {
+                "; give JointCentres::with_axes other markers, or read the centres without it (the lab's axis)".into()
             }
             Hint::NameJointCentres { from_pose } => format!(
                 " (name the joint centres as the file names them{})",
