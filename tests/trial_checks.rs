@@ -492,7 +492,9 @@ fn a_flexion_axis_marker_that_gives_no_axis_is_refused() {
     let with_axes = centres()
         .with_axes(&trc, ["RIGHT HIP AXIS", "RIGHT KNEE AXIS"])
         .unwrap();
-    let cases: [(fn([f64; 3]) -> [f64; 3], &str); 2] = [
+    // Where the axis marker goes, from the knee centre.
+    type Place = fn([f64; 3]) -> [f64; 3];
+    let cases: [(Place, &str); 2] = [
         (|c| c, "within 1 mm of RIGHT KNEE"),
         (
             |c| {
