@@ -234,8 +234,6 @@ pub struct Swing {
     pub knee: KneeJoint,
     /// The knee flexion on the output grid: (time after toe-off s, rad).
     pub trajectory: Vec<(f64, f64)>,
-    /// The knee flexion at the record's samples, rad.
-    pub at_samples: Vec<f64>,
     pub figures: SwingFigures,
     /// Against the recorded knee angle at the samples, rad.
     pub rmse: f64,
@@ -323,7 +321,6 @@ pub fn simulate(
     let mut x = [k.theta2[first], k.omega2[first]];
     let mut mode = KneeMode::Free;
     let mut trajectory = vec![(0.0, k.theta1[first] - x[0])];
-    let mut at_samples = vec![k.theta1[first] - x[0]];
     let mut extended_at = None;
     for i in first..record.heel_strike {
         let h = k.time[i + 1] - k.time[i];
@@ -374,9 +371,14 @@ pub fn simulate(
             let theta1 = part.at(b - a)[input::THETA1];
             trajectory.push((since_toe_off + (b - a), theta1 - x[0]));
         }
-        at_samples.push(trajectory[trajectory.len() - 1].1);
     }
     let recorded = record.recorded_flexion();
+    // The record's samples are every OUTPUTS_PER_SAMPLE-th point of the grid.
+    let at_samples: Vec<f64> = trajectory
+        .iter()
+        .step_by(OUTPUTS_PER_SAMPLE)
+        .map(|&(_, phi)| phi)
+        .collect();
     let errors: Vec<f64> = at_samples
         .iter()
         .zip(&recorded)
@@ -394,7 +396,6 @@ pub fn simulate(
             full_extension_time: extended_at.filter(|&t| t >= peak_time),
         },
         trajectory,
-        at_samples,
         rmse,
         max_error,
     })

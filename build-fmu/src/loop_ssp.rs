@@ -7,7 +7,7 @@
 //! a variant with the passive knee (the swing study's damper, no torque).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
-use crate::ssp::{SSC, SSV, component, finish, open_system, start, write_units};
+use crate::ssp::{Value, component, finish, open_system, parameter_set, write_units};
 use quick_xml::Writer;
 
 /// The communication step of the loop, s: a controller's rate (the
@@ -152,46 +152,17 @@ pub fn parameter_sets(
     }
 }
 
-/// One component's .ssv file.
+/// One component's .ssv file (the writer of both system models).
 pub fn ssv(set: &ComponentSet) -> String {
-    let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
-    start(&mut w);
-    open(
-        &mut w,
-        "ssv:ParameterSet",
-        &[
-            ("xmlns:ssc", s(SSC)),
-            ("xmlns:ssv", s(SSV)),
-            ("version", s("1.0")),
-            ("name", s(set.file.trim_end_matches(".ssv"))),
-            ("description", s(&set.description)),
-        ],
-    );
-    open(&mut w, "ssv:Parameters", &[]);
-    for (name, value, unit) in &set.values {
-        open(&mut w, "ssv:Parameter", &[("name", s(name))]);
-        match unit {
-            Some(unit) => empty(
-                &mut w,
-                "ssv:Real",
-                &[("value", fmt_real(*value)), ("unit", s(unit))],
-            ),
-            None => empty(
-                &mut w,
-                "ssv:Integer",
-                &[("value", (*value as i32).to_string())],
-            ),
-        }
-        close(&mut w, "ssv:Parameter");
-    }
-    close(&mut w, "ssv:Parameters");
-    let units: Vec<&str> = set.values.iter().filter_map(|(_, _, u)| *u).collect();
-    if !units.is_empty() {
-        // (an empty Units element is invalid)
-        write_units(&mut w, "ssv:Units", &units);
-    }
-    close(&mut w, "ssv:ParameterSet");
-    finish(w)
+    let values: Vec<(&str, Value, Option<&str>)> = set
+        .values
+        .iter()
+        .map(|&(name, value, unit)| match unit {
+            Some(_) => (name, Value::Real(value), unit),
+            None => (name, Value::Integer(value as i32), None),
+        })
+        .collect();
+    parameter_set(set.file.trim_end_matches(".ssv"), &set.description, &values)
 }
 
 /// The loop's SSD of a variant.

@@ -104,6 +104,35 @@ pub(crate) fn finish(w: W) -> String {
 
 /// One .ssv file.
 pub fn ssv(set: &ParameterSet) -> String {
+    let unit_of = |name: &str| {
+        VARIABLES
+            .iter()
+            .find(|x| x.name == name)
+            .and_then(|x| x.real())
+            .map(|r| r.unit)
+    };
+    let values: Vec<(&str, Value, Option<&str>)> = set
+        .values
+        .iter()
+        .map(|(name, value)| {
+            let unit = match value {
+                Value::Real(_) => Some(unit_of(name).expect("a real knee variable")),
+                Value::Integer(_) => None,
+            };
+            (*name, *value, unit)
+        })
+        .collect();
+    parameter_set(&set.name, &set.description, &values)
+}
+
+/// An .ssv document: the parameters (a Real with its unit, an Integer)
+/// and the units they use (no Units element when none: an empty one is
+/// invalid). Both system models' parameter sets are written by it.
+pub(crate) fn parameter_set(
+    name: &str,
+    description: &str,
+    values: &[(&str, Value, Option<&str>)],
+) -> String {
     let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
     start(&mut w);
     open(
@@ -113,45 +142,29 @@ pub fn ssv(set: &ParameterSet) -> String {
             ("xmlns:ssc", s(SSC)),
             ("xmlns:ssv", s(SSV)),
             ("version", s("1.0")),
-            ("name", set.name.clone()),
-            ("description", set.description.clone()),
+            ("name", s(name)),
+            ("description", s(description)),
         ],
     );
     open(&mut w, "ssv:Parameters", &[]);
-    for (name, value) in &set.values {
+    for (name, value, unit) in values {
         open(&mut w, "ssv:Parameter", &[("name", s(name))]);
-        match value {
-            Value::Real(v) => {
-                let unit = VARIABLES
-                    .iter()
-                    .find(|x| x.name == *name)
-                    .and_then(|x| x.real())
-                    .map(|r| r.unit)
-                    .expect("a real knee variable");
-                empty(
-                    &mut w,
-                    "ssv:Real",
-                    &[("value", fmt_real(*v)), ("unit", s(unit))],
-                );
-            }
-            Value::Integer(v) => empty(&mut w, "ssv:Integer", &[("value", v.to_string())]),
+        match (value, unit) {
+            (Value::Real(v), Some(unit)) => empty(
+                &mut w,
+                "ssv:Real",
+                &[("value", fmt_real(*v)), ("unit", s(unit))],
+            ),
+            (Value::Real(v), None) => empty(&mut w, "ssv:Real", &[("value", fmt_real(*v))]),
+            (Value::Integer(v), _) => empty(&mut w, "ssv:Integer", &[("value", v.to_string())]),
         }
         close(&mut w, "ssv:Parameter");
     }
     close(&mut w, "ssv:Parameters");
-    // The units the values use.
-    let units: Vec<&str> = set
-        .values
-        .iter()
-        .filter_map(|(name, _)| {
-            VARIABLES
-                .iter()
-                .find(|x| x.name == *name)?
-                .real()
-                .map(|r| r.unit)
-        })
-        .collect();
-    write_units(&mut w, "ssv:Units", &units);
+    let units: Vec<&str> = values.iter().filter_map(|(_, _, u)| *u).collect();
+    if !units.is_empty() {
+        write_units(&mut w, "ssv:Units", &units);
+    }
     close(&mut w, "ssv:ParameterSet");
     finish(w)
 }
