@@ -123,15 +123,15 @@ impl Plant {
         [x[1], self.acceleration(u, x, mode).0]
     }
 
-    /// The event indicators: free, the knee's distance to each stop (φ and
-    /// φmax − φ); locked, the stop's reaction with the sign that holds it
+    /// The event indicators: free, the knee's distance to each stop (φ − φmin
+    /// and φmax − φ); locked, the stop's reaction with the sign that holds it
     /// (−λ at the extension stop, λ at the flexion stop). An event where
     /// one goes from positive to zero or below.
     pub fn indicators(&self, u: &InputValues, x: &States, mode: KneeMode) -> [f64; 2] {
         let (phi, _) = leg(u, x).flexion();
         let to_flexion_stop = self.flexion_stop() - phi;
         // Without an extension stop its indicator never crosses.
-        let to_extension_stop = if self.knee.extension_stop { phi } else { 1.0 };
+        let to_extension_stop = self.knee.extension_stop.map_or(1.0, |stop| phi - stop);
         match mode {
             KneeMode::Free => [to_extension_stop, to_flexion_stop],
             KneeMode::AtExtensionStop => [-self.acceleration(u, x, mode).1, to_flexion_stop],
@@ -156,7 +156,7 @@ impl Plant {
             match *mode {
                 KneeMode::Free => {
                     let (phi, _) = leg(u, x).flexion();
-                    let stop = if self.knee.extension_stop && phi <= 0.0 {
+                    let stop = if self.knee.extension_stop.is_some_and(|stop| phi <= stop) {
                         KneeMode::AtExtensionStop
                     } else if phi >= self.flexion_stop() {
                         KneeMode::AtFlexionStop

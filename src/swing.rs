@@ -415,7 +415,7 @@ pub fn round_trip(params: &Params, record: &SwingRecord, beta2: f64) -> Result<S
         .collect::<Result<Vec<f64>, ModelError>>()?;
     let knee = KneeJoint {
         beta2,
-        extension_stop: false,
+        extension_stop: None,
         ..KneeJoint::default()
     };
     simulate(params, record, knee, Some(&torque))

@@ -181,7 +181,7 @@ fn without_friction_torque_or_force_the_double_pendulum_keeps_its_energy() {
     };
     let knee = KneeJoint {
         beta2: 0.0,
-        extension_stop: false,
+        extension_stop: None,
         ..KneeJoint::default()
     };
     let mut s = LegState {
@@ -222,7 +222,7 @@ fn with_the_thigh_fixed_the_shank_keeps_its_energy() {
     let p = Params::default();
     let knee = KneeJoint {
         beta2: 0.0,
-        extension_stop: false,
+        extension_stop: None,
         ..KneeJoint::default()
     };
     let theta1 = 0.3;

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TransfemoralLeg" guid="{83e61569-4142-5ab8-9e87-050d6d977e4c}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
+<fmiModelDescription fmiVersion="2.0" modelName="TransfemoralLeg" guid="{6edd34c6-c42f-5ab0-a04c-91531e58449b}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
   <ModelExchange modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" completedIntegratorStepNotNeeded="true"/>
   <CoSimulation modelIdentifier="TransfemoralLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -148,7 +148,7 @@
     <ScalarVariable name="rest_flexion" valueReference="29" description="The spring&apos;s rest flexion" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="0.0" max="3.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="flexion_stop" valueReference="30" description="Knee flexion of the flexion stop (the extension stop is at 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="flexion_stop" valueReference="30" description="Knee flexion of the flexion stop (the extension stop is at extension_stop)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="0.1" max="3.0" start="2.4"/>
     </ScalarVariable>
     <ScalarVariable name="restitution" valueReference="31" description="Restitution of an impact on a stop: 0 plastic (the knee locks), up to 1 elastic; a rebound slower than 1e-3 rad/s locks" causality="parameter" variability="fixed" initial="exact">
@@ -169,6 +169,9 @@
     <ScalarVariable name="omega2_start" valueReference="36" description="The shank&apos;s angular velocity at the start (the state omega2&apos;s initial value)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="-100.0" max="100.0" start="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="extension_stop" valueReference="37" description="Knee flexion of the extension stop: 0 at full extension; below 0 the knee may hyperextend that far (a recorded knee angle passes 0 by a degree or so), above 0 it stops short of extension" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-0.5" max="0.5" start="0.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -187,11 +190,11 @@
     <InitialUnknowns>
       <Unknown index="11" dependencies="36"/>
       <Unknown index="12" dependencies="37"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
       <Unknown index="14" dependencies="1 36"/>
       <Unknown index="15" dependencies="2 37"/>
       <Unknown index="16" dependencies="2 10 37"/>
-      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

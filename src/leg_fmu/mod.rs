@@ -115,7 +115,7 @@ impl Leg {
                 beta2: p[parameter::BETA2],
                 stiffness: p[parameter::STIFFNESS],
                 rest_flexion: p[parameter::REST_FLEXION],
-                extension_stop: true,
+                extension_stop: Some(p[parameter::EXTENSION_STOP]),
                 flexion_stop: Some(p[parameter::FLEXION_STOP]),
                 restitution: p[parameter::RESTITUTION],
             },
@@ -190,9 +190,15 @@ impl Model for Leg {
         let plant = self.checked_plant()?;
         let phi = self.held[input::THETA1] - self.states[0];
         let stop = plant.knee.flexion_stop.unwrap_or(f64::INFINITY);
-        if !(-1e-9..=stop + 1e-9).contains(&phi) {
+        let extension = plant.knee.extension_stop.unwrap_or(f64::NEG_INFINITY);
+        if extension >= stop {
             return Err(Failure::error(format!(
-                "theta2_start = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [0, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1",
+                "extension_stop = {extension} rad is not below flexion_stop = {stop} rad: the knee would have no range; still in initialization mode, set extension_stop below flexion_stop"
+            )));
+        }
+        if !(extension - 1e-9..=stop + 1e-9).contains(&phi) {
+            return Err(Failure::error(format!(
+                "theta2_start = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [extension_stop = {extension}, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1 - extension_stop",
                 self.states[0],
                 self.held[input::THETA1]
             )));

@@ -56,7 +56,8 @@ pub mod parameter {
     pub const MAX_SUBSTEP: usize = 15;
     pub const THETA2_START: usize = 16;
     pub const OMEGA2_START: usize = 17;
-    pub const COUNT: usize = 18;
+    pub const EXTENSION_STOP: usize = 18;
+    pub const COUNT: usize = 19;
 }
 
 /// Choice indices (`Storage::Choice`) and code lists.
@@ -206,7 +207,7 @@ pub const STATE_THETA2: usize = 0;
 pub const STATE_OMEGA2: usize = 1;
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 37;
+pub const VARIABLE_COUNT: usize = 38;
 
 /// Every variable; the value reference is the index.
 pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
@@ -307,7 +308,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     ),
     parameter(
         "flexion_stop",
-        "Knee flexion of the flexion stop (the extension stop is at 0)",
+        "Knee flexion of the flexion stop (the extension stop is at extension_stop)",
         "rad",
         (0.1, 3.0, 2.4),
         parameter::FLEXION_STOP,
@@ -341,6 +342,13 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         "rad/s",
         (-100.0, 100.0, 0.0),
         parameter::OMEGA2_START,
+    ),
+    parameter(
+        "extension_stop",
+        "Knee flexion of the extension stop: 0 at full extension; below 0 the knee may hyperextend that far (a recorded knee angle passes 0 by a degree or so), above 0 it stops short of extension",
+        "rad",
+        (-0.5, 0.5, 0.0),
+        parameter::EXTENSION_STOP,
     ),
 ];
 

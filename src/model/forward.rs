@@ -10,8 +10,8 @@
 //! The knee between them ([`KneeJoint`]): an actuator torque, the passive
 //! damper β2 (through the parameters' friction model, as in the inverse
 //! model), an optional spring, and the stops as hybrid elements. With knee
-//! flexion φ = θ1 − θ2, the extension stop is at φ = 0 and an optional
-//! flexion stop at φ = φmax. A knee that reaches a stop moving into it
+//! flexion φ = θ1 − θ2, the extension stop is at φ = φmin (0 by default,
+//! full extension) and an optional flexion stop at φ = φmax. A knee that reaches a stop moving into it
 //! takes an impact ([`Params::knee_impact`]): the relative velocity
 //! reverses times the restitution coefficient e; with e = 0 (plastic, the
 //! default) it stops, and the knee locks. A locked knee moves as one rigid
@@ -36,8 +36,10 @@ pub struct KneeJoint {
     /// knee is flexed past φ0.
     pub stiffness: f64,
     pub rest_flexion: f64,
-    /// The extension stop at φ = 0.
-    pub extension_stop: bool,
+    /// The extension stop's flexion φmin, rad (None: no extension stop).
+    /// 0 is full extension; below 0 the knee may hyperextend that far (a
+    /// marker-based knee angle passes 0 by a degree or so).
+    pub extension_stop: Option<f64>,
     /// A flexion stop at φ = φmax, rad.
     pub flexion_stop: Option<f64>,
     /// Restitution of an impact on a stop: 0 plastic (the knee locks), up
@@ -52,7 +54,7 @@ impl Default for KneeJoint {
             beta2: super::DEFAULT_BETA2,
             stiffness: 0.0,
             rest_flexion: 0.0,
-            extension_stop: true,
+            extension_stop: Some(0.0),
             flexion_stop: None,
             restitution: 0.0,
         }
@@ -115,7 +117,7 @@ pub struct ShankPartials {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KneeMode {
     Free,
-    /// Locked at the extension stop (φ = 0).
+    /// Locked at the extension stop (φ = φmin).
     AtExtensionStop,
     /// Locked at the flexion stop (φ = φmax).
     AtFlexionStop,
@@ -127,11 +129,11 @@ impl KneeJoint {
         drive.knee_torque + self.stiffness * (flexion - self.rest_flexion)
     }
 
-    /// The flexion of the stop of `mode` (None: free).
+    /// The flexion of the stop of `mode` (None: free or no such stop).
     pub fn stop_flexion(&self, mode: KneeMode) -> Option<f64> {
         match mode {
             KneeMode::Free => None,
-            KneeMode::AtExtensionStop => Some(0.0),
+            KneeMode::AtExtensionStop => self.extension_stop,
             KneeMode::AtFlexionStop => self.flexion_stop,
         }
     }

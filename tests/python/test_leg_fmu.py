@@ -280,3 +280,74 @@ def test_the_knee_impact_time_in_model_exchange_with_cvode(leg):
     assert len(events) >= 1 and abs(events[0] - impacts[0]) < 1e-8, (events, impacts)
     after = np.argmax(r["time"] == events[0]) + 1
     assert r["omega2"][after] == 0.0 and set(r["knee_mode"]) == {1}
+
+
+def whole_record_round_trip(leg, knee, w, tmp_path, refine, extension_stop):
+    """Winter's whole record through both FMUs: the record's θ1, θ2 and
+    hip accelerations as cubic splines (through every sample), the knee
+    FMU's torque (`knee evaluate`, β2 = 0.3) from the splines' values and
+    their own first and second derivatives at `refine` points per frame
+    interval, fed to the plant in Co-Simulation (the thigh with its
+    spline's jerk, the torque and the hip accelerations linear between the
+    points): the knee angle at the record's frames, and the knee modes."""
+    from scipy.interpolate import CubicSpline
+    from conftest import read_csv, run
+    t = w["time"]
+    spline = {c: CubicSpline(t, w[c]) for c in ["theta1", "theta2", "hip_ax", "hip_ay"]}
+    fine = np.linspace(t[0], t[-1], (len(t) - 1) * refine + 1)
+    cols = {"time": fine}
+    for segment in ["1", "2"]:
+        s = spline["theta" + segment]
+        cols["theta" + segment], cols["omega" + segment], cols["alpha" + segment] = s(fine), s(fine, 1), s(fine, 2)
+    cols["hip_ax"], cols["hip_ay"] = spline["hip_ax"](fine), spline["hip_ay"](fine)
+    kinematics = tmp_path / f"spline{refine}.csv"
+    names = ["time", "theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2", "hip_ax", "hip_ay"]
+    kinematics.write_text(",".join(names) + "\n" + "".join(
+        ",".join(repr(float(cols[c][i])) for c in names) + "\n" for i in range(len(fine))))
+    evaluated = tmp_path / f"evaluated{refine}.csv"
+    run(knee, "evaluate", kinematics, "--beta2", "0.3", "-o", evaluated)
+    tau = read_csv(evaluated)["tau2"]
+    jerk = spline["theta1"](fine, 3)
+    f = Opened(leg)
+    try:
+        f.init(start=fine[0], parameters=dict(theta1=cols["theta1"][0], theta2_start=cols["theta2"][0],
+                                              omega2_start=cols["omega2"][0], beta2=0.3,
+                                              extension_stop=extension_stop))
+        got, modes = [cols["theta1"][0] - cols["theta2"][0]], set()
+        driven = ["alpha1", "hip_ax", "hip_ay", "knee_torque"]
+        for k in range(len(fine) - 1):
+            h = fine[k + 1] - fine[k]
+            f.set(theta1=cols["theta1"][k], omega1=cols["omega1"][k], alpha1=cols["alpha1"][k],
+                  hip_ax=cols["hip_ax"][k], hip_ay=cols["hip_ay"][k], knee_torque=tau[k])
+            slopes = [jerk[k]] + [(v[k + 1] - v[k]) / h for v in (cols["hip_ax"], cols["hip_ay"], tau)]
+            f.fmu.setRealInputDerivatives([f.vr[c] for c in driven], [1] * 4, [float(v) for v in slopes])
+            f.fmu.doStep(fine[k], h)
+            got.append(f.get("knee_angle")[0])
+            modes.add(f.fmu.getInteger([f.vr["knee_mode"]])[0])
+    finally:
+        f.close()
+    return np.array(got)[::refine], modes
+
+
+def test_the_whole_record_round_trip_returns_winters_knee_angle(leg, knee, winter_kinematics, tmp_path):
+    """The whole record (stance and swing, 106 frames): the knee angle comes
+    back within 0.1° (measured 0.059°, RMSE 0.031°, at the record's own
+    step; the issue asks 1.5°) with the extension stop at −0.1 rad, below
+    the record's −0.96° of hyperextension; the error is the torque's linear
+    interpolation between the points, so it falls with their spacing
+    squared (measured 0.0037° at four points per frame). With the stop at
+    full extension (the default) the knee stops where the record
+    hyperextends (the stop holds it at 0) and the round trip cannot
+    return it."""
+    _, w = winter_kinematics
+    recorded = w["theta1"] - w["theta2"]
+    errors = {}
+    for refine in [1, 4]:
+        got, modes = whole_record_round_trip(leg, knee, w, tmp_path, refine, extension_stop=-0.1)
+        assert modes == {1}
+        errors[refine] = np.degrees(np.abs(got - recorded)).max()
+    assert errors[1] <= 0.1, errors
+    assert errors[4] <= errors[1] / 10, errors
+    stopped, _ = whole_record_round_trip(leg, knee, w, tmp_path, 1, extension_stop=0.0)
+    assert stopped.min() >= -1e-9
+    assert np.degrees(np.abs(stopped - recorded)).max() >= 0.9
