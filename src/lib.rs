@@ -33,6 +33,7 @@ pub mod c3d;
 pub mod controller_fmu;
 pub mod fmi;
 pub mod forceplate;
+pub mod free_leg_fmu;
 pub mod gait;
 pub mod knee_fmu;
 pub mod leg_fmu;

@@ -18,7 +18,7 @@
 
 use crate::gait::{GaitEvents, Kinematics};
 use crate::model::{KneeJoint, KneeMode, ModelError, Params};
-use crate::plant::{self, InputPath, InputValues, Plant, StepFailure, input};
+use crate::plant::{self, InputPath, InputValues, Path, Plant, StepFailure, input};
 use thiserror::Error;
 
 /// The integrator's substep (s): the FMU's default `max_substep`.

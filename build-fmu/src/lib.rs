@@ -12,6 +12,7 @@ use clap as _;
 pub mod cargo;
 pub mod controller;
 pub mod documentation;
+pub mod free_leg;
 pub mod header;
 pub mod importer;
 pub mod knee;
@@ -60,6 +61,10 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
         (
             PathBuf::from("modelDescription/TransfemoralLeg/modelDescription.xml"),
             leg::model_description(),
+        ),
+        (
+            PathBuf::from("modelDescription/TransfemoralFreeLeg/modelDescription.xml"),
+            free_leg::model_description(),
         ),
         (
             PathBuf::from("modelDescription/KneeController/modelDescription.xml"),

@@ -7,13 +7,15 @@ use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::package::{Entry, extract, write_fmu};
 use build_fmu::toolchain::{
-    self, CONTROLLER_FMU, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform, ReadyLinker,
+    self, CONTROLLER_FMU, FREE_LEG_FMU, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform,
+    ReadyLinker,
 };
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
 use transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER as CONTROLLER;
+use transfemoral_knee::free_leg_fmu::variables::MODEL_IDENTIFIER as FREE_LEG;
 use transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER as LEG;
 use transfemoral_knee::model::{Inputs, Params};
 use transfemoral_knee::playback::variables::{MODEL_IDENTIFIER as PLAYBACK, RECORD_FILE};
@@ -111,6 +113,7 @@ fn build(args: Args) -> Result<()> {
         },
     ];
     let mut leg_entries = vec![description("TransfemoralLeg/")?];
+    let mut free_leg_entries = vec![description("TransfemoralFreeLeg/")?];
     let mut controller_entries = vec![description("KneeController/")?];
     let built = build_binaries(
         &root,
@@ -119,6 +122,7 @@ fn build(args: Args) -> Result<()> {
             (&mut knee_entries, &KNEE_FMU),
             (&mut playback_entries, &PLAYBACK_FMU),
             (&mut leg_entries, &LEG_FMU),
+            (&mut free_leg_entries, &FREE_LEG_FMU),
             (&mut controller_entries, &CONTROLLER_FMU),
         ],
     )?;
@@ -162,6 +166,11 @@ fn build(args: Args) -> Result<()> {
         "FMI 2.0 ME + CS, 2 continuous states, 2 event indicators",
     )?;
     package_loop_ssp(&root, &playback, &leg, &controller)?;
+    unit(
+        FREE_LEG,
+        &free_leg_entries,
+        "FMI 2.0 ME + CS, both segments free: 4 continuous states, 2 event indicators",
+    )?;
     println!("GUID      {}", variables::guid());
     if !args.no_demo && built.contains(&"linux64") {
         demo(&fmu)?;

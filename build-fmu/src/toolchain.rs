@@ -74,6 +74,13 @@ pub const LEG_FMU: FmuCrate = FmuCrate {
     model_identifier: transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER,
 };
 
+/// TransfemoralFreeLeg.fmu's library.
+pub const FREE_LEG_FMU: FmuCrate = FmuCrate {
+    package: "transfemoral-free-leg-fmu",
+    lib: "transfemoral_free_leg_fmu",
+    model_identifier: transfemoral_knee::free_leg_fmu::variables::MODEL_IDENTIFIER,
+};
+
 /// KneeController.fmu's library.
 pub const CONTROLLER_FMU: FmuCrate = FmuCrate {
     package: "knee-controller-fmu",

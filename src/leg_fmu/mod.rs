@@ -26,7 +26,7 @@ use crate::knee_fmu::variables::{
     friction_model_from_item, grf_point_from_item, params_from_values,
 };
 use crate::model::{KneeJoint, KneeMode};
-use crate::plant::{self, InputPath, InputValues, Plant, States, StepFailure};
+use crate::plant::{self, Hybrid, InputPath, InputValues, Path, Plant, States, StepFailure};
 use variables::{TABLE, input, output, parameter};
 
 /// An instance: the inputs as set, the inputs in use now (after a
@@ -61,7 +61,8 @@ const CAPABILITIES: Capabilities = Capabilities {
     completed_integrator_step_not_needed: true,
 };
 
-fn mode_code(mode: KneeMode) -> i32 {
+/// knee_mode's code of a mode.
+pub(crate) fn mode_code(mode: KneeMode) -> i32 {
     match mode {
         KneeMode::Free => 1,
         KneeMode::AtExtensionStop => 2,
@@ -69,13 +70,76 @@ fn mode_code(mode: KneeMode) -> i32 {
     }
 }
 
-fn mode_of(code: i32) -> Option<KneeMode> {
+/// The mode of a knee_mode code.
+pub(crate) fn mode_of(code: i32) -> Option<KneeMode> {
     match code {
         1 => Some(KneeMode::Free),
         2 => Some(KneeMode::AtExtensionStop),
         3 => Some(KneeMode::AtFlexionStop),
         _ => None,
     }
+}
+
+/// The segment parameters of the first [`parameter::SEGMENTS`] values
+/// and the codes of friction_model and grf_point (the layer has checked
+/// them).
+pub(crate) fn segments(p: &[f64], choices: [i32; 2]) -> crate::model::Params {
+    params_from_values(
+        p[..parameter::SEGMENTS]
+            .try_into()
+            .expect("the segments first"),
+        friction_model_from_item(choices[0]).unwrap_or_default(),
+        grf_point_from_item(choices[1]).unwrap_or_default(),
+    )
+}
+
+/// The knee joint of the parameters at TransfemoralLeg's indices (shared by
+/// TransfemoralFreeLeg) and the extension stop's flexion.
+pub(crate) fn knee_joint(p: &[f64], extension_stop: f64) -> KneeJoint {
+    KneeJoint {
+        beta2: p[parameter::BETA2],
+        stiffness: p[parameter::STIFFNESS],
+        rest_flexion: p[parameter::REST_FLEXION],
+        extension_stop: Some(extension_stop),
+        flexion_stop: Some(p[parameter::FLEXION_STOP]),
+        restitution: p[parameter::RESTITUTION],
+    }
+}
+
+/// The refusal of a Co-Simulation step from `time` by `h` (Discard: the
+/// state is as before the step).
+pub(crate) fn step_refusal(failure: StepFailure, time: f64, h: f64, max_substep: f64) -> Failure {
+    Failure::discard(match failure {
+        StepFailure::NotFinite { time: at } => format!(
+            "the step from t = {time} s by {h} s was not taken: the leg's state is not finite at t = {at} s (the inputs drive it beyond the model); the state is as before the step, retry with a shorter step or other inputs"
+        ),
+        StepFailure::TooLong { substeps } => format!(
+            "the step from t = {time} s by {h} s was not taken: it needs {substeps:e} substeps of max_substep = {max_substep} s, more than {:e}; the state is as before the step, take shorter steps or raise max_substep",
+            plant::MAX_SUBSTEPS_PER_STEP
+        ),
+        StepFailure::Chatter { time: at } => format!(
+            "the step from t = {time} s by {h} s was not taken: the knee took more than {} events on its stops by t = {at} s; the state is as before the step, set restitution to 0 or retry with a shorter step",
+            plant::MAX_EVENTS_PER_STEP
+        ),
+    })
+}
+
+/// Refuses stops that leave the knee no range, or a start beyond them
+/// (`phi`: the initial flexion; the angles named for the message).
+pub(crate) fn check_start(knee: &KneeJoint, phi: f64, start: &str) -> CallResult<()> {
+    let stop = knee.flexion_stop.unwrap_or(f64::INFINITY);
+    let extension = knee.extension_stop.unwrap_or(f64::NEG_INFINITY);
+    if extension >= stop {
+        return Err(Failure::error(format!(
+            "extension_stop = {extension} rad is not below flexion_stop = {stop} rad: the knee would have no range; still in initialization mode, set extension_stop below flexion_stop"
+        )));
+    }
+    if !(extension - 1e-9..=stop + 1e-9).contains(&phi) {
+        return Err(Failure::error(format!(
+            "{start} puts the knee at flexion {phi} rad, beyond its stops [extension_stop = {extension}, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1 - extension_stop"
+        )));
+    }
+    Ok(())
 }
 
 impl Default for Leg {
@@ -102,23 +166,9 @@ impl Leg {
     /// The plant of the parameters as set.
     pub fn plant(&self) -> Plant {
         let p = &self.parameters;
-        let params = params_from_values(
-            p[..parameter::SEGMENTS]
-                .try_into()
-                .expect("the segments first"),
-            friction_model_from_item(self.choices[0]).unwrap_or_default(),
-            grf_point_from_item(self.choices[1]).unwrap_or_default(),
-        );
         Plant {
-            params,
-            knee: KneeJoint {
-                beta2: p[parameter::BETA2],
-                stiffness: p[parameter::STIFFNESS],
-                rest_flexion: p[parameter::REST_FLEXION],
-                extension_stop: Some(p[parameter::EXTENSION_STOP]),
-                flexion_stop: Some(p[parameter::FLEXION_STOP]),
-                restitution: p[parameter::RESTITUTION],
-            },
+            params: segments(p, self.choices),
+            knee: knee_joint(p, p[parameter::EXTENSION_STOP]),
         }
     }
 
@@ -189,20 +239,12 @@ impl Model for Leg {
     fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
         let plant = self.checked_plant()?;
         let phi = self.held[input::THETA1] - self.states[0];
-        let stop = plant.knee.flexion_stop.unwrap_or(f64::INFINITY);
-        let extension = plant.knee.extension_stop.unwrap_or(f64::NEG_INFINITY);
-        if extension >= stop {
-            return Err(Failure::error(format!(
-                "extension_stop = {extension} rad is not below flexion_stop = {stop} rad: the knee would have no range; still in initialization mode, set extension_stop below flexion_stop"
-            )));
-        }
-        if !(extension - 1e-9..=stop + 1e-9).contains(&phi) {
-            return Err(Failure::error(format!(
-                "theta2_start = {} rad with theta1 = {} rad puts the knee at flexion {phi} rad, beyond its stops [extension_stop = {extension}, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1 - extension_stop",
-                self.states[0],
-                self.held[input::THETA1]
-            )));
-        }
+        let start = format!(
+            "theta2_start = {} rad with theta1 = {} rad",
+            self.states[0],
+            self.held[input::THETA1]
+        );
+        check_start(&plant.knee, phi, &start)?;
         self.settle();
         Ok(())
     }
@@ -304,33 +346,15 @@ impl Model for Leg {
             derivatives: self.input_derivatives,
         };
         let max_substep = self.parameters[parameter::MAX_SUBSTEP];
-        let (states, mode, events) =
-            plant::step(
-                &plant,
-                &path,
-                self.states,
-                self.mode,
-                (h, max_substep, ctx.time),
-                &mut |_, _, _| {},
-            )
-                .map_err(|failure| {
-                    Failure::discard(match failure {
-                        StepFailure::NotFinite { time } => format!(
-                            "the step from t = {} s by {h} s was not taken: the shank's state is not finite at t = {time} s (the inputs drive it beyond the model); the state is as before the step, retry with a shorter step or other inputs",
-                            ctx.time
-                        ),
-                        StepFailure::TooLong { substeps } => format!(
-                            "the step from t = {} s by {h} s was not taken: it needs {substeps:e} substeps of max_substep = {max_substep} s, more than {:e}; the state is as before the step, take shorter steps or raise max_substep",
-                            ctx.time,
-                            plant::MAX_SUBSTEPS_PER_STEP
-                        ),
-                        StepFailure::Chatter { time } => format!(
-                            "the step from t = {} s by {h} s was not taken: the knee took more than {} events on its stops by t = {time} s; the state is as before the step, set restitution to 0 or retry with a shorter step",
-                            ctx.time,
-                            plant::MAX_EVENTS_PER_STEP
-                        ),
-                    })
-                })?;
+        let (states, mode, events) = plant::step(
+            &plant,
+            &path,
+            self.states,
+            self.mode,
+            (h, max_substep, ctx.time),
+            &mut |_, _, _| {},
+        )
+        .map_err(|failure| step_refusal(failure, ctx.time, h, max_substep))?;
         self.states = states;
         self.mode = mode;
         self.events += events as u64;

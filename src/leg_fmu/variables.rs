@@ -87,7 +87,7 @@ pub static CHOICES: [ChoiceType; 3] = [
 ];
 
 /// Whether two names are equal (a `const` string comparison).
-const fn same(a: &str, b: &str) -> bool {
+pub(crate) const fn same(a: &str, b: &str) -> bool {
     let (a, b) = (a.as_bytes(), b.as_bytes());
     if a.len() != b.len() {
         return false;
@@ -103,7 +103,7 @@ const fn same(a: &str, b: &str) -> bool {
 }
 
 /// The knee FMU's row of a name.
-const fn knee_row(name: &str) -> Variable {
+pub(crate) const fn knee_row(name: &str) -> Variable {
     let mut row = 0;
     while row < knee::ROWS.len() {
         if same(knee::ROWS[row].name, name) {
@@ -115,7 +115,7 @@ const fn knee_row(name: &str) -> Variable {
 }
 
 /// A knee input's row as this FMU's input `index`.
-const fn knee_input(name: &'static str, index: usize) -> Variable {
+pub(crate) const fn knee_input(name: &'static str, index: usize) -> Variable {
     Variable {
         storage: Storage::Input(index),
         ..knee_row(name)
@@ -123,14 +123,14 @@ const fn knee_input(name: &'static str, index: usize) -> Variable {
 }
 
 /// A knee parameter's row as this FMU's parameter `index`.
-const fn knee_parameter(name: &'static str, index: usize) -> Variable {
+pub(crate) const fn knee_parameter(name: &'static str, index: usize) -> Variable {
     Variable {
         storage: Storage::Parameter(index),
         ..knee_row(name)
     }
 }
 
-const fn attributes(
+pub(crate) const fn attributes(
     unit: &'static str,
     display_unit: Option<&'static str>,
     min: Option<f64>,
@@ -148,7 +148,7 @@ const fn attributes(
     })
 }
 
-const fn output(
+pub(crate) const fn output(
     name: &'static str,
     description: &'static str,
     kind: Kind,
@@ -164,7 +164,7 @@ const fn output(
     }
 }
 
-const fn parameter(
+pub(crate) const fn parameter(
     name: &'static str,
     description: &'static str,
     unit: &'static str,
@@ -184,7 +184,7 @@ const fn parameter(
 /// A knee parameter with codes as this FMU's choice `index`: its codes are
 /// this table's `CHOICES[index]` (the knee's own index into its table
 /// would name another code list here).
-const fn choice(name: &'static str, index: usize) -> Variable {
+pub(crate) const fn choice(name: &'static str, index: usize) -> Variable {
     let row = knee_row(name);
     let Kind::Choice { start, .. } = row.kind else {
         panic!("a choice of the knee FMU")
@@ -210,7 +210,11 @@ pub const STATE_OMEGA2: usize = 1;
 pub const VARIABLE_COUNT: usize = 38;
 
 /// Every variable; the value reference is the index.
-pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
+pub static VARIABLES: [Variable; VARIABLE_COUNT] = ROWS;
+
+/// The rows as a constant (TransfemoralFreeLeg's table takes its knee
+/// joint's rows from here).
+pub(crate) const ROWS: [Variable; VARIABLE_COUNT] = [
     knee_input("theta1", input::THETA1),
     knee_input("omega1", input::OMEGA1),
     knee_input("alpha1", input::ALPHA1),

@@ -29,6 +29,8 @@ def read_csv(path):
 
 
 FMU = ROOT / "target" / "fmu" / "TransfemoralKnee.fmu"
+# Every FMU build-fmu packages beside TransfemoralKnee.fmu, by model identifier.
+MODELS = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "TransfemoralFreeLeg", "KneeController"]
 
 
 @pytest.fixture(scope="session")

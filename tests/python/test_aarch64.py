@@ -10,7 +10,7 @@ import zipfile
 
 import pytest
 
-from conftest import ROOT
+from conftest import MODELS, ROOT
 from test_c_importer import FMI_HEADERS, assert_matches_linux64
 from test_fmu_package import FMI2_FUNCTIONS
 
@@ -25,7 +25,7 @@ def fmu_dir(fmu, tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("model", ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"])
+@pytest.mark.parametrize("model", MODELS)
 def test_library_exports_and_dependencies(fmu, model, tmp_path):
     with zipfile.ZipFile(fmu.parent / f"{model}.fmu") as z:
         lib = z.extract(f"binaries/aarch64-linux/{model}.so", tmp_path)

@@ -8,7 +8,7 @@ import zipfile
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT
+from conftest import MODELS, ROOT
 
 # The FMI 2.0 functions (common, Model Exchange, Co-Simulation), from the standard.
 FMI2_FUNCTIONS = sorted("""
@@ -75,7 +75,7 @@ def glibc_versions(library):
 
 def test_the_linux_binaries_load_on_glibc_2_17(fmu, playback, tmp_path):
     checked = []
-    for unit in [fmu, playback, fmu.parent / "TransfemoralLeg.fmu", fmu.parent / "KneeController.fmu"]:
+    for unit in [fmu.parent / f"{model}.fmu" for model in MODELS]:
         with zipfile.ZipFile(unit) as z:
             for name in z.namelist():
                 if name.startswith("binaries/") and name.endswith(".so"):
@@ -86,8 +86,7 @@ def test_the_linux_binaries_load_on_glibc_2_17(fmu, playback, tmp_path):
                     assert versions, f"{name}: no glibc symbol versions read"
                     assert max(versions) <= OLDEST_GLIBC, f"{unit.name} {name} needs GLIBC_{max(versions)}"
                     checked.append(f"{unit.stem}/{name}")
-    models = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"]
-    assert sorted(checked) == sorted(f"{unit}/binaries/{folder}/{unit}.so" for unit in models
+    assert sorted(checked) == sorted(f"{unit}/binaries/{folder}/{unit}.so" for unit in MODELS
                                      for folder in ["linux64", "aarch64-linux"])
 
 
@@ -149,8 +148,7 @@ def test_two_builds_are_byte_identical(fmu, tmp_path):
         out.parent.mkdir()
         subprocess.run(["cargo", "run", "--release", "--quiet", "-p", "build-fmu", "--", "--no-demo", "-o", str(out)],
                        cwd=ROOT, check=True, capture_output=True)
-        files = ["TransfemoralKnee.fmu", "GaitPlayback.fmu", "TransfemoralLeg.fmu", "KneeController.fmu",
-                 "TransfemoralKnee.ssp", "TransfemoralLegLoop.ssp"]
+        files = [f"{model}.fmu" for model in MODELS] + ["TransfemoralKnee.ssp", "TransfemoralLegLoop.ssp"]
         builds.append({f: digest(out.parent / f) for f in files})
     assert builds[0] == builds[1]
     assert builds[0]["TransfemoralKnee.fmu"] == digest(fmu)

@@ -90,14 +90,16 @@ def test_knee_plant_names_a_missing_column_and_a_bad_value(knee, tmp_path):
     assert r.returncode == 1 and "row 2, column omega1" in r.stderr and "not a finite number" in r.stderr
 
 
-def test_the_leg_fmus_derivatives_match_pinocchio(fmu, tmp_path):
-    """TransfemoralLeg.fmu's fmi2GetDerivatives (Model Exchange, the thigh
-    prescribed, the knee free) on 2000 random states with hip
-    accelerations, the damper, a spring, the force at the foot point and
-    the knee torque, against Pinocchio's CRBA and RNEA."""
+@pytest.mark.parametrize("unit, thigh", [("TransfemoralLeg", "prescribed"), ("TransfemoralFreeLeg", "free")])
+def test_the_leg_fmus_derivatives_match_pinocchio(fmu, unit, thigh):
+    """fmi2GetDerivatives (Model Exchange, the knee free) of TransfemoralLeg
+    (the thigh prescribed) and TransfemoralFreeLeg (both segments free,
+    the hip torque in) on 2000 random states with hip accelerations, the
+    damper, a spring, the force at the foot point and the torques, against
+    Pinocchio's CRBA and RNEA."""
     from ctypes import POINTER, c_double
     from fmu_helpers import Opened
-    rng = np.random.default_rng(9)
+    rng = np.random.default_rng(9 if thigh == "prescribed" else 10)
     L1, L2 = rng.uniform(0.25, 0.5), rng.uniform(0.3, 0.55)
     p = {
         "m1": rng.uniform(4, 12), "r1": rng.uniform(0.3, 0.6) * L1, "I1": rng.uniform(0.03, 0.2), "L1": L1,
@@ -105,23 +107,29 @@ def test_the_leg_fmus_derivatives_match_pinocchio(fmu, tmp_path):
         "g": 9.81, "beta1": rng.uniform(0, 1),
     }
     beta2, stiffness, rest = 0.7, 35.0, 0.15
-    leg = Opened(fmu.parent / "TransfemoralLeg.fmu", kind="ModelExchange")
+    prescribed = thigh == "prescribed"
+    leg = Opened(fmu.parent / f"{unit}.fmu", kind="ModelExchange")
+    start = {"theta1": 0.5} if prescribed else {"theta1_start": 0.5}
+    inputs = ["hip_ax", "hip_ay", "F1", "F2", "knee_torque"]
+    inputs += ["theta1", "omega1", "alpha1"] if prescribed else ["hip_torque"]
+    n = 2 if prescribed else 4
     try:
-        leg.init(parameters=dict(p, beta2=beta2, stiffness=stiffness, rest_flexion=rest, theta1=0.5))
+        leg.init(parameters=dict(p, beta2=beta2, stiffness=stiffness, rest_flexion=rest, **start))
         leg.fmu.enterContinuousTimeMode()
         worst = 0.0
         for _ in range(STATES):
             s = {"theta1": rng.uniform(-1.5, 1.5), "theta2": rng.uniform(-1.5, 1.5), "omega1": rng.uniform(-8, 8),
                  "omega2": rng.uniform(-8, 8), "alpha1": rng.uniform(-60, 60), "hip_ax": rng.uniform(-5, 5),
                  "hip_ay": rng.uniform(-5, 5), "F1": rng.uniform(-300, 300), "F2": rng.uniform(0, 900),
-                 "knee_torque": rng.uniform(-60, 60), "hip_torque": 0.0}
-            leg.set(**{k: s[k] for k in ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay", "F1", "F2",
-                                         "knee_torque"]})
-            x, derivatives = np.array([s["theta2"], s["omega2"]]), np.zeros(2)
-            leg.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), 2)
-            leg.fmu.getDerivatives(derivatives.ctypes.data_as(POINTER(c_double)), 2)
-            _, alpha2 = accelerations(p, s, "prescribed", beta2, stiffness, rest)
-            worst = max(worst, abs(derivatives[0] - s["omega2"]), abs(derivatives[1] - alpha2))
+                 "knee_torque": rng.uniform(-60, 60), "hip_torque": rng.uniform(-120, 120)}
+            leg.set(**{k: s[k] for k in inputs})
+            names = ["theta2", "omega2"] if prescribed else ["theta1", "theta2", "omega1", "omega2"]
+            x, derivatives = np.array([s[k] for k in names]), np.zeros(n)
+            leg.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), n)
+            leg.fmu.getDerivatives(derivatives.ctypes.data_as(POINTER(c_double)), n)
+            alpha1, alpha2 = accelerations(p, s, thigh, beta2, stiffness, rest)
+            expected = [s["omega2"], alpha2] if prescribed else [s["omega1"], s["omega2"], alpha1, alpha2]
+            worst = max(worst, np.abs(derivatives - expected).max())
         assert worst <= 1e-9, f"largest difference {worst:.3e} rad/s²"
     finally:
         leg.close()

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, run
+from conftest import MODELS, ROOT, run
 from test_c_importer import FMI_HEADERS, assert_matches_linux64
 from test_fmu_package import FMI2_FUNCTIONS
 
@@ -40,7 +40,6 @@ def pe_dump(dll):
                           text=True).stdout
 
 
-MODELS = ["TransfemoralKnee", "GaitPlayback", "TransfemoralLeg", "KneeController"]
 
 
 def dll(fmu, model, tmp_path):

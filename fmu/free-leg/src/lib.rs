@@ -1,0 +1,14 @@
+//! TransfemoralFreeLeg.fmu's shared library: the FMI 2.0 C functions
+//! (`fmu/exports/`, shared by every FMU crate) for the leg as a plant with
+//! both segments free.
+
+// Not in test builds, which see the dev-dependencies too.
+#![cfg_attr(not(test), warn(unused_crate_dependencies))]
+
+/// The model this library exports.
+pub type ExportedModel = transfemoral_knee::free_leg_fmu::FreeLegInstance;
+
+#[path = "../../exports/mod.rs"]
+mod exports;
+
+pub use exports::*;
