@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Builds the Python package's wheel: target/wheels/transfemoral_knee-*.whl,
-# abi3 (CPython 3.9 and later), manylinux2014 (glibc 2.17), linked by zig
-# like the FMUs' Linux binaries. maturin and ziglang, pinned, come into the
-# project's .venv (tests/python/requirements.txt, build-fmu/zig-requirements.txt).
+# Builds the Python package's wheels into target/wheels/: abi3 (CPython 3.9
+# and later), for this machine (manylinux2014 x86_64), or with
+# --all-platforms also manylinux2014 aarch64 and win_amd64, like the FMUs'
+# binaries. The Linux wheels are linked by zig against glibc 2.17; the
+# Windows one by mingw-w64 (x86_64-w64-mingw32-gcc: `cargo run --release
+# -p build-fmu` installs it, as root, for the FMUs' DLLs), against
+# python3.dll's import library that pyo3 generates. maturin and ziglang,
+# pinned, come into the project's .venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=.venv
@@ -11,5 +15,18 @@ pins() { grep -E "^($1)==" "$2"; }
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
   $(pins maturin tests/python/requirements.txt) $(pins ziglang build-fmu/zig-requirements.txt)
 # maturin runs zig as `python -m ziglang` with the python it finds first.
-PATH="$PWD/$venv/bin:$PATH" "$venv/bin/python" -m maturin build --quiet --release \
-  -m python/Cargo.toml --zig --compatibility manylinux2014 -o target/wheels "$@"
+export PATH="$PWD/$venv/bin:$PATH"
+build() {
+  "$venv/bin/python" -m maturin build --quiet --release -m python/Cargo.toml -o target/wheels "$@"
+}
+build --zig --compatibility manylinux2014
+if [ "${1:-}" = "--all-platforms" ]; then
+  build --zig --compatibility manylinux2014 --target aarch64-unknown-linux-gnu
+  if ! command -v x86_64-w64-mingw32-gcc >/dev/null; then
+    echo "no x86_64-w64-mingw32-gcc: run cargo run --release -p build-fmu (it installs mingw-w64) or apt-get install gcc-mingw-w64-x86-64" >&2
+    exit 1
+  fi
+  # zig's Windows link names the module's init by its dotted path; mingw's
+  # names it as CPython looks for it (PyInit__native).
+  CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc build --target x86_64-pc-windows-gnu
+fi

@@ -316,12 +316,6 @@ impl Params {
     }
 }
 
-/// Where an input comes from: a column, or one value for every row.
-enum Source<'a> {
-    Column(&'a [f64]),
-    Value(f64),
-}
-
 /// The inputs of `knee evaluate` in `Inputs::NAMES` order; those without
 /// a default are required.
 fn default_of(name: &str) -> Option<f64> {
@@ -389,31 +383,32 @@ fn evaluate_columns<'py>(
                 .and_then(|a| a.as_slice().is_err().then(|| a.as_array().to_vec()))
         })
         .collect();
-    let sources: Vec<Source<'_>> = (0..Inputs::COUNT)
-        .map(|k| match (&arrays[k], &owned[k]) {
-            (_, Some(v)) => Source::Column(v.as_slice()),
-            (Some(a), None) => Source::Column(a.as_slice().expect("contiguous")),
-            (None, _) => Source::Value(values[k]),
+    // One row: the values given once, then each column's value over them.
+    let columns: Vec<(usize, &[f64])> = (0..Inputs::COUNT)
+        .filter_map(|k| match (&arrays[k], &owned[k]) {
+            (_, Some(v)) => Some((k, v.as_slice())),
+            (Some(a), None) => Some((k, a.as_slice().expect("contiguous"))),
+            (None, _) => None,
         })
         .collect();
     let coefficients = p.coefficients();
     let result = py.detach(|| {
-        let mut out: Vec<Vec<f64>> = (0..Outputs::COUNT)
-            .map(|_| Vec::with_capacity(rows))
-            .collect();
+        let mut out: Vec<Vec<f64>> = (0..Outputs::COUNT).map(|_| vec![0.0; rows]).collect();
         for i in 0..rows {
-            let x = Inputs::from_array(std::array::from_fn(|k| match &sources[k] {
-                Source::Column(c) => c[i],
-                Source::Value(v) => *v,
-            }));
-            let o = coefficients.evaluate(&x).map_err(|e| (i, e))?;
+            let mut x = values;
+            for &(k, column) in &columns {
+                x[k] = column[i];
+            }
+            let o = coefficients
+                .evaluate(&Inputs::from_array(x))
+                .map_err(|e| (i, e))?;
             for (column, v) in out.iter_mut().zip(o.to_array()) {
-                column.push(v);
+                column[i] = v;
             }
         }
         Ok(out)
     });
-    let out = result.map_err(|(i, e): (usize, _)| KneeError::new_err(format!("row {i}: {}", e)))?;
+    let out = result.map_err(|(i, e): (usize, _)| KneeError::new_err(format!("row {i}: {e}")))?;
     let d = PyDict::new(py);
     for (name, column) in Outputs::NAMES.iter().zip(out) {
         d.set_item(name, column.into_pyarray(py))?;

@@ -19,12 +19,20 @@ REQUIREMENTS = ROOT / "tests" / "python" / "requirements.txt"
 
 
 @pytest.fixture(scope="session")
-def wheel():
+def wheels(fmu):
+    """The three wheels (fmu: the FMU build has installed mingw-w64)."""
     for old in (ROOT / "target" / "wheels").glob("transfemoral_knee-*.whl"):
         old.unlink()
-    subprocess.run([ROOT / "python" / "build-wheel.sh"], check=True, capture_output=True)
-    (path,) = (ROOT / "target" / "wheels").glob("transfemoral_knee-*.whl")
-    return path
+    subprocess.run([ROOT / "python" / "build-wheel.sh", "--all-platforms"], check=True, capture_output=True)
+    found = {p.name.split("-")[-1].removesuffix(".whl"): p for p in (ROOT / "target" / "wheels").glob("*.whl")}
+    assert sorted(found) == ["manylinux2014_aarch64.manylinux_2_17_aarch64", "manylinux2014_x86_64.manylinux_2_17_x86_64",
+                             "win_amd64"], sorted(found)
+    return found
+
+
+@pytest.fixture(scope="session")
+def wheel(wheels):
+    return wheels["manylinux2014_x86_64.manylinux_2_17_x86_64"]
 
 
 @pytest.fixture(scope="session")
@@ -37,6 +45,7 @@ def package(wheel, tmp_path_factory):
     sys.path.insert(0, str(d))
     import transfemoral_knee
     assert transfemoral_knee.__file__.startswith(str(d))
+    transfemoral_knee.installed_at = d
     return transfemoral_knee
 
 
@@ -61,6 +70,32 @@ def test_the_wheel_is_abi3_manylinux2014_and_exports_only_its_init(wheel, tmp_pa
                               text=True).stdout
     glibc = {tuple(map(int, v)) for v in re.findall(r"GLIBC_(\d+)\.(\d+)", versions)}
     assert glibc and max(glibc) <= (2, 17), max(glibc)
+
+
+def test_the_aarch64_and_windows_wheels_export_only_their_init(wheels, tmp_path):
+    """aarch64: an AArch64 ELF, glibc 2.17 at most. win_amd64: a PE whose
+    only export is PyInit__native and whose imports are python3.dll (the
+    stable ABI) and Windows' own DLLs (those the FMUs' DLLs may import)."""
+    from test_windows import SYSTEM_DLLS
+    arm, win = wheels["manylinux2014_aarch64.manylinux_2_17_aarch64"], wheels["win_amd64"]
+    assert arm.name.startswith("transfemoral_knee-0.1.0-cp39-abi3-") and win.name.startswith(
+        "transfemoral_knee-0.1.0-cp39-abi3-")
+    with zipfile.ZipFile(arm) as z:
+        so = z.extract("transfemoral_knee/_native.abi3.so", tmp_path / "arm")
+    assert "AArch64" in subprocess.run(["readelf", "-h", so], check=True, capture_output=True, text=True).stdout
+    nm = subprocess.run(["nm", "-D", "--defined-only", so], check=True, capture_output=True, text=True).stdout
+    assert [line.split()[-1] for line in nm.splitlines() if line.strip()] == ["PyInit__native"]
+    versions = subprocess.run(["readelf", "--version-info", "--wide", so], check=True, capture_output=True,
+                              text=True).stdout
+    assert max(tuple(map(int, v)) for v in re.findall(r"GLIBC_(\d+)\.(\d+)", versions)) <= (2, 17)
+    with zipfile.ZipFile(win) as z:
+        pyd = z.extract("transfemoral_knee/_native.pyd", tmp_path / "win")
+    dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", pyd], check=True, capture_output=True, text=True).stdout
+    imports = {line.split(":", 1)[1].strip().lower() for line in dump.splitlines() if "DLL Name:" in line}
+    assert "python3.dll" in imports and imports - {"python3.dll"} <= SYSTEM_DLLS, imports
+    table = dump[dump.index("[Ordinal/Name Pointer] Table"):].split("\n\n")[0].splitlines()[1:]
+    exported = [line.split("]")[-1].strip() for line in table]
+    assert exported == ["PyInit__native"], exported
 
 
 def test_the_package_tests_pass_in_a_fresh_venv_with_the_wheel_installed(wheel, knee, tmp_path):
@@ -142,3 +177,21 @@ def test_read_c3d_equals_knee_convert_knee_grf_and_ezc3d(package, knee, tmp_path
             assert np.array_equal(plate["force"], grf[:, 1 + 7 * k:4 + 7 * k])
             assert np.array_equal(plate["cop"], grf[:, 4 + 7 * k:7 + 7 * k], equal_nan=True)
             assert np.array_equal(plate["free_moment"], grf[:, 7 + 7 * k], equal_nan=True)
+
+
+def test_one_call_on_a_million_rows_keeps_up_with_the_rust_batch(package, fmu):
+    """benches/python_package.py: the package's evaluate on 1 M rows in one
+    call against the library's batch evaluation in Rust in the same run
+    (≥ 0.7 of its rate: the issue's bar; a ratio, not a time), and FMPy's
+    loop over the FMU (reported); the bench checks first that the package
+    and the FMU give the same torques bit for bit."""
+    import json
+    import os
+    r = subprocess.run([sys.executable, ROOT / "benches" / "python_package.py", "--fmu", fmu, "--fmpy-rows", "5000"],
+                       env=dict(os.environ, PYTHONPATH=str(package.installed_at)), check=True, capture_output=True,
+                       text=True)
+    report = json.loads(r.stdout)
+    print(report)
+    assert report["rows"] == 1_000_000
+    assert report["package_over_rust_batch"] >= 0.7, report
+    assert report["package_over_fmpy_loop"] > 1.0, report
