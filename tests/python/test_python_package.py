@@ -195,3 +195,58 @@ def test_one_call_on_a_million_rows_keeps_up_with_the_rust_batch(package, fmu):
     assert report["rows"] == 1_000_000
     assert report["package_over_rust_batch"] >= 0.7, report
     assert report["package_over_fmpy_loop"] > 1.0, report
+
+
+def test_the_dask_sweep_scales_on_two_local_workers_with_identical_results(package, knee, tmp_path):
+    """examples/python_sweep.py: 8 body masses × 8 β2 × 100 trials (6400
+    evaluations of about 1700 rows) in 8 tasks, serially and on a
+    LocalCluster of 2 worker processes: the same figures to the last bit,
+    and the issue's bar, ≥ 1.6 times the serial rate on 2 workers (best of
+    three runs: a ratio measured in the same run, not a time; measured
+    1.80-1.84 on an idle 2-core machine)."""
+    import json
+    import os
+    run(knee, "inputs", ROOT / "data" / "WinterTableA1.txt", "-o", tmp_path / "winter.csv")
+    env = dict(os.environ, PYTHONPATH=str(package.installed_at))
+    reports = []
+    for k in range(3):
+        r = subprocess.run([sys.executable, ROOT / "examples" / "python_sweep.py", tmp_path / "winter.csv",
+                            "--json", tmp_path / f"sweep{k}.json"], env=env, check=True, capture_output=True,
+                           text=True, cwd=tmp_path)
+        reports.append(json.loads(r.stdout.strip().splitlines()[-1]))
+        assert reports[-1]["identical"] and reports[-1]["evaluations"] == 6400
+        if reports[-1]["speed_up"] >= 1.6:
+            break
+    print(reports)
+    assert max(r["speed_up"] for r in reports) >= 1.6, reports
+    results = json.loads((tmp_path / "sweep0.json").read_text())["results"]
+    light, heavy = results[0], results[-1]  # 55 kg and 97 kg
+    assert light[0] == 55.0 and heavy[0] == 97.0
+    # A heavier subject's knee needs more torque at every β2.
+    assert all(h[2] > lt[2] for b in light[1] for lt, h in zip(light[1][b], heavy[1][b]))
+
+
+def test_the_worked_example_gives_the_documents_figures(package, knee, tmp_path):
+    """examples/python_stride_plot.py on subject01 (docs/python.md): the
+    table's RMSE against OpenSim's ID is this run's, and the lengths the
+    doc passes are knee analyze's (a deterministic path: committed joint
+    centres and ID)."""
+    import json
+    import os
+    trial = ROOT / "data" / "opensim-subject01"
+    out = tmp_path / "s01"
+    run(knee, "analyze", "--markers", trial / "derived" / "joint_centres.trc", "--grf", trial / "subject01_walk1_grf.mot",
+        "--external-loads", trial / "subject01_walk1_grf.xml", "--osim", trial / "subject01_simbody.osim",
+        "--no-axes", "-o", out)
+    p = json.loads((out / "summary.json").read_text())["parameters"]
+    doc = (ROOT / "docs" / "python.md").read_text()
+    assert f"--lengths {p['L1']!r} {p['L2']!r}" in doc
+    r = subprocess.run([sys.executable, ROOT / "examples" / "python_stride_plot.py", out / "inputs.csv",
+                        trial / "subject01_simbody.osim", trial / "derived" / "inverse_dynamics.sto",
+                        "--lengths", repr(p["L1"]), repr(p["L2"]), "-o", tmp_path / "figure.png"],
+                       env=dict(os.environ, PYTHONPATH=str(package.installed_at)), check=True, capture_output=True,
+                       text=True)
+    rmse = json.loads(r.stdout)["rmse"]
+    assert f"| subject01, right leg | {rmse['knee']:.2f} | {rmse['hip']:.2f} |" in doc, rmse
+    assert rmse["knee"] <= 3.0 and rmse["hip"] <= 3.0
+    assert (tmp_path / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
