@@ -32,6 +32,8 @@ __all__ = [
     "read_osim_segments",
     "read_storage",
     "read_trc",
+    "simulate_swing",
+    "Swing",
 ]
 
 #: The model's inputs, in the library's order (beta2, F1, F2, cop_dx and
@@ -244,3 +246,54 @@ def read_osim_segments(path, leg: str = "right") -> Dict[str, float]:
     I2 (kg·m²) and the model's body_mass (kg). `Params.from_osim` makes
     parameters of them."""
     return _native.read_osim_segments(str(path), leg)
+
+
+@dataclass
+class Swing:
+    """A passive swing (`simulate_swing`): `time` (s after toe-off) and
+    `flexion` (knee flexion, deg) on the integrator's grid; `figures` and
+    the record's `recorded`: peak_flexion_deg, peak_time_s,
+    flexion_at_heel_strike_deg, full_extension_time_s (None: not before
+    heel strike); rmse_deg and max_error_deg against the recorded knee
+    angle at its samples."""
+
+    time: np.ndarray
+    flexion: np.ndarray
+    figures: Dict[str, Optional[float]]
+    recorded: Dict[str, Optional[float]]
+    rmse_deg: float
+    max_error_deg: float
+
+
+def simulate_swing(kinematics: Any = None, toe_off: Optional[float] = None, heel_strike: Optional[float] = None,
+                   params: Optional[Params] = None, *, beta2: float = 1.5, stiffness: float = 0.0,
+                   rest_flexion: float = 0.0, torque: Optional[np.ndarray] = None) -> Swing:
+    """The passive swing of `knee swing` (docs/forward-dynamics.md): the
+    shank let go at toe-off with the record's angle and velocity, swung
+    under the recorded thigh to heel strike by the plant (the knee's damper
+    beta2 in N·m·s/rad, a spring of `stiffness` N·m/rad about
+    `rest_flexion` rad, the extension stop), integrated with the library's
+    RK4 and its events; `torque` (N·m, one value per swing sample) drives
+    the knee.
+
+    Without `kinematics`, Winter's record with its detected toe-off and heel
+    strike. Otherwise a table or mapping with the columns time, theta1,
+    theta2, omega1, omega2, alpha1, alpha2, hip_ax, hip_ay (such as
+    `knee inputs` or `knee analyze`'s inputs.csv) and the swing's
+    `toe_off` and `heel_strike` times, s. params: the segments and friction
+    model (default: the paper's with the knee-damper form, "relative", as
+    `knee swing`).
+    """
+    params = Params(friction_model="relative") if params is None else params
+    columns = None
+    if kinematics is not None:
+        kind = _kind(kinematics)
+        columns = {}
+        for name in ("time",) + INPUTS[:8]:
+            column = _column(kind, kinematics, name)
+            if column is not None:
+                columns[name] = np.ascontiguousarray(column)
+    if torque is not None:
+        torque = np.ascontiguousarray(torque, dtype=np.float64)
+    return Swing(**_native.simulate_swing(params, float(beta2), float(stiffness), float(rest_flexion), columns,
+                                          toe_off, heel_strike, torque))

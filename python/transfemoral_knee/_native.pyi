@@ -49,3 +49,13 @@ def names() -> Tuple[Tuple[str, ...], Tuple[str, ...]]: ...
 def batch_floor_seconds(
     params: Params, columns: Mapping[str, npt.NDArray[np.float64]], rows: int
 ) -> float: ...
+def simulate_swing(
+    params: Params,
+    beta2: float,
+    stiffness: float,
+    rest_flexion: float,
+    kinematics: Optional[Mapping[str, npt.NDArray[np.float64]]] = None,
+    toe_off: Optional[float] = None,
+    heel_strike: Optional[float] = None,
+    torque: Optional[npt.NDArray[np.float64]] = None,
+) -> Dict[str, Any]: ...
