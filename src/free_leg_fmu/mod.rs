@@ -20,8 +20,10 @@ use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
 use crate::fmi::saved_state::{FieldIo, Payload};
 use crate::fmi::status::{CallResult, Failure, Status};
 use crate::fmi::variables::{Storage, VariableTable};
-use crate::knee_fmu::variables::{friction_model_from_item, grf_point_from_item};
-use crate::leg_fmu::{check_start, knee_joint, mode_code, mode_of, segments, step_refusal};
+use crate::leg_fmu::{
+    LegPayloadOf, check_start, get_integers, knee_joint, mode_code, segments,
+    set_input_derivatives, set_integers, step_refusal,
+};
 use crate::model::KneeMode;
 use crate::plant::{self, FreeInputValues, FreeLeg, FreeStates, Hybrid, LinearPath, Path};
 use variables::{TABLE, input, output, parameter, state};
@@ -210,23 +212,12 @@ impl Model for FreeLegInstance {
     }
 
     fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        for (value, &r) in values.iter_mut().zip(vrs) {
-            *value = match TABLE.variables[r as usize].storage {
-                Storage::Choice(i) => self.choices[i],
-                _ => mode_code(self.mode),
-            };
-        }
+        get_integers(&TABLE, &self.choices, self.mode, vrs, values);
         Ok(Status::Ok)
     }
 
     fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
-        TABLE.check_codes(vrs, values)?;
-        for (&value, &r) in values.iter().zip(vrs) {
-            if let Storage::Choice(i) = TABLE.variables[r as usize].storage {
-                self.choices[i] = value;
-            }
-        }
-        Ok(Status::Ok)
+        set_integers(&TABLE, &mut self.choices, vrs, values)
     }
 
     /// First derivatives of any input: the inputs move linearly over the
@@ -238,18 +229,7 @@ impl Model for FreeLegInstance {
         _orders: &[i32],
         values: &[f64],
     ) -> CallResult {
-        if let Some((&r, &value)) = vrs.iter().zip(values).find(|(_, v)| !v.is_finite()) {
-            return Err(Failure::error(format!(
-                "the derivative of {} = {value:?} rejected: it must be finite; nothing was set",
-                TABLE.describe(r)
-            )));
-        }
-        for (&r, &value) in vrs.iter().zip(values) {
-            if let Storage::Input(i) = TABLE.variables[r as usize].storage {
-                self.input_derivatives[i] = value;
-            }
-        }
-        Ok(Status::Ok)
+        set_input_derivatives(&TABLE, &mut self.input_derivatives, vrs, values)
     }
 
     /// Integrates the step (fixed-step RK4, events located in it); a step
@@ -332,24 +312,7 @@ impl Model for FreeLegInstance {
     }
 
     fn restored(&self, p: &FreeLegPayload, _: &Context) -> Result<Self, String> {
-        let mode = mode_of(p.mode)
-            .ok_or_else(|| format!("knee_mode = {} is not a code (1, 2, 3)", p.mode))?;
-        let finite = p
-            .inputs
-            .iter()
-            .chain(&p.held)
-            .chain(&p.input_derivatives)
-            .chain(&p.parameters)
-            .chain(&p.states)
-            .all(|v| v.is_finite());
-        if !finite {
-            return Err("a value is not finite".into());
-        }
-        if friction_model_from_item(p.choices[0]).is_none()
-            || grf_point_from_item(p.choices[1]).is_none()
-        {
-            return Err(format!("choice codes {:?} are not codes", p.choices));
-        }
+        let mode = p.checked_mode()?;
         Ok(FreeLegInstance {
             inputs: p.inputs,
             held: p.held,
@@ -364,45 +327,15 @@ impl Model for FreeLegInstance {
     }
 }
 
-/// The saved-state payload.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FreeLegPayload {
-    pub inputs: FreeInputValues,
-    pub held: FreeInputValues,
-    pub input_derivatives: FreeInputValues,
-    pub parameters: [f64; parameter::COUNT],
-    pub choices: [i32; 2],
-    pub states: FreeStates,
-    pub mode: i32,
-    pub outputs: [f64; output::COUNT],
-}
+/// The saved-state payload (the leg FMUs' layout, `LegPayloadOf`).
+pub type FreeLegPayload =
+    LegPayloadOf<{ input::COUNT }, { parameter::COUNT }, { state::COUNT }, { output::COUNT }>;
 
 impl Payload for FreeLegPayload {
     const MAGIC: [u8; 8] = *b"FEMFREE1";
     const FORMAT_VERSION: u32 = 1;
 
     fn visit(&mut self, io: &mut impl FieldIo) {
-        for (name, values) in [
-            ("inputs", &mut self.inputs),
-            ("held", &mut self.held),
-            ("input_derivatives", &mut self.input_derivatives),
-        ] {
-            for (i, v) in values.iter_mut().enumerate() {
-                io.f64(name, i, v);
-            }
-        }
-        for (i, v) in self.parameters.iter_mut().enumerate() {
-            io.f64("parameters", i, v);
-        }
-        for (i, v) in self.choices.iter_mut().enumerate() {
-            io.i32("choices", i, v);
-        }
-        for (i, v) in self.states.iter_mut().enumerate() {
-            io.f64("states", i, v);
-        }
-        io.i32("mode", 0, &mut self.mode);
-        for (i, v) in self.outputs.iter_mut().enumerate() {
-            io.f64("outputs", i, v);
-        }
+        self.visit_fields(io);
     }
 }

@@ -294,23 +294,12 @@ impl Model for Leg {
     }
 
     fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        for (value, &r) in values.iter_mut().zip(vrs) {
-            *value = match TABLE.variables[r as usize].storage {
-                Storage::Choice(i) => self.choices[i],
-                _ => mode_code(self.mode),
-            };
-        }
+        get_integers(&TABLE, &self.choices, self.mode, vrs, values);
         Ok(Status::Ok)
     }
 
     fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
-        TABLE.check_codes(vrs, values)?;
-        for (&value, &r) in values.iter().zip(vrs) {
-            if let Storage::Choice(i) = TABLE.variables[r as usize].storage {
-                self.choices[i] = value;
-            }
-        }
-        Ok(Status::Ok)
+        set_integers(&TABLE, &mut self.choices, vrs, values)
     }
 
     /// First derivatives of any input; those of θ1 and ω1 are ω1's and
@@ -323,18 +312,7 @@ impl Model for Leg {
         _orders: &[i32],
         values: &[f64],
     ) -> CallResult {
-        if let Some((&r, &value)) = vrs.iter().zip(values).find(|(_, v)| !v.is_finite()) {
-            return Err(Failure::error(format!(
-                "the derivative of {} = {value:?} rejected: it must be finite; nothing was set",
-                TABLE.describe(r)
-            )));
-        }
-        for (&r, &value) in vrs.iter().zip(values) {
-            if let Storage::Input(i) = TABLE.variables[r as usize].storage {
-                self.input_derivatives[i] = value;
-            }
-        }
-        Ok(Status::Ok)
+        set_input_derivatives(&TABLE, &mut self.input_derivatives, vrs, values)
     }
 
     /// Integrates the step (fixed-step RK4, events located in it); a step
@@ -428,24 +406,7 @@ impl Model for Leg {
     }
 
     fn restored(&self, p: &LegPayload, _: &Context) -> Result<Self, String> {
-        let mode = mode_of(p.mode)
-            .ok_or_else(|| format!("knee_mode = {} is not a code (1, 2, 3)", p.mode))?;
-        let finite = p
-            .inputs
-            .iter()
-            .chain(&p.held)
-            .chain(&p.input_derivatives)
-            .chain(&p.parameters)
-            .chain(&p.states)
-            .all(|v| v.is_finite());
-        if !finite {
-            return Err("a value is not finite".into());
-        }
-        if friction_model_from_item(p.choices[0]).is_none()
-            || grf_point_from_item(p.choices[1]).is_none()
-        {
-            return Err(format!("choice codes {:?} are not codes", p.choices));
-        }
+        let mode = p.checked_mode()?;
         Ok(Leg {
             inputs: p.inputs,
             held: p.held,
@@ -460,24 +421,42 @@ impl Model for Leg {
     }
 }
 
-/// The saved-state payload.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LegPayload {
-    pub inputs: InputValues,
-    pub held: InputValues,
-    pub input_derivatives: InputValues,
-    pub parameters: [f64; parameter::COUNT],
+/// The saved-state payload of a leg FMU (TransfemoralLeg's and
+/// TransfemoralFreeLeg's): `I` inputs, `P` real parameters, `S` states,
+/// `O` algebraic outputs. Each FMU's own type (`LegPayload`,
+/// `free_leg_fmu::FreeLegPayload`) has its own magic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegPayloadOf<const I: usize, const P: usize, const S: usize, const O: usize> {
+    pub inputs: [f64; I],
+    pub held: [f64; I],
+    pub input_derivatives: [f64; I],
+    pub parameters: [f64; P],
     pub choices: [i32; 2],
-    pub states: States,
+    pub states: [f64; S],
     pub mode: i32,
-    pub outputs: [f64; output::COUNT],
+    pub outputs: [f64; O],
 }
 
-impl Payload for LegPayload {
-    const MAGIC: [u8; 8] = *b"FEMLEG01";
-    const FORMAT_VERSION: u32 = 1;
+impl<const I: usize, const P: usize, const S: usize, const O: usize> Default
+    for LegPayloadOf<I, P, S, O>
+{
+    fn default() -> Self {
+        LegPayloadOf {
+            inputs: [0.0; I],
+            held: [0.0; I],
+            input_derivatives: [0.0; I],
+            parameters: [0.0; P],
+            choices: [0; 2],
+            states: [0.0; S],
+            mode: 0,
+            outputs: [0.0; O],
+        }
+    }
+}
 
-    fn visit(&mut self, io: &mut impl FieldIo) {
+impl<const I: usize, const P: usize, const S: usize, const O: usize> LegPayloadOf<I, P, S, O> {
+    /// Every field, in the layout's order.
+    pub(crate) fn visit_fields(&mut self, io: &mut impl FieldIo) {
         for (name, values) in [
             ("inputs", &mut self.inputs),
             ("held", &mut self.held),
@@ -501,4 +480,94 @@ impl Payload for LegPayload {
             io.f64("outputs", i, v);
         }
     }
+
+    /// The knee's mode of a payload read back, after the checks that it can
+    /// be an instance's state: a mode code, finite values, choice codes.
+    pub(crate) fn checked_mode(&self) -> Result<KneeMode, String> {
+        let mode = mode_of(self.mode)
+            .ok_or_else(|| format!("knee_mode = {} is not a code (1, 2, 3)", self.mode))?;
+        let finite = self
+            .inputs
+            .iter()
+            .chain(&self.held)
+            .chain(&self.input_derivatives)
+            .chain(&self.parameters)
+            .chain(&self.states)
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err("a value is not finite".into());
+        }
+        if friction_model_from_item(self.choices[0]).is_none()
+            || grf_point_from_item(self.choices[1]).is_none()
+        {
+            return Err(format!("choice codes {:?} are not codes", self.choices));
+        }
+        Ok(mode)
+    }
+}
+
+/// TransfemoralLeg's saved-state payload.
+pub type LegPayload = LegPayloadOf<{ input::COUNT }, { parameter::COUNT }, 2, { output::COUNT }>;
+
+impl Payload for LegPayload {
+    const MAGIC: [u8; 8] = *b"FEMLEG01";
+    const FORMAT_VERSION: u32 = 1;
+
+    fn visit(&mut self, io: &mut impl FieldIo) {
+        self.visit_fields(io);
+    }
+}
+
+/// fmi2GetInteger of a leg FMU: the choices' codes and knee_mode's.
+pub(crate) fn get_integers(
+    table: &VariableTable,
+    choices: &[i32; 2],
+    mode: KneeMode,
+    vrs: &[u32],
+    values: &mut [i32],
+) {
+    for (value, &r) in values.iter_mut().zip(vrs) {
+        *value = match table.variables[r as usize].storage {
+            Storage::Choice(i) => choices[i],
+            _ => mode_code(mode),
+        };
+    }
+}
+
+/// fmi2SetInteger of a leg FMU: every code checked before any is set.
+pub(crate) fn set_integers(
+    table: &VariableTable,
+    choices: &mut [i32; 2],
+    vrs: &[u32],
+    values: &[i32],
+) -> CallResult {
+    table.check_codes(vrs, values)?;
+    for (&value, &r) in values.iter().zip(vrs) {
+        if let Storage::Choice(i) = table.variables[r as usize].storage {
+            choices[i] = value;
+        }
+    }
+    Ok(Status::Ok)
+}
+
+/// fmi2SetRealInputDerivatives of a leg FMU: first derivatives of inputs,
+/// every value finite or nothing is set.
+pub(crate) fn set_input_derivatives(
+    table: &VariableTable,
+    derivatives: &mut [f64],
+    vrs: &[u32],
+    values: &[f64],
+) -> CallResult {
+    if let Some((&r, &value)) = vrs.iter().zip(values).find(|(_, v)| !v.is_finite()) {
+        return Err(Failure::error(format!(
+            "the derivative of {} = {value:?} rejected: it must be finite; nothing was set",
+            table.describe(r)
+        )));
+    }
+    for (&r, &value) in vrs.iter().zip(values) {
+        if let Storage::Input(i) = table.variables[r as usize].storage {
+            derivatives[i] = value;
+        }
+    }
+    Ok(Status::Ok)
 }
