@@ -295,7 +295,8 @@ pub struct FreeLeg {
     pub knee: KneeJoint,
 }
 
-fn free_drive(u: &FreeInputValues) -> Drive {
+/// The free leg's inputs as the model's drive.
+pub(crate) fn free_drive(u: &FreeInputValues) -> Drive {
     Drive {
         knee_torque: u[free_input::KNEE_TORQUE],
         hip_torque: u[free_input::HIP_TORQUE],
@@ -308,7 +309,8 @@ fn free_drive(u: &FreeInputValues) -> Drive {
     }
 }
 
-fn free_leg(x: &FreeStates) -> LegState {
+/// The free leg's states as the model's.
+pub(crate) fn free_leg_state(x: &FreeStates) -> LegState {
     LegState {
         theta1: x[0],
         theta2: x[1],
@@ -326,7 +328,7 @@ impl FreeLeg {
         x: &FreeStates,
         mode: KneeMode,
     ) -> ([f64; 2], f64) {
-        let (s, drive) = (free_leg(x), free_drive(u));
+        let (s, drive) = (free_leg_state(x), free_drive(u));
         match mode {
             KneeMode::Free => (self.params.leg_accelerations(&self.knee, &s, &drive), 0.0),
             _ => self.params.locked_leg(&self.knee, &s, None, &drive),
@@ -346,7 +348,7 @@ impl Hybrid<4, { free_input::COUNT }> for FreeLeg {
     }
 
     fn flexion(&self, _: &FreeInputValues, x: &FreeStates) -> (f64, f64) {
-        free_leg(x).flexion()
+        free_leg_state(x).flexion()
     }
 
     /// The shank put on the stop under the thigh (the thigh's angle, the
@@ -364,7 +366,7 @@ impl Hybrid<4, { free_input::COUNT }> for FreeLeg {
             restitution: e,
             ..self.knee
         };
-        let after = self.params.knee_impact(&knee, &free_leg(x), false);
+        let after = self.params.knee_impact(&knee, &free_leg_state(x), false);
         // Plastic: one velocity exactly, not two that differ by rounding
         // (a locked knee's angle would creep by their difference).
         let omega2 = if e == 0.0 { after.omega1 } else { after.omega2 };

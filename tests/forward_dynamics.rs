@@ -396,3 +396,79 @@ fn the_shank_accelerations_partials_are_its_derivatives() {
         }
     }
 }
+
+/// Both segments free: the hand-derived ∂(α1, α2)/∂(states, inputs) against
+/// central differences of `leg_accelerations` (free) and of `locked_leg`'s
+/// common acceleration (locked), on 300 random states for both friction
+/// models and both force points: within 1e-6 of the derivative's scale.
+#[test]
+fn the_free_legs_acceleration_partials_are_its_derivatives() {
+    use transfemoral_knee::model::leg_partial as q;
+    let mut rng = StdRng::seed_from_u64(11);
+    for p in all_params() {
+        for _ in 0..300 {
+            let x = random_inputs(&mut rng);
+            let knee = KneeJoint {
+                beta2: x.beta2,
+                stiffness: 40.0,
+                rest_flexion: 0.3,
+                ..KneeJoint::default()
+            };
+            let (knee_torque, hip_torque) = (
+                rng.random_range(-50.0..50.0),
+                rng.random_range(-100.0..100.0),
+            );
+            for locked in [false, true] {
+                let accelerations = |x: &Inputs, torques: [f64; 2]| {
+                    let (s, d) = (state_of(x), drive_of(x, torques[0], torques[1]));
+                    if locked {
+                        p.locked_leg(&knee, &s, None, &d).0
+                    } else {
+                        p.leg_accelerations(&knee, &s, &d)
+                    }
+                };
+                let partials = p.leg_acceleration_partials(
+                    &knee,
+                    &state_of(&x),
+                    &drive_of(&x, knee_torque, hip_torque),
+                    locked,
+                );
+                type Nudge = fn(&mut Inputs, &mut [f64; 2], f64);
+                let cases: [(usize, Nudge, f64); q::COUNT] = [
+                    (q::THETA1, |x, _, h| x.theta1 += h, 1.0),
+                    (q::THETA2, |x, _, h| x.theta2 += h, 1.0),
+                    (q::OMEGA1, |x, _, h| x.omega1 += h, 1.0),
+                    (q::OMEGA2, |x, _, h| x.omega2 += h, 1.0),
+                    (q::HIP_AX, |x, _, h| x.hip_ax += h, 1.0),
+                    (q::HIP_AY, |x, _, h| x.hip_ay += h, 1.0),
+                    (q::F1, |x, _, h| x.f1 += h, 100.0),
+                    (q::F2, |x, _, h| x.f2 += h, 100.0),
+                    (q::COP_DX, |x, _, h| x.cop_dx += h, 0.1),
+                    (q::COP_DY, |x, _, h| x.cop_dy += h, 0.1),
+                    (q::KNEE_TORQUE, |_, t, h| t[0] += h, 10.0),
+                    (q::HIP_TORQUE, |_, t, h| t[1] += h, 10.0),
+                ];
+                for (j, nudge, size) in cases {
+                    let h = 1e-6 * size;
+                    let at = |sign: f64| {
+                        let (mut y, mut t) = (x, [knee_torque, hip_torque]);
+                        nudge(&mut y, &mut t, sign * h);
+                        accelerations(&y, t)
+                    };
+                    let (plus, minus) = (at(1.0), at(-1.0));
+                    for row in 0..2 {
+                        let numeric = (plus[row] - minus[row]) / (2.0 * h);
+                        let analytic = partials[row][j];
+                        assert!(
+                            (analytic - numeric).abs() <= 1e-6 * (1.0 + numeric.abs()),
+                            "∂α{}/∂[{j}] ({:?}, {:?}, locked {locked}): {analytic} vs {numeric}",
+                            row + 1,
+                            p.friction_model,
+                            p.grf_point
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="TransfemoralFreeLeg" guid="{57374087-fdd6-5dc2-b9ef-def5624d8750}" description="The single leg of a transfemoral prosthesis as a plant with both segments free (after Kameni Nteutse &amp; Geletu 2024, solved forward): the hip torque, the knee actuator&apos;s torque, the hip accelerations and the ground reaction force in; the thigh&apos;s and the shank&apos;s angles and velocities as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="2">
-  <ModelExchange modelIdentifier="TransfemoralFreeLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" completedIntegratorStepNotNeeded="true"/>
-  <CoSimulation modelIdentifier="TransfemoralFreeLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
+  <ModelExchange modelIdentifier="TransfemoralFreeLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" completedIntegratorStepNotNeeded="true"/>
+  <CoSimulation modelIdentifier="TransfemoralFreeLeg" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="rad">
       <BaseUnit rad="1"/>

@@ -9,11 +9,10 @@
 //! TransfemoralLeg (`plant::integrate`, for the same reasons: see
 //! `leg_fmu`).
 //!
-//! No directional derivatives: the partials of the full 2 × 2 solve are not
-//! derived by hand yet, and a difference quotient would not be the exact
-//! Jacobian a master takes them for (providesDirectionalDerivative is
-//! false; CVode forms its own).
+//! Directional derivatives of the state derivatives and the outputs come
+//! from the free leg's hand-derived partials (`jacobian.rs`).
 
+mod jacobian;
 pub mod variables;
 
 use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};
@@ -53,7 +52,7 @@ const CAPABILITIES: Capabilities = Capabilities {
     max_input_derivative_order: 1,
     can_interpolate_inputs: true,
     can_handle_variable_communication_step_size: true,
-    provides_directional_derivative: false,
+    provides_directional_derivative: true,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     can_not_use_memory_management_functions: true,
@@ -280,6 +279,17 @@ impl Model for FreeLegInstance {
         }
         dx.copy_from_slice(&d);
         Ok(())
+    }
+
+    fn directional_derivative(
+        &mut self,
+        _: &Context,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seeds: &[f64],
+        out: &mut [f64],
+    ) -> CallResult {
+        self.jacobian_product(unknowns, knowns, seeds, out)
     }
 
     fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {

@@ -113,6 +113,24 @@ pub struct ShankPartials {
     pub knee_torque: f64,
 }
 
+/// The columns of [`Params::leg_acceleration_partials`]: ∂(α1, α2)/∂ each,
+/// per unit of the quantity.
+pub mod leg_partial {
+    pub const THETA1: usize = 0;
+    pub const THETA2: usize = 1;
+    pub const OMEGA1: usize = 2;
+    pub const OMEGA2: usize = 3;
+    pub const HIP_AX: usize = 4;
+    pub const HIP_AY: usize = 5;
+    pub const F1: usize = 6;
+    pub const F2: usize = 7;
+    pub const COP_DX: usize = 8;
+    pub const COP_DY: usize = 9;
+    pub const KNEE_TORQUE: usize = 10;
+    pub const HIP_TORQUE: usize = 11;
+    pub const COUNT: usize = 12;
+}
+
 /// Where the knee is on its stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KneeMode {
@@ -267,6 +285,126 @@ impl Params {
         let rhs = Vector2::new(drive.hip_torque - tau2, tau2) - self.bias(knee, s, drive);
         let alpha = solve2(&m, &rhs);
         [alpha[0], alpha[1]]
+    }
+
+    /// ∂b/∂(each of [`leg_partial`]) of b = C + G + B[ẍh, ÿh] + fm, and
+    /// ∂τ/∂(each) of τ = [τ_hip − τ2, τ2], differentiated by hand from
+    /// eq. 17's terms (MODEL.md §2): the two halves of ∂r/∂q, r = τ − b.
+    fn bias_partials(
+        &self,
+        knee: &KneeJoint,
+        s: &LegState,
+        drive: &Drive,
+    ) -> [[f64; leg_partial::COUNT]; 2] {
+        use leg_partial as q;
+        let (sin_d, cos_d) = (s.theta1 - s.theta2).sin_cos();
+        let (sin1, cos1) = s.theta1.sin_cos();
+        let (sin2, cos2) = s.theta2.sin_cos();
+        let c = self.m2 * self.l1 * self.r2;
+        let s1 = self.m1 * self.r1 + self.m2 * self.l1;
+        let s2 = self.m2 * self.r2;
+        let (a, f) = ((drive.hip_ax, drive.hip_ay), (drive.f1, drive.f2));
+        // ∂fm's friction rows /∂(ω1, ω2).
+        let (b2, b1) = (knee.beta2, self.beta1);
+        let friction = match self.friction_model {
+            FrictionModel::PaperAbsolute => [[b1, 0.0], [0.0, b2]],
+            FrictionModel::RelativeKnee => [[b1 + b2, -b2], [-b2, b2]],
+        };
+        let mut db = [[0.0; q::COUNT]; 2];
+        db[0][q::THETA1] =
+            c * cos_d * s.omega2 * s.omega2 + s1 * self.g * cos1 + s1 * (-a.0 * sin1 + a.1 * cos1)
+                - self.l1 * (-f.0 * sin1 + f.1 * cos1);
+        db[0][q::THETA2] = -c * cos_d * s.omega2 * s.omega2;
+        db[0][q::OMEGA1] = friction[0][0];
+        db[0][q::OMEGA2] = 2.0 * c * sin_d * s.omega2 + friction[0][1];
+        db[0][q::HIP_AX] = s1 * cos1;
+        db[0][q::HIP_AY] = s1 * sin1;
+        db[0][q::F1] = -self.l1 * cos1;
+        db[0][q::F2] = -self.l1 * sin1;
+        db[1][q::THETA1] = -c * cos_d * s.omega1 * s.omega1;
+        db[1][q::THETA2] =
+            c * cos_d * s.omega1 * s.omega1 + s2 * self.g * cos2 + s2 * (-a.0 * sin2 + a.1 * cos2);
+        db[1][q::OMEGA1] = -2.0 * c * sin_d * s.omega1 + friction[1][0];
+        db[1][q::OMEGA2] = friction[1][1];
+        db[1][q::HIP_AX] = s2 * cos2;
+        db[1][q::HIP_AY] = s2 * sin2;
+        match self.grf_point {
+            GrfPoint::FootPoint => {
+                db[1][q::THETA2] -= self.l2 * (-f.0 * sin2 + f.1 * cos2);
+                db[1][q::F1] = -self.l2 * cos2;
+                db[1][q::F2] = -self.l2 * sin2;
+            }
+            GrfPoint::Given => {
+                db[1][q::F1] = drive.cop_dy;
+                db[1][q::F2] = -drive.cop_dx;
+                db[1][q::COP_DX] = -f.1;
+                db[1][q::COP_DY] = f.0;
+            }
+        }
+        // τ2 = knee torque + k (φ − φ0) acts +τ2 on the shank, −τ2 on the
+        // thigh; the hip torque on the thigh.
+        let k = knee.stiffness;
+        let mut dr = [[0.0; q::COUNT]; 2];
+        for (row, sign) in [(0, -1.0), (1, 1.0)] {
+            dr[row][q::THETA1] = sign * k;
+            dr[row][q::THETA2] = -sign * k;
+            dr[row][q::KNEE_TORQUE] = sign;
+        }
+        dr[0][q::HIP_TORQUE] = 1.0;
+        for (r, b) in dr.iter_mut().zip(&db) {
+            for (x, y) in r.iter_mut().zip(b) {
+                *x -= y;
+            }
+        }
+        dr
+    }
+
+    /// ∂(α1, α2)/∂(the states and inputs of [`leg_partial`]) with both
+    /// segments free, in the knee's mode: free, α = M⁻¹ r differentiated,
+    /// ∂α = M⁻¹ (∂r − ∂M α) (M depends on θ1 − θ2 through M12 = c cos(θ1 −
+    /// θ2)); locked, α1 = α2 = a of the summed rows (`Self::locked_leg`),
+    /// ∂a = (∂r1 + ∂r2 − a ∂ΣM) / ΣM.
+    pub fn leg_acceleration_partials(
+        &self,
+        knee: &KneeJoint,
+        s: &LegState,
+        drive: &Drive,
+        locked: bool,
+    ) -> [[f64; leg_partial::COUNT]; 2] {
+        use leg_partial as q;
+        let dr = self.bias_partials(knee, s, drive);
+        let m = self.mass_matrix(s.theta1, s.theta2);
+        let dm12 = -self.m2 * self.l1 * self.r2 * (s.theta1 - s.theta2).sin();
+        let mut out = [[0.0; q::COUNT]; 2];
+        if locked {
+            let sum = m[(0, 0)] + 2.0 * m[(0, 1)] + m[(1, 1)];
+            let ([a, _], _) = self.locked_leg(knee, s, None, drive);
+            for j in 0..q::COUNT {
+                let dsum = match j {
+                    q::THETA1 => 2.0 * dm12,
+                    q::THETA2 => -2.0 * dm12,
+                    _ => 0.0,
+                };
+                let da = (dr[0][j] + dr[1][j] - a * dsum) / sum;
+                out[0][j] = da;
+                out[1][j] = da;
+            }
+            return out;
+        }
+        let [a1, a2] = self.leg_accelerations(knee, s, drive);
+        for j in 0..q::COUNT {
+            // ∂M/∂θ1 = [[0, dm12], [dm12, 0]], ∂M/∂θ2 = −∂M/∂θ1.
+            let sign = match j {
+                q::THETA1 => 1.0,
+                q::THETA2 => -1.0,
+                _ => 0.0,
+            };
+            let rhs = Vector2::new(dr[0][j] - sign * dm12 * a2, dr[1][j] - sign * dm12 * a1);
+            let d = solve2(&m, &rhs);
+            out[0][j] = d[0];
+            out[1][j] = d[1];
+        }
+        out
     }
 
     /// A locked knee: the accelerations (α2 = α1) and the stop's reaction

@@ -364,6 +364,6 @@ mod jacobian;
 mod signals;
 
 pub use coefficients::Coefficients;
-pub use forward::{Drive, KneeJoint, KneeMode, LegState, ShankPartials};
+pub use forward::{Drive, KneeJoint, KneeMode, LegState, ShankPartials, leg_partial};
 pub use jacobian::parameter_index;
 pub use signals::{Inputs, Outputs, Tau2Components, input_index};

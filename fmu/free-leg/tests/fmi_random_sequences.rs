@@ -5,9 +5,9 @@
 //! restated independently of `src/fmi/state_machine.rs`) with four states.
 //! Invariants: nothing panics or hangs; the status is never Warning or
 //! Fatal; an illegal call returns Error and does not change the state; a
-//! wrong size or NULL array is an Error; OK values are finite; every
-//! directional derivative is an Error (providesDirectionalDerivative is
-//! false).
+//! wrong size or NULL array is an Error; OK values are finite; a
+//! directional derivative of what is not a state or a Real output, or with
+//! respect to what is not a state or an input, is an Error.
 //!
 //! A second property: every state such a sequence reaches serializes, reads
 //! back into a fresh instance and serializes to the same bytes.
@@ -33,9 +33,11 @@ use proptest_settings::proptest_config;
 const STATES: usize = 4;
 const INDICATORS: usize = 2;
 
-/// The FMU provides no directional derivatives: every call is an Error.
-fn derivative_refused(_: &[u32], _: &[u32]) -> bool {
-    true
+/// A directional derivative of what is not a state or a Real output (value
+/// references 8 to 17) or with respect to what is not a state or an input
+/// (0 to 11) must be an Error.
+fn derivative_refused(unknowns: &[u32], knowns: &[u32]) -> bool {
+    !(unknowns.iter().all(|r| (8..=17).contains(r)) && knowns.iter().all(|r| *r <= 11))
 }
 
 include!("../../../tests/support/leg_random_sequences.rs");
