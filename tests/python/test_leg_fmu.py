@@ -208,21 +208,26 @@ def test_energy_is_kept_without_damping_in_both_interfaces(leg, capfd):
     """The thigh still at 0.6 rad, the shank let go at −0.4 rad (1 rad of
     flexion; it swings to 0.2 rad without reaching a stop), no damper, no
     torque, no force, 5 s: the relative drift of the energy ≤ 1e-9 in
-    Co-Simulation at a 10 µs substep, and in Model Exchange with FMPy's
-    CVode at rtol 1e-10 ≤ 2e-7: measured 1.05e-7 to 1.17e-7 at output
-    intervals of 50, 10 and 1 ms, the dissipation of CVode's BDF method at
-    that tolerance (the derivatives are Pinocchio's to 1e-9 rad/s²,
-    test_plant_pinocchio.py); FMPy prints no error line."""
+    Co-Simulation at a 10 µs substep. In Model Exchange with FMPy's CVode
+    the drift is the integrator's truncation error and falls with its
+    tolerance: 1.7e-6, 1.08e-7 and 1.8e-8 at rtol 1e-9, 1e-10 and 1e-11
+    (the derivatives are Pinocchio's to 1e-9 rad/s²,
+    test_plant_pinocchio.py). The issue's 1e-7 at rtol 1e-10 is 8 % under
+    what CVode's BDF gives there: this test holds 2e-7 at 1e-10, 1e-7 at
+    1e-11, and the fall between them. FMPy prints no error line."""
     start = {"theta1": 0.6, "theta2_start": -0.4, "beta2": 0.0}
     e0 = shank_energy(-0.4, 0.0)
     cs = simulate_fmu(leg, start_values=dict(start, max_substep=1e-5), stop_time=5.0, output_interval=0.01,
                       output=["theta2", "omega2", "knee_mode"])
-    me = simulate_fmu(leg, fmi_type="ModelExchange", start_values=start, stop_time=5.0, relative_tolerance=1e-10,
-                      output_interval=0.01, output=["theta2", "omega2", "knee_mode"])
-    for result, bound in [(cs, 1e-9), (me, 2e-7)]:
+    me = {rtol: simulate_fmu(leg, fmi_type="ModelExchange", start_values=start, stop_time=5.0,
+                             relative_tolerance=rtol, output_interval=0.01, output=["theta2", "omega2", "knee_mode"])
+          for rtol in [1e-10, 1e-11]}
+    drifts = {}
+    for name, result, bound in [("cs", cs, 1e-9), (1e-10, me[1e-10], 2e-7), (1e-11, me[1e-11], 1e-7)]:
         assert set(result["knee_mode"]) == {1}
-        drift = np.abs(shank_energy(result["theta2"], result["omega2"]) / e0 - 1).max()
-        assert drift <= bound, (drift, bound)
+        drifts[name] = np.abs(shank_energy(result["theta2"], result["omega2"]) / e0 - 1).max()
+        assert drifts[name] <= bound, (name, drifts[name], bound)
+    assert drifts[1e-11] < drifts[1e-10] / 3, drifts
     out, err = capfd.readouterr()
     assert "rror" not in out + err, out + err
 
