@@ -275,10 +275,23 @@ def test_the_knee_impact_time_in_model_exchange_with_cvode(leg):
     event, a result row twice at one time) within 1e-8 s of SciPy's event
     on its dense output (DOP853, rtol 1e-12). The knee does not stay
     locked: with the thigh forward, gravity pulls the shank back into
-    flexion, so the stop would have to pull (knee_mode stays 1)."""
+    flexion, so the stop would have to pull (knee_mode stays 1).
+
+    In Co-Simulation at 10 ms steps the impact falls inside a step; the
+    motion after it depends on its time (a shift δ moves the shank by about
+    ω2 δ), and follows SciPy's within 1e-9 rad: at the fastest sample after
+    the impact that bounds the located time to within 1e-8 s."""
     still = lambda t: (0.3, 0.0, 0.0, 0.0)  # noqa: E731
     start = 0.3 - np.radians(60)
     _, impacts = reference(np.array([0.0, 1.0]), start, beta2=0.3, thigh_of=still)
+    t, theta2, omega2, mode = co_simulate(leg, 0.01, 1.0, start, with_jerk=False, thigh_of=still)
+    ref, cs_impacts = reference(t, start, beta2=0.3, thigh_of=still)
+    assert abs(cs_impacts[0] - impacts[0]) < 1e-12 and set(mode) == {1}
+    after = t > impacts[0]
+    error = np.abs(theta2 - ref[:, 0])[after]
+    assert error.max() < 1e-9, error.max()
+    fastest = np.argmax(np.abs(ref[after, 1]))
+    assert error[fastest] / abs(ref[after, 1][fastest]) < 1e-8
     r = simulate_fmu(leg, fmi_type="ModelExchange", start_values={"theta1": 0.3, "theta2_start": start},
                      relative_tolerance=1e-10, stop_time=1.0, output=["knee_mode", "omega2"])
     events = r["time"][1:][np.diff(r["time"]) == 0]
