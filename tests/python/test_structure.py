@@ -10,7 +10,7 @@ from conftest import ROOT
 
 MAX_FILE_LINES = 700
 MAX_FUNCTION_LINES = 120
-SOURCE_FOLDERS = ["src", "fmu", "cli/src", "build-fmu/src", "benches"]
+SOURCE_FOLDERS = ["src", "fmu", "cli/src", "build-fmu/src", "benches", "python/src"]
 FUNCTION = re.compile(r'^(\s*)(pub(\([a-z]+\))? )?(const )?(unsafe )?(extern "C" )?fn (\w+)')
 
 
