@@ -392,9 +392,16 @@ pub struct InputPath {
 pub trait Path<const M: usize> {
     /// The inputs at `tau` after the step's start.
     fn at(&self, tau: f64) -> [f64; M];
+
+    /// The inputs at the step's start (`at(0.0)`, without its arithmetic).
+    fn start(&self) -> [f64; M];
 }
 
 impl Path<{ input::COUNT }> for InputPath {
+    fn start(&self) -> InputValues {
+        self.start
+    }
+
     fn at(&self, tau: f64) -> InputValues {
         let (u, du) = (&self.start, &self.derivatives);
         let mut now = *u;
@@ -423,6 +430,10 @@ pub struct LinearPath<const M: usize> {
 }
 
 impl<const M: usize> Path<M> for LinearPath<M> {
+    fn start(&self) -> [f64; M] {
+        self.start
+    }
+
     fn at(&self, tau: f64) -> [f64; M] {
         std::array::from_fn(|i| self.start[i] + self.derivatives[i] * tau)
     }
@@ -536,7 +547,7 @@ pub fn step<const N: usize, const M: usize>(
     on_event: &mut impl FnMut(f64, f64, KneeMode),
 ) -> Result<([f64; N], KneeMode, usize), StepFailure> {
     let before = mode;
-    let start = path.at(0.0);
+    let start = path.start();
     let settled = plant.handle_event(&start, &mut x, &mut mode) || mode != before;
     if settled {
         on_event(0.0, plant.flexion(&start, &x).0, mode);

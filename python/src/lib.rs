@@ -30,6 +30,11 @@ pyo3::create_exception!(
 
 /// The library's error as a `KneeError`, its causes joined.
 pub(crate) fn knee_error(e: &dyn std::error::Error) -> PyErr {
+    KneeError::new_err(error_message(e))
+}
+
+/// An error's message with its causes joined (each once).
+pub(crate) fn error_message(e: &dyn std::error::Error) -> String {
     let mut message = e.to_string();
     let mut source = e.source();
     while let Some(cause) = source {
@@ -40,7 +45,7 @@ pub(crate) fn knee_error(e: &dyn std::error::Error) -> PyErr {
         }
         source = cause.source();
     }
-    KneeError::new_err(message)
+    message
 }
 
 #[pymodule]

@@ -1,7 +1,7 @@
 //! The gait-file readers for Python: TRC, MOT/STO, C3D with its plates,
 //! and an .osim model's leg segments, each to numpy arrays with units.
 
-use crate::{KneeError, knee_error};
+use crate::{KneeError, error_message, knee_error};
 use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
@@ -164,10 +164,9 @@ pub(crate) fn read_leg(
         }
     };
     let instead = |e: &dyn std::error::Error| {
-        let message = knee_error(e).to_string();
         KneeError::new_err(format!(
             "{}; pass Params.from_mass(kg, L1, L2) (Winter's fractions of the body mass) or the segment values (Params(m1=…, r1=…, I1=…, m2=…, r2=…, I2=…)) instead",
-            message.trim_start_matches("KneeError: ")
+            error_message(e)
         ))
     };
     let model = OsimModel::read(path).map_err(|e| instead(&e))?;

@@ -6,8 +6,9 @@
 
 use super::FreeLegInstance;
 use super::variables::{TABLE, input, output, state};
-use crate::fmi::status::{CallResult, Failure, Status};
+use crate::fmi::status::{CallResult, Failure};
 use crate::fmi::variables::Storage;
+use crate::leg_fmu::jacobian::{multiply, parse_request};
 use crate::model::{KneeMode, leg_partial};
 use crate::plant::{self, Hybrid};
 
@@ -74,20 +75,7 @@ impl FreeLegInstance {
         seeds: &[f64],
         out: &mut [f64],
     ) -> CallResult {
-        let rows = unknowns
-            .iter()
-            .map(|&vr| unknown(vr))
-            .collect::<Result<Vec<_>, _>>()?;
-        let columns = knowns
-            .iter()
-            .map(|&vr| known(vr))
-            .collect::<Result<Vec<_>, _>>()?;
-        if let Some((&vr, &seed)) = knowns.iter().zip(seeds).find(|(_, s)| !s.is_finite()) {
-            return Err(Failure::error(format!(
-                "seed for {} is {seed}: it must be finite",
-                TABLE.describe(vr)
-            )));
-        }
+        let (rows, columns) = parse_request(&TABLE, unknowns, knowns, seeds, unknown, known)?;
         let (u, x) = (&self.held, &self.states);
         let leg = self.plant();
         let partials = leg.params.leg_acceleration_partials(
@@ -117,18 +105,6 @@ impl FreeLegInstance {
                 _ => 0.0,
             }
         };
-        for (o, &row) in out.iter_mut().zip(&rows) {
-            *o = columns
-                .iter()
-                .zip(seeds)
-                .map(|(&c, s)| entry(row, c) * s)
-                .sum();
-        }
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(Failure::discard(
-                "a directional derivative is not finite at these states and inputs".to_string(),
-            ));
-        }
-        Ok(Status::Ok)
+        multiply(&rows, &columns, seeds, out, entry)
     }
 }

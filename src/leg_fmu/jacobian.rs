@@ -6,7 +6,7 @@
 use super::Leg;
 use super::variables::{TABLE, input, output};
 use crate::fmi::status::{CallResult, Failure, Status};
-use crate::fmi::variables::Storage;
+use crate::fmi::variables::{Storage, VariableTable};
 use crate::model::ShankPartials;
 
 /// What is differentiated.
@@ -91,20 +91,7 @@ impl Leg {
         seeds: &[f64],
         out: &mut [f64],
     ) -> CallResult {
-        let rows = unknowns
-            .iter()
-            .map(|&vr| unknown(vr))
-            .collect::<Result<Vec<_>, _>>()?;
-        let columns = knowns
-            .iter()
-            .map(|&vr| known(vr))
-            .collect::<Result<Vec<_>, _>>()?;
-        if let Some((&vr, &seed)) = knowns.iter().zip(seeds).find(|(_, s)| !s.is_finite()) {
-            return Err(Failure::error(format!(
-                "seed for {} is {seed}: it must be finite",
-                TABLE.describe(vr)
-            )));
-        }
+        let (rows, columns) = parse_request(&TABLE, unknowns, knowns, seeds, unknown, known)?;
         let u = &self.held;
         let partials = self
             .plant()
@@ -125,18 +112,58 @@ impl Leg {
                 _ => 0.0,
             }
         };
-        for (o, &row) in out.iter_mut().zip(&rows) {
-            *o = columns
-                .iter()
-                .zip(seeds)
-                .map(|(&c, s)| entry(row, c) * s)
-                .sum();
-        }
-        if out.iter().any(|v| !v.is_finite()) {
-            return Err(Failure::discard(
-                "a directional derivative is not finite at these states and inputs".to_string(),
-            ));
-        }
-        Ok(Status::Ok)
+        multiply(&rows, &columns, seeds, out, entry)
     }
+}
+
+/// The unknowns and knowns of a leg FMU's fmi2GetDirectionalDerivative, each
+/// parsed (a refusal names its variable), and the seeds checked finite:
+/// all before any work.
+pub(crate) fn parse_request<R, C>(
+    table: &VariableTable,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seeds: &[f64],
+    unknown: impl Fn(u32) -> Result<R, Failure>,
+    known: impl Fn(u32) -> Result<C, Failure>,
+) -> Result<(Vec<R>, Vec<C>), Failure> {
+    let rows = unknowns
+        .iter()
+        .map(|&vr| unknown(vr))
+        .collect::<Result<Vec<_>, _>>()?;
+    let columns = knowns
+        .iter()
+        .map(|&vr| known(vr))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some((&vr, &seed)) = knowns.iter().zip(seeds).find(|(_, s)| !s.is_finite()) {
+        return Err(Failure::error(format!(
+            "seed for {} is {seed}: it must be finite",
+            table.describe(vr)
+        )));
+    }
+    Ok((rows, columns))
+}
+
+/// `out` = J · `seeds`, J's entries by `entry(row, column)`; a product that
+/// is not finite is a Discard.
+pub(crate) fn multiply<R: Copy, C: Copy>(
+    rows: &[R],
+    columns: &[C],
+    seeds: &[f64],
+    out: &mut [f64],
+    entry: impl Fn(R, C) -> f64,
+) -> CallResult {
+    for (o, &row) in out.iter_mut().zip(rows) {
+        *o = columns
+            .iter()
+            .zip(seeds)
+            .map(|(&c, s)| entry(row, c) * s)
+            .sum();
+    }
+    if out.iter().any(|v| !v.is_finite()) {
+        return Err(Failure::discard(
+            "a directional derivative is not finite at these states and inputs".to_string(),
+        ));
+    }
+    Ok(Status::Ok)
 }

@@ -15,7 +15,7 @@
 //! integrator's own solution; the substep is a parameter (`max_substep`,
 //! 0.5 ms by default: the shank's swing changes over tens of ms).
 
-mod jacobian;
+pub(crate) mod jacobian;
 pub mod variables;
 
 use crate::fmi::model::{Capabilities, Context, EventUpdate, Model};

@@ -149,43 +149,55 @@ def test_the_flexion_axis_term_is_the_forces_moment_about_the_axis(knee, tmp_pat
 FOOT = ["ankle_angle_r", "subtalar_angle_r", "mtp_angle_r"]
 
 
-def test_what_is_left_is_the_foot_turning_about_the_ankle(knee, tmp_path):
-    """The planar model's shank carries the foot rigidly, at the pose of
-    `--osim`'s segment values (ankle, subtalar and mtp at 0). OpenSim's ID
-    on the committed IK motion with those three coordinates held at 0 (the
-    same leg with the foot locked to the shank, everything else as
-    recorded): the model's errors against it fall to knee stance 2.26,
-    swing 1.42 and hip stance 2.55 N·m (from 2.76, 2.66 and 4.31 against
-    the recorded motion's ID), within the issue's 4, 2.5 and 4. What is left
-    above the targets is the foot's own turning about the ankle, which a
-    two-segment model cannot carry. docs/real-data.md states the numbers."""
+def foot_locked_inverse_dynamics(out):
+    """OpenSim's ID on the committed IK motion with the foot locked to the
+    shank: ankle, subtalar and mtp held at 0 (the trial's subtalar and mtp
+    are at 0 already; its ankle moves)."""
     spec = importlib.util.spec_from_file_location("opensim_joint_centres", EXAMPLE)
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
     opensim.Logger.setLevelString("error")
     table = opensim.TimeSeriesTable(str(DATA / "reference" / "ik_walk.mot"))
     assert table.getTableMetaDataAsString("inDegrees") == "yes"
-    # The ankle moves (degrees); the trial's subtalar and mtp are at 0 already.
-    assert np.abs(table.getDependentColumn("ankle_angle_r").to_numpy()).max() > 5.0
+    assert np.abs(table.getDependentColumn("ankle_angle_r").to_numpy()).max() > 5.0  # degrees
     for label in FOOT:
         column = table.updDependentColumn(label)
         for i in range(column.size()):
             column[i] = 0.0
-    locked = tmp_path / "foot_locked.mot"
-    opensim.STOFileAdapter.write(table, str(locked))
-    out = tmp_path / "id"
     out.mkdir()
-    sto = example.run_inverse_dynamics(DATA / "ID" / "id_setup_walk.xml", locked, out,
-                                       DATA / "reference" / "subject_scaled_walk.osim", 6)
-    against_locked = analyze(knee, DATA / "derived" / "joint_centres.trc",
-                             DATA / "reference" / "subject_scaled_walk.osim", sto, tmp_path / "locked")
+    locked = out / "foot_locked.mot"
+    opensim.STOFileAdapter.write(table, str(locked))
+    return example.run_inverse_dynamics(DATA / "ID" / "id_setup_walk.xml", locked, out,
+                                        DATA / "reference" / "subject_scaled_walk.osim", 6)
+
+
+def test_what_is_left_is_the_foot_turning_about_the_ankle(knee, tmp_path):
+    """The planar model's shank carries the foot rigidly, at the pose of
+    `--osim`'s segment values (ankle, subtalar and mtp at 0). OpenSim's ID
+    on the committed IK motion with those three coordinates held at 0 (the
+    same leg with the foot locked to the shank, everything else as
+    recorded), run afresh: the model's errors against it fall to knee
+    stance 2.26, swing 1.42 and hip stance 2.55 N·m (from 2.76, 2.66 and
+    4.31 against the recorded motion's ID), within the issue's 4, 2.5 and
+    4. What is left above the targets is the foot's own turning about the
+    ankle, which a two-segment model cannot carry. The fresh run agrees
+    with the committed one (derived/inverse_dynamics_foot_locked.sto)
+    within what another CPU's last digits can move; docs/real-data.md's
+    rows are the committed file's (the deterministic path)."""
+    sto = foot_locked_inverse_dynamics(tmp_path / "id")
+    args = (DATA / "derived" / "joint_centres.trc", DATA / "reference" / "subject_scaled_walk.osim")
+    against_locked = analyze(knee, *args, sto, tmp_path / "locked")
+    kept = analyze(knee, *args, DATA / "derived" / "inverse_dynamics_foot_locked.sto", tmp_path / "kept")
     recorded = committed(knee, tmp_path)
     knee_rmse, hip_rmse = against_locked["knee_rmse"], against_locked["hip_rmse"]
     assert knee_rmse["stance"] <= 4.0 and knee_rmse["swing"] <= 2.0 and hip_rmse["stance"] <= 3.2
     assert recorded["knee_rmse"]["swing"] - knee_rmse["swing"] >= 1.0
     assert recorded["hip_rmse"]["stance"] - hip_rmse["stance"] >= 1.5
     doc = (ROOT / "docs" / "real-data.md").read_text()
-    for joint, r in [("knee", knee_rmse), ("hip", hip_rmse)]:
+    for joint in ["knee", "hip"]:
+        r = kept[f"{joint}_rmse"]
+        for phase in ["stride", "stance", "swing"]:
+            assert abs(against_locked[f"{joint}_rmse"][phase] - r[phase]) <= RMSE_NM, (joint, phase)
         row = "| Rajagopal2016 {}, against ID with the foot locked | {:.2f} | {:.2f} | {:.2f} |".format(
             joint, r["stride"], r["stance"], r["swing"])
         assert row in doc, f"docs/real-data.md is stale: {row}"
