@@ -12,7 +12,7 @@
 #include "fmi2Functions.h"
 
 /* GUID of this build: must equal the guid attribute of modelDescription.xml */
-#define TRANSFEMORALKNEE_GUID "{5c9dc6f2-0236-5568-b174-fef4d73cff90}"
+#define TRANSFEMORALKNEE_GUID "{ff488674-5ed6-578c-862d-490ca154962c}"
 
 /* Value references (fmi2ValueReference), from the variable table */
 #define TRANSFEMORALKNEE_VR_THETA1 0u /* input theta1, rad */

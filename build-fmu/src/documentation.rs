@@ -55,8 +55,9 @@ of θ1, so the hip joint torque is <code>tau_hip = tau1 + tau2</code>. The six <
 outputs are the lines of the first equation and add up to <code>tau2</code>.</p>
 <h2>Angular rates</h2>
 <p><code>derivative_source</code>: <b>inputs</b> (default) uses the omega and alpha inputs.
-In Co-Simulation, <b>input_derivatives</b> takes ω and α from the first and second derivatives of
-theta1 and theta2 set with <code>fmi2SetRealInputDerivatives</code>, and <b>differentiate</b> estimates
+In FMI 2.0 Co-Simulation, <b>input_derivatives</b> takes ω and α from the first and second derivatives of
+theta1 and theta2 set with <code>fmi2SetRealInputDerivatives</code> (FMI 3.0 has no such call: an FMI 3.0
+instance refuses this code rather than run with ω = α = 0); in Co-Simulation <b>differentiate</b> estimates
 them from the θ values the master set, at the times it set them (a value set twice at one time is one
 sample): second-order backward differences over the last three samples, exact for quadratics on a
 variable grid, held with the inputs until θ is set again. Differentiation lags: the acceleration

@@ -13,7 +13,7 @@
 #include "fmi3Functions.h"
 
 /* Instantiation token of this build: must equal the instantiationToken attribute of modelDescription.xml */
-#define TRANSFEMORALKNEE_INSTANTIATION_TOKEN "{5c9dc6f2-0236-5568-b174-fef4d73cff90}"
+#define TRANSFEMORALKNEE_INSTANTIATION_TOKEN "{ff488674-5ed6-578c-862d-490ca154962c}"
 
 /* Value references (fmi3ValueReference), from the variable table */
 #define TRANSFEMORALKNEE_VR_THETA1 0u /* input theta1, rad */

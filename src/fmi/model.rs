@@ -9,7 +9,7 @@
 
 use super::saved_state::Payload;
 use super::state_machine::InterfaceType;
-pub use super::state_machine::Phase;
+pub use super::state_machine::{FmiVersion, Phase};
 use super::status::{CallResult, Failure, Status};
 use super::variables::{Access, Causality, ValueType, VariableTable};
 
@@ -17,10 +17,23 @@ use super::variables::{Access, Causality, ValueType, VariableTable};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Context {
     pub interface: InterfaceType,
+    /// The version of the standard the importer instantiated: a model asks
+    /// it where what it may offer differs ([`Context::sets_input_derivatives`]).
+    pub version: FmiVersion,
     pub phase: Phase,
     /// The FMU's time: the current communication point (Co-Simulation) or
     /// the time set by the importer (Model Exchange).
     pub time: f64,
+}
+
+impl Context {
+    /// Whether the importer can set input derivatives at all: FMI 2.0's
+    /// Co-Simulation has fmi2SetRealInputDerivatives; Model Exchange has no
+    /// such call, and FMI 3.0 none in either interface (its Co-Simulation
+    /// updates inputs between communication points instead).
+    pub fn sets_input_derivatives(&self) -> bool {
+        self.version.has_input_derivatives(self.interface)
+    }
 }
 
 /// The capability flags of the model description, in one place: the XML,

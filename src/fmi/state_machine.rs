@@ -20,6 +20,23 @@ pub enum FmiVersion {
     Fmi3,
 }
 
+impl FmiVersion {
+    /// "FMI 2.0", "FMI 3.0": as the standards name themselves.
+    pub fn name(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "FMI 2.0",
+            FmiVersion::Fmi3 => "FMI 3.0",
+        }
+    }
+
+    /// Whether an importer of this version can set input derivatives of an
+    /// instance of `interface`: only FMI 2.0 Co-Simulation has the call
+    /// (fmi2SetRealInputDerivatives); FMI 3.0 dropped it.
+    pub fn has_input_derivatives(self, interface: InterfaceType) -> bool {
+        self == FmiVersion::Fmi2 && interface == InterfaceType::CoSimulation
+    }
+}
+
 /// fmi2Type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InterfaceType {
@@ -371,20 +388,43 @@ pub fn in_fmi3_words(message: &str) -> String {
     if !message.contains("fmi2") && !FMI3_WORDS.iter().any(|(a, _)| message.contains(a)) {
         return message.to_owned();
     }
-    let mut out = message.to_owned();
-    for (fmi2, fmi3) in renamed_functions().iter().chain(&FMI3_WORDS) {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    // Whole names only: a name FMI 3.0 lacks (fmi2SetRealInputDerivatives)
+    // stays as it is rather than turning into a name nobody declares
+    // (fmi3SetFloat64InputDerivatives) by a prefix match.
+    while let Some(at) = rest.find("fmi2") {
+        out.push_str(&rest[..at]);
+        let name_len = rest[at..]
+            .find(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+            .unwrap_or(rest.len() - at);
+        let name = &rest[at..at + name_len];
+        out.push_str(fmi3_name_of(name).unwrap_or(name));
+        rest = &rest[at + name_len..];
+    }
+    out.push_str(rest);
+    for (fmi2, fmi3) in FMI3_WORDS {
         out = out.replace(fmi2, fmi3);
     }
     out
 }
 
-/// Each function's FMI 2.0 name and its FMI 3.0 one, longest first
-/// (fmi2GetRealOutputDerivatives before fmi2GetReal): sorted once, since
+/// The FMI 3.0 name of the FMI 2.0 name `fmi2` (a function of the table, or
+/// an interface type), if FMI 3.0 has one.
+fn fmi3_name_of(fmi2: &str) -> Option<&'static str> {
+    renamed_functions()
+        .iter()
+        .chain(&FMI3_WORDS)
+        .find(|(name, _)| *name == fmi2)
+        .map(|(_, fmi3)| *fmi3)
+}
+
+/// Each function's FMI 2.0 name and its FMI 3.0 one, collected once, since
 /// every message at an FMI 3.0 logger is translated.
 fn renamed_functions() -> &'static [(&'static str, &'static str)] {
     static NAMES: std::sync::OnceLock<Vec<(&str, &str)>> = std::sync::OnceLock::new();
     NAMES.get_or_init(|| {
-        let mut names: Vec<(&str, &str)> = FUNCTIONS
+        let names: Vec<(&str, &str)> = FUNCTIONS
             .iter()
             .filter_map(|f| {
                 Some((
@@ -393,7 +433,6 @@ fn renamed_functions() -> &'static [(&'static str, &'static str)] {
                 ))
             })
             .collect();
-        names.sort_by_key(|(fmi2, _)| std::cmp::Reverse(fmi2.len()));
         names
     })
 }
@@ -534,6 +573,11 @@ mod tests {
             "fmi3DoStep: illegal call sequence: not allowed in state Step Mode"
         );
         assert_eq!(in_fmi3_words("plain words"), "plain words");
+        // A name FMI 3.0 lacks is left whole, never half-translated.
+        assert_eq!(
+            in_fmi3_words("set with fmi2SetRealInputDerivatives, then fmi2SetReal."),
+            "set with fmi2SetRealInputDerivatives, then fmi3SetFloat64."
+        );
     }
 
     #[test]

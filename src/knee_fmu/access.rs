@@ -373,7 +373,7 @@ impl Knee {
             TABLE.settable(v, ctx.phase)?;
             if v.storage == Storage::Choice(DERIVATIVE_SOURCE)
                 && let Some(why) = DerivativeSource::from_item(value)
-                    .and_then(|source| derivative_source::source_unavailable(ctx.interface, source))
+                    .and_then(|source| derivative_source::source_unavailable(ctx, source))
             {
                 return Err(Failure::error(format!(
                     "{why}; derivative_source keeps {}",
@@ -404,6 +404,7 @@ mod tests {
     fn ctx(interface: InterfaceType, phase: Phase) -> Context {
         Context {
             interface,
+            version: crate::fmi::model::FmiVersion::Fmi2,
             phase,
             time: 0.0,
         }

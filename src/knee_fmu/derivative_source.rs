@@ -7,6 +7,7 @@
 use super::Knee;
 use super::variables::{CHOICES, DERIVATIVE_SOURCE, DerivativeSource};
 use crate::fmi::instance::InterfaceType;
+use crate::fmi::model::Context;
 use crate::model::input_index::{ALPHA1, ALPHA2, OMEGA1, OMEGA2, THETA1, THETA2};
 use crate::model::{Inputs, Outputs};
 use nalgebra::SMatrix;
@@ -112,16 +113,22 @@ impl History {
     }
 }
 
-/// Why `source` cannot be used by an instance of `interface`, if it cannot.
-pub(super) fn source_unavailable(
-    interface: InterfaceType,
-    source: DerivativeSource,
-) -> Option<String> {
-    (interface == InterfaceType::ModelExchange && source != DerivativeSource::Inputs).then(|| {
-        let item = CHOICES[DERIVATIVE_SOURCE].items[source as usize - 1].0;
+/// Why `source` cannot be used by the instance `ctx` stands for, if it
+/// cannot: Model Exchange takes ω and α as inputs only, and input
+/// derivatives need an importer that can set them (FMI 2.0 Co-Simulation;
+/// FMI 3.0 has no such call, and ω and α would silently stay 0).
+pub(super) fn source_unavailable(ctx: &Context, source: DerivativeSource) -> Option<String> {
+    let item = CHOICES[DERIVATIVE_SOURCE].items[source as usize - 1].0;
+    let code = source as i32;
+    if ctx.interface == InterfaceType::ModelExchange && source != DerivativeSource::Inputs {
+        return Some(format!(
+            "derivative_source = {code} ({item}) is available in Co-Simulation only; in Model Exchange omega1, omega2, alpha1, alpha2 are inputs (derivative_source = 1, inputs)"
+        ));
+    }
+    (source == DerivativeSource::InputDerivatives && !ctx.sets_input_derivatives()).then(|| {
         format!(
-            "derivative_source = {} ({item}) is available in Co-Simulation only; in Model Exchange omega1, omega2, alpha1, alpha2 are inputs (derivative_source = 1, inputs)",
-            source as i32
+            "derivative_source = {code} ({item}) takes omega and alpha from input derivatives, which {} cannot set (only FMI 2.0 Co-Simulation has a call for them); give omega1, omega2, alpha1, alpha2 as inputs (derivative_source = 1) or let the FMU difference theta1, theta2 over the communication points (derivative_source = 3)",
+            ctx.version.name()
         )
     })
 }
@@ -258,17 +265,30 @@ mod tests {
     }
 
     #[test]
-    fn model_exchange_takes_omega_and_alpha_as_inputs_only() {
+    fn each_source_where_its_importer_can_feed_it() {
+        use crate::fmi::model::{FmiVersion, Phase};
         use DerivativeSource::*;
-        for source in [Inputs, InputDerivatives, Differentiate] {
-            assert_eq!(
-                source_unavailable(InterfaceType::CoSimulation, source),
-                None
-            );
-            assert_eq!(
-                source_unavailable(InterfaceType::ModelExchange, source).is_some(),
-                source != Inputs
-            );
+        let ctx = |interface, version| Context {
+            interface,
+            version,
+            phase: Phase::Instantiated,
+            time: 0.0,
+        };
+        for version in [FmiVersion::Fmi2, FmiVersion::Fmi3] {
+            for source in [Inputs, InputDerivatives, Differentiate] {
+                let me = source_unavailable(&ctx(InterfaceType::ModelExchange, version), source);
+                assert_eq!(me.is_some(), source != Inputs, "{version:?} {source:?}");
+                let cs = source_unavailable(&ctx(InterfaceType::CoSimulation, version), source);
+                let refused = version == FmiVersion::Fmi3 && source == InputDerivatives;
+                assert_eq!(cs.is_some(), refused, "{version:?} {source:?}");
+            }
         }
+        let why = source_unavailable(
+            &ctx(InterfaceType::CoSimulation, FmiVersion::Fmi3),
+            InputDerivatives,
+        )
+        .unwrap();
+        assert!(why.contains("FMI 3.0 cannot set"), "{why}");
+        assert!(why.contains("derivative_source = 3"), "{why}");
     }
 }

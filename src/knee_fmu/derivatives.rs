@@ -116,6 +116,7 @@ mod tests {
     fn derivatives_with_closed_forms() {
         let ctx = Context {
             interface: InterfaceType::CoSimulation,
+            version: crate::fmi::model::FmiVersion::Fmi2,
             phase: Phase::Running,
             time: 0.0,
         };

@@ -226,10 +226,8 @@ impl Model for Knee {
                 "{e}; still in initialization mode, set a valid value and call again"
             ))
         })?;
-        // fmi2SetInteger refuses the Co-Simulation-only sources in Model Exchange.
-        debug_assert!(
-            derivative_source::source_unavailable(ctx.interface, self.derivative_source).is_none()
-        );
+        // Setting derivative_source refuses a source the instance cannot feed.
+        debug_assert!(derivative_source::source_unavailable(ctx, self.derivative_source).is_none());
         self.use_params(params);
         // The differentiated run starts here: θ as set now is its first sample.
         self.history = History::starting_at(ctx.time);

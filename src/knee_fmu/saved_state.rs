@@ -99,10 +99,12 @@ impl KneePayload {
                     Inputs::NAMES[i]
                 ));
             }
-            if interface == InterfaceType::ModelExchange && pair.iter().any(|d| *d != 0.0) {
+            if !ctx.sets_input_derivatives() && pair.iter().any(|d| *d != 0.0) {
                 return Err(format!(
-                    "input derivatives of {} = {pair:?} in a Model Exchange state (fmi2SetRealInputDerivatives is Co-Simulation only)",
-                    Inputs::NAMES[i]
+                    "input derivatives of {} = {pair:?}, which an {} {} instance cannot be given (a state saved by an FMI 2.0 Co-Simulation instance)",
+                    Inputs::NAMES[i],
+                    ctx.version.name(),
+                    interface.name()
                 ));
             }
         }
@@ -116,8 +118,7 @@ impl KneePayload {
                 ));
             }
         }
-        if let Some(why) = derivative_source::source_unavailable(interface, knee.derivative_source)
-        {
+        if let Some(why) = derivative_source::source_unavailable(ctx, knee.derivative_source) {
             return Err(why);
         }
         let history = History {

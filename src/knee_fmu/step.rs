@@ -152,6 +152,7 @@ mod tests {
     fn stepping() -> Knee {
         let ctx = Context {
             interface: InterfaceType::CoSimulation,
+            version: crate::fmi::model::FmiVersion::Fmi2,
             phase: Phase::Running,
             time: 0.0,
         };

@@ -63,7 +63,7 @@ pub static CHOICES: [ChoiceType; CHOICE_COUNT] = [
             ("inputs", "the omega1, omega2, alpha1, alpha2 inputs"),
             (
                 "input_derivatives",
-                "Co-Simulation: first and second time derivatives of theta1, theta2 set with fmi2SetRealInputDerivatives",
+                "FMI 2.0 Co-Simulation: first and second time derivatives of theta1, theta2 set as the FMU's input derivatives (FMI 3.0 has no call that sets them and refuses this code)",
             ),
             (
                 "differentiate",
@@ -397,7 +397,7 @@ pub(crate) const ROWS: [Variable; VARIABLE_COUNT] = [
     ),
     choice(
         "derivative_source",
-        "Where omega and alpha come from: the inputs, input derivatives or differentiation (the last two in Co-Simulation only)",
+        "Where omega and alpha come from: the inputs, input derivatives (FMI 2.0 Co-Simulation only) or differentiation (Co-Simulation only)",
         DERIVATIVE_SOURCE,
     ),
     output(

@@ -74,7 +74,7 @@ impl<M: Model> Instance<M> {
     fn failed_step(&mut self, failure: Failure) -> Failure {
         if failure.status == Status::Discard {
             self.last_step = Status::Discard;
-            if self.version == FmiVersion::Fmi2 {
+            if self.ctx.version == FmiVersion::Fmi2 {
                 self.set_state(ModelState::StepFailed);
             }
         }

@@ -112,6 +112,7 @@ impl<M: Model> Instance<M> {
         let envelope = validated_envelope::<M>(&raw, interface).map_err(bad)?;
         let ctx = Context {
             interface,
+            version: self.ctx.version,
             phase: Phase::of(envelope.state),
             time: envelope.time,
         };

@@ -83,9 +83,6 @@ pub struct Instance<M: Model> {
     stop_time: Option<f64>,
     /// Status of the last fmi2DoStep.
     last_step: Status,
-    /// The version of the standard the importer instantiated (its rules
-    /// where they differ: a discarded step, the independent variable).
-    version: FmiVersion,
     model: M,
 }
 
@@ -202,13 +199,13 @@ impl<M: Model> Instance<M> {
             state: ModelState::Instantiated,
             ctx: Context {
                 interface,
+                version: FmiVersion::Fmi2,
                 phase: Phase::Instantiated,
                 time: 0.0,
             },
             outputs_current: false,
             stop_time: None,
             last_step: Status::Ok,
-            version: FmiVersion::Fmi2,
             model,
         };
         instance.categories[logging::LOG_ALL] = logging_on;
@@ -217,7 +214,7 @@ impl<M: Model> Instance<M> {
 
     /// The instance as one of `version` (FMI 2.0 by default).
     pub fn in_version(mut self, version: FmiVersion) -> Self {
-        self.version = version;
+        self.ctx.version = version;
         self
     }
 
@@ -322,7 +319,7 @@ impl<M: Model> Instance<M> {
     /// constant `f` one mask test and one compare (the step path's check).
     #[inline]
     pub fn may_call(&self, f: Function) -> bool {
-        f.allowed_states(self.version).contains(self.state)
+        f.allowed_states(self.ctx.version).contains(self.state)
             && f.interface().is_none_or(|i| i == self.ctx.interface)
     }
 
@@ -344,7 +341,7 @@ impl<M: Model> Instance<M> {
     pub fn refusal(&self, f: Function) -> Failure {
         // FMI 3.0's Co-Simulation has an Event Mode where the FMU declares
         // one (hasEventMode); none of these does.
-        if self.version == FmiVersion::Fmi3
+        if self.ctx.version == FmiVersion::Fmi3
             && f == Function::EnterEventMode
             && self.ctx.interface == InterfaceType::CoSimulation
         {
