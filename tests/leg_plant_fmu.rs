@@ -15,7 +15,7 @@ fn vr_of(name: &str) -> u32 {
 }
 
 /// The shank as a compound pendulum about a fixed knee: J = I2 + m2 r2²
-/// and ω0² = m2 g r2 / J (MODEL.md's second row with the thigh still).
+/// and ω0² = m2 g r2 / J (docs/model.md's second row with the thigh still).
 fn pendulum() -> (f64, f64) {
     let p = Params::default();
     let j = p.i2 + p.m2 * p.r2 * p.r2;

@@ -7,7 +7,7 @@
  *   cs: fmi2SetReal (the shape), fmi2DoStep, fmi2GetReal (the outputs)
  *   me: fmi2SetTime, fmi2SetReal (the shape), fmi2GetReal (the outputs)
  *
- * The floor evaluates tau1 and tau2 from MODEL.md section 2 (the paper's
+ * The floor evaluates tau1 and tau2 from docs/model.md section 2 (the paper's
  * friction form, the force at the foot point) with the FMU's own parameter
  * values and, for the inputs a shape leaves out, the FMU's start values; the
  * host checks that the FMU's tau1 and tau2 equal the floor's before it
@@ -33,7 +33,7 @@ typedef struct {
     double m1, r1, I1, L1, m2, r2, I2, L2, g, beta1;
 } KneeParams;
 
-/* tau1 and tau2 of MODEL.md section 2 for one input row; not inlined, so
+/* tau1 and tau2 of docs/model.md section 2 for one input row; not inlined, so
    that the floor is one call per row like the FMU's. */
 __attribute__((noinline)) static void knee_floor(const KneeParams *p, const double *x, double *tau) {
     double theta1 = x[0], theta2 = x[1], omega1 = x[2], omega2 = x[3], alpha1 = x[4], alpha2 = x[5];

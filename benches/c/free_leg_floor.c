@@ -7,7 +7,7 @@
  * Shapes:
  *   rhs         Model Exchange, an integrator's right-hand side: fmi2SetTime,
  *               fmi2SetContinuousStates (theta1, theta2, omega1, omega2),
- *               fmi2GetDerivatives; floor: MODEL.md's eq. 17 solved for the
+ *               fmi2GetDerivatives; floor: docs/model.md's eq. 17 solved for the
  *               two accelerations (Cramer's rule on the 2 x 2 mass matrix).
  *   inputs-rhs  the same after fmi2SetReal of the 8 inputs (one call).
  *   step        Co-Simulation: fmi2SetReal of the 8 inputs, fmi2DoStep of

@@ -6,7 +6,7 @@
  * Shapes:
  *   rhs         Model Exchange, an integrator's right-hand side: fmi2SetTime,
  *               fmi2SetContinuousStates (theta2, omega2), fmi2GetDerivatives;
- *               floor: the shank's acceleration from MODEL.md's second row.
+ *               floor: the shank's acceleration from docs/model.md's second row.
  *   inputs-rhs  the same after fmi2SetReal of the 10 inputs (one call).
  *   step        Co-Simulation: fmi2SetReal of the 10 inputs, fmi2DoStep of
  *               10 ms, fmi2GetReal of theta2 and omega2; floor: the FMU's
@@ -39,7 +39,7 @@ typedef struct {
     double m2, r2, i2, l1, l2, g, beta2, stiffness, rest, max_substep, theta2_start;
 } PlantParams;
 
-/* MODEL.md's tau2 row solved for alpha2: the knee's actuator and spring,
+/* docs/model.md's tau2 row solved for alpha2: the knee's actuator and spring,
    the paper's damper beta2 omega2, the force at the foot point. */
 static inline double shank_alpha(const PlantParams *p, const double *u, double theta2, double omega2) {
     double d = u[0] - theta2, s = sin(d), c = cos(d), s2 = sin(theta2), c2 = cos(theta2);

@@ -1,4 +1,4 @@
-"""The knee model (MODEL.md section 2, the paper's friction form) as a
+"""The knee model (docs/model.md section 2, the paper's friction form) as a
 PythonFMU Co-Simulation slave: 11 inputs, the 10 real parameters, tau1 and
 tau2. Benchmark tooling only (docs/performance.md compares its step time
 with TransfemoralKnee.fmu's from the same C host); it is not part of the
@@ -11,7 +11,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
 INPUTS = ("theta1", "theta2", "omega1", "omega2", "alpha1", "alpha2",
           "hip_ax", "hip_ay", "beta2", "F1", "F2")
-# MODEL.md section 5; the comparison script overwrites them with the start
+# docs/model.md section 5; the comparison script overwrites them with the start
 # values of TransfemoralKnee.fmu's modelDescription.xml.
 PARAMETERS = {"m1": 8.0, "r1": 0.136, "I1": 0.0823, "L1": 0.314, "m2": 3.46,
               "r2": 0.2576, "I2": 0.108, "L2": 0.425, "g": 9.81, "beta1": 0.0}

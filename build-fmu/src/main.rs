@@ -466,6 +466,8 @@ fn demo(fmu: &Path) -> Result<()> {
         let r = nrmse(&tau, &desired)?;
         println!("{f1:>7} {f2:>7} {beta2:>6} {s:>14.3} {r:>14.3} {paper:>12}");
     }
-    println!("\n(The paper's constant forces dominate the knee torque; see MODEL.md section 6.)");
+    println!(
+        "\n(The paper's constant forces dominate the knee torque; see docs/model.md section 4.)"
+    );
     Ok(())
 }

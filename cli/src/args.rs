@@ -68,7 +68,7 @@ pub(crate) enum Friction {
     Relative,
 }
 
-/// Model parameters; each defaults to MODEL.md §5.
+/// Model parameters; each defaults to docs/model.md §5.
 #[derive(Args)]
 pub(crate) struct ParamArgs {
     /// Thigh mass m1, kg.

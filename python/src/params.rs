@@ -62,7 +62,7 @@ pub(crate) fn grf_of(word: &str) -> PyResult<GrfPoint> {
     }
 }
 
-/// The model's parameters (MODEL.md §5; the paper's Table 1 by default):
+/// The model's parameters (docs/model.md §5; the paper's Table 1 by default):
 /// masses in kg, lengths in m, inertias about the centre of mass in
 /// kg·m², g in m/s², the hip's friction β1 in N·m·s/rad, the friction
 /// model of β2 and where the ground reaction force acts.

@@ -13,7 +13,7 @@ class KneeError(ValueError):
     value, the reason and what to pass instead."""
 
 class Params:
-    """The model's parameters (MODEL.md §5; the paper's Table 1 by default):
+    """The model's parameters (docs/model.md §5; the paper's Table 1 by default):
     masses in kg, lengths in m, inertias about the centre of mass in kg·m²,
     g in m/s², the hip's friction beta1 in N·m·s/rad."""
 

@@ -1,4 +1,4 @@
-//! Gait events of the right foot from its markers (MODEL.md §6): heel
+//! Gait events of the right foot from its markers (docs/model.md §6): heel
 //! strike and toe-off where the heel's and the toe's forward speeds cross a
 //! fraction of their peak, and the stance mask they imply.
 

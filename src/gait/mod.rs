@@ -1,4 +1,4 @@
-//! Normal-gait kinematics from marker data (MODEL.md §6): reading Winter's
+//! Normal-gait kinematics from marker data (docs/model.md §6): reading Winter's
 //! Table A.1 and plain CSV, zero-lag Butterworth filtering, segment angles,
 //! finite-difference derivatives, hip accelerations and gait events.
 
@@ -449,7 +449,7 @@ pub fn unwrap(angles: &mut [f64]) {
     }
 }
 
-/// Absolute angle of the segment from proximal P to distal D (MODEL.md §1).
+/// Absolute angle of the segment from proximal P to distal D (docs/model.md §1).
 pub fn segment_angle(px: f64, py: f64, dx: f64, dy: f64) -> f64 {
     (dx - px).atan2(py - dy)
 }

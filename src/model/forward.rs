@@ -289,7 +289,7 @@ impl Params {
 
     /// ∂b/∂(each of [`leg_partial`]) of b = C + G + B[ẍh, ÿh] + fm, and
     /// ∂τ/∂(each) of τ = [τ_hip − τ2, τ2], differentiated by hand from
-    /// eq. 17's terms (MODEL.md §2): the two halves of ∂r/∂q, r = τ − b.
+    /// eq. 17's terms (docs/model.md §2): the two halves of ∂r/∂q, r = τ − b.
     fn bias_partials(
         &self,
         knee: &KneeJoint,

@@ -3,7 +3,7 @@
 //! ground reaction force at the foot point.
 //!
 //! This module holds every equation of the project and nothing else: no FFI,
-//! no I/O, no `unsafe`. Symbols follow the paper (see `MODEL.md`):
+//! no I/O, no `unsafe`. Symbols follow the paper (see `docs/model.md`):
 //! θ are absolute segment angles from the downward vertical, positive when
 //! the distal end is ahead (+x) of the proximal end; x forward, y up.
 //!
@@ -129,7 +129,7 @@ impl Params {
         }
     }
 
-    /// MODEL.md §5: the paper's Table 1, and Winter's anthropometry for the
+    /// docs/model.md §5: the paper's Table 1, and Winter's anthropometry for the
     /// thigh (mass fraction 0.100 of 80 kg, COM at 0.433 L1, radius of
     /// gyration 0.323 L1).
     pub const DEFAULT: Params = Params {
@@ -273,7 +273,7 @@ impl Params {
 
     /// The force the thigh exerts on the shank at the knee, [forward, up],
     /// N: the shank's Newton equation, m2 a2 = F_knee + F_ground − m2 g ŷ,
-    /// with a2 its centre of mass's acceleration (MODEL.md §1's x2, y2
+    /// with a2 its centre of mass's acceleration (docs/model.md §1's x2, y2
     /// differentiated twice).
     pub fn knee_reaction(&self, x: &Inputs) -> [f64; 2] {
         let (s1, c1) = x.theta1.sin_cos();

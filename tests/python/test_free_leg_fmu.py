@@ -1,7 +1,7 @@
 """TransfemoralFreeLeg.fmu, the leg as a plant with both segments free, in
 FMPy: its model description (four states, no feedthrough from the torques
 to the states), energy kept without damping in both interfaces, and the
-motion and the knee's impacts against an independent reference: MODEL.md's
+motion and the knee's impacts against an independent reference: docs/model.md's
 equations of motion (eq. 17) solved for both accelerations in numpy and
 integrated by SciPy's DOP853, each impact on the extension stop an impulse
 along the knee found from its own three equations (M Δω = [Λ, −Λ], the
@@ -35,7 +35,7 @@ def mass_matrix(p, theta1, theta2):
 
 
 def accelerations(p, x, hip_torque=0.0, knee_torque=0.0, beta1=0.0, beta2=0.0):
-    """MODEL.md's τ = M α + C + G + fm solved for α (the hip still, no
+    """docs/model.md's τ = M α + C + G + fm solved for α (the hip still, no
     force; the paper's damper), τ = [τ_hip − τ_knee, τ_knee]."""
     theta1, theta2, omega1, omega2 = x
     s = p["m2"] * p["L1"] * p["r2"] * np.sin(theta1 - theta2)
@@ -193,7 +193,7 @@ def test_impacts_are_located_and_keep_the_angular_momentum(free_leg, p, restitut
     SciPy's event, and the velocities just after it are the impulse's
     (angular momentum about the hip kept, the knee's relative velocity
     times −e). Plastic, the knee locks if the stop's reaction holds it
-    there (λ ≤ 0, MODEL.md's shank row with α1 = α2 from the summed rows)."""
+    there (λ ≤ 0, docs/model.md's shank row with α1 = α2 from the summed rows)."""
     x0 = (0.3, 0.3 - np.radians(60), 0.0, 0.0)
     t, states, modes = co_simulate(free_leg, 0.01, 1.0, x0, beta2=0.0, beta1=0.0, restitution=restitution)
     # Plastic: up to the impact; with rebounds, through the first impact

@@ -1,5 +1,5 @@
 """`knee inputs` and `knee events` against scipy and numpy on Winter's data
-(MODEL.md section 6), written here independently of the Rust code."""
+(docs/model.md section 6), written here independently of the Rust code."""
 
 import numpy as np
 import pytest

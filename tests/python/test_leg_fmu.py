@@ -1,7 +1,7 @@
 """TransfemoralLeg.fmu, the leg as a plant, in FMPy: its model description
 (states, derivatives, event indicators, no feedthrough from the knee torque
 to the states), FMPy's default runs in both interfaces, and the shank's
-motion against an independent reference: MODEL.md's second row of the
+motion against an independent reference: docs/model.md's second row of the
 equations of motion solved for the shank's acceleration in numpy and
 integrated by SciPy's DOP853 with the impact on the extension stop as an
 event (the knee's relative velocity times −e)."""
@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 
 from fmu_helpers import Opened
 
-# The knee FMU's default segments (MODEL.md, the paper's Table 1).
+# The knee FMU's default segments (docs/model.md, the paper's Table 1).
 P = dict(m2=3.46, r2=0.2576, I2=0.108, L1=0.314, g=9.81)
 
 
@@ -30,7 +30,7 @@ def thigh(t):
 
 
 def shank_acceleration(t, theta2, omega2, beta2, stiffness, rest, thigh_of):
-    """MODEL.md's τ2 row solved for α2, with the knee's spring and the
+    """docs/model.md's τ2 row solved for α2, with the knee's spring and the
     paper's damper β2 ω2; no hip acceleration, no force."""
     theta1, omega1, alpha1, _ = thigh_of(t)
     d = theta1 - theta2

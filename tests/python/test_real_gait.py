@@ -132,7 +132,7 @@ def slide_work(results, out, leg, p):
     knee_angle moment is a generalized force: the joint's moment about the
     flexion axis plus the knee force's work along the slide. Its moment part
     (in the model's sense) is the ID value plus F · ∂p/∂φ, restated here:
-    F the force of the thigh on the shank from MODEL.md's positions
+    F the force of the thigh on the shank from docs/model.md's positions
     differentiated twice (the shank's Newton equation), the slide from the
     example's KNEE SLIDE marker (the knee centre moved by its displacement
     per radian of flexion), both in the sagittal plane (x forward, y up)."""

@@ -1,6 +1,6 @@
 """The analysis commands (table2, steady, sweep, optimize, threshold,
 figures) against values computed here, in numpy, from the kinematics CSV and
-the equations of MODEL.md, not through the code under test."""
+the equations of docs/model.md, not through the code under test."""
 
 import csv
 import json
@@ -15,7 +15,7 @@ HS1, TO, HS2 = 27, 69, 96  # 0-based indices of frames 28, 70, 97
 
 
 def tau2(k, beta2, f1, f2, scale=1.0):
-    """Knee torque of MODEL.md section 2 (paper's friction form), restated."""
+    """Knee torque of docs/model.md section 2 (paper's friction form), restated."""
     t1, t2 = k["theta1"], k["theta2"]
     return ((I2 + M2 * R2**2) * k["alpha2"] + M2 * L1 * R2 * np.cos(t1 - t2) * k["alpha1"]
             - M2 * L1 * R2 * np.sin(t1 - t2) * k["omega1"] ** 2

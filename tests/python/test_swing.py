@@ -1,5 +1,5 @@
 """`knee swing`, the passive swing study, against an independent reference:
-MODEL.md's τ2 row solved for the shank's acceleration in numpy (the knee
+docs/model.md's τ2 row solved for the shank's acceleration in numpy (the knee
 damper β2 (ω2 − ω1), a spring, the hip's accelerations), the thigh moving
 as Winter's record between its samples (its acceleration, the hip's and
 the torque linear from one sample to the next, the angle and velocity
@@ -13,7 +13,7 @@ from scipy.integrate import solve_ivp
 
 from conftest import run
 
-# The paper's segments (MODEL.md, Table 1), as `knee swing` uses by default.
+# The paper's segments (docs/model.md, Table 1), as `knee swing` uses by default.
 P = dict(m2=3.46, r2=0.2576, I2=0.108, L1=0.314, g=9.81)
 # Winter's right toe-off (frame 70) and next heel strike (frame 97), 0-based.
 TOE_OFF, HEEL_STRIKE = 69, 96
@@ -31,7 +31,7 @@ def read_table(path):
 
 
 def inputs_at(w, k, tau):
-    """The thigh and hip at `tau` after sample k (MODEL.md's record, the
+    """The thigh and hip at `tau` after sample k (docs/model.md's record, the
     study's interpolation), and the slope of the torque's hold."""
     h = w["time"][k + 1] - w["time"][k]
     jerk = (w["alpha1"][k + 1] - w["alpha1"][k]) / h
