@@ -253,7 +253,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
 pub fn guid() -> &'static str {
     static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
     let bytes = GUID.get_or_init(|| {
-        let indicators = &crate::leg_fmu::shared::STOP_INDICATORS;
+        let indicators = &crate::leg_fmu::variables::STOP_INDICATORS;
         TABLE.guid_with_event_indicators(
             MODEL_IDENTIFIER,
             indicators,

@@ -183,7 +183,7 @@ where
     const VARIABLES: VariableTable = K::TABLE;
     const EVENT_INDICATORS: usize = 2;
     const EVENT_INDICATOR_VARIABLES: &'static [(&'static str, &'static str)] =
-        &super::shared::STOP_INDICATORS;
+        &super::variables::STOP_INDICATORS;
     const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn guid() -> &'static str {

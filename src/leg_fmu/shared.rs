@@ -13,20 +13,6 @@ use crate::knee_fmu::variables::{
 use crate::model::{KneeJoint, KneeMode};
 use crate::plant::{self, StepFailure};
 
-/// The legs' event indicators as FMI 3.0 variables
-/// ([`crate::plant::Hybrid::indicators`]): their names and descriptions,
-/// also in both legs' GUIDs.
-pub(crate) const STOP_INDICATORS: [(&str, &str); 2] = [
-    (
-        "extension_stop_indicator",
-        "Event indicator of the extension stop: with the knee free, its flexion beyond the stop (rad); locked at the stop, the reaction that holds it (N.m); an event where it falls to zero or below",
-    ),
-    (
-        "flexion_stop_indicator",
-        "Event indicator of the flexion stop: with the knee free, its flexion short of the stop (rad); locked at the stop, the reaction that holds it (N.m); an event where it falls to zero or below",
-    ),
-];
-
 /// knee_mode's code of a mode.
 pub(crate) fn mode_code(mode: KneeMode) -> i32 {
     match mode {

@@ -356,12 +356,26 @@ pub(crate) const ROWS: [Variable; VARIABLE_COUNT] = [
     ),
 ];
 
+/// The legs' event indicators as FMI 3.0 variables
+/// ([`crate::plant::Hybrid::indicators`]): their names and descriptions,
+/// also in both legs' GUIDs.
+pub(crate) const STOP_INDICATORS: [(&str, &str); 2] = [
+    (
+        "extension_stop_indicator",
+        "Event indicator of the extension stop: with the knee free, its flexion beyond the stop (rad); locked at the stop, the reaction that holds it (N.m); an event where it falls to zero or below",
+    ),
+    (
+        "flexion_stop_indicator",
+        "Event indicator of the flexion stop: with the knee free, its flexion short of the stop (rad); locked at the stop, the reaction that holds it (N.m); an event where it falls to zero or below",
+    ),
+];
+
 /// A GUID derived from the variable table, the event indicators' names and
 /// the crate version.
 pub fn guid() -> &'static str {
     static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
     let bytes = GUID.get_or_init(|| {
-        let indicators = &crate::leg_fmu::shared::STOP_INDICATORS;
+        let indicators = &STOP_INDICATORS;
         TABLE.guid_with_event_indicators(
             MODEL_IDENTIFIER,
             indicators,

@@ -1,8 +1,9 @@
 """The code stays readable: no Rust source file over 700 lines and no
 function over 120 (without the unit tests at a file's end, and outside the
-test folders), and the models speak no FMI version (the layer words every
+test folders), the models speak no FMI version (the layer words every
 refusal: a model names neither a function of the state machine nor an FMI
-2.0 state)."""
+2.0 state), no import loop between modules, and ARCHITECTURE.md names what
+is there."""
 
 import re
 
@@ -62,14 +63,148 @@ def test_the_checker_finds_a_long_function():
     assert len(without_unit_tests(["fn a() {}", "#[cfg(test)]", "mod tests {", "}"])) == 1
 
 
+def model_modules():
+    """Every module of the library over the FMI layer (it names `fmi::`),
+    the layer itself aside: the models, found rather than listed, so that a
+    new one is checked from its first commit."""
+    found = set()
+    for path in (ROOT / "src").rglob("*.rs"):
+        top = path.relative_to(ROOT / "src").parts[0].removesuffix(".rs")
+        if top != "fmi" and "fmi::" in code_of(path.read_text()):
+            found.add(top)
+    return sorted(found)
+
+
 def test_the_models_speak_no_fmi_version():
-    """Every model (knee, playback, leg, controller) reaches the FMI layer through the
-    version-neutral trait: no state-machine function, no FMI 2.0 state."""
+    """Every model (knee, playback, both legs, controller) reaches the FMI
+    layer through the version-neutral trait: no state-machine function, no
+    FMI 2.0 state."""
+    models = model_modules()
+    assert {"knee_fmu", "playback", "leg_fmu", "free_leg_fmu", "controller_fmu"} <= set(models), models
     found = []
-    for folder in ["src/knee_fmu", "src/playback", "src/leg_fmu", "src/controller_fmu"]:
-        for path in sorted((ROOT / folder).rglob("*.rs")):
+    for top in models:
+        paths = [ROOT / "src" / f"{top}.rs"] if (ROOT / "src" / f"{top}.rs").exists() else []
+        for path in paths + sorted((ROOT / "src" / top).rglob("*.rs")):
             for n, line in enumerate(path.read_text().split("\n"), 1):
                 code = line.split("//")[0]
                 if re.search(r"\bFunction::|\bModelState\b", code):
                     found.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert not found, "\n".join(found)
+
+
+def module_of(path, src):
+    """The module path of a source file of the crate rooted at `src`."""
+    parts = list(path.relative_to(src).with_suffix("").parts)
+    if parts[-1] in ("mod", "lib", "main"):
+        parts = parts[:-1]
+    return tuple(parts)
+
+
+def code_of(text):
+    """The text without comments and string literals (paths in them are not imports)."""
+    text = re.sub(r'"(?:\\.|[^"\\])*"', '""', text)
+    return re.sub(r"//[^\n]*", "", text)
+
+
+PATH = re.compile(r"\b(crate|super|self)((?:::\w+)*)(::\{([^}]*)\})?")
+
+
+def references(module, code):
+    """Every module path a file names: in `use` lines and inline alike
+    (an inline `crate::a::b::C` is an import a `use`-line reader misses)."""
+    for m in PATH.finditer(code):
+        head, rest, braces = m.group(1), m.group(2), m.group(4)
+        base = {"crate": (), "self": module, "super": module[:-1]}[head]
+        segments = base + tuple(s for s in rest.split("::") if s)
+        yield segments
+        for item in (braces or "").split(","):
+            first = item.strip().split("::")[0].strip()
+            if re.fullmatch(r"\w+", first) and first != "self":
+                yield segments + (first,)
+
+
+def import_graph(src):
+    files = {module_of(p, src): p for p in sorted(src.rglob("*.rs"))}
+    graph = {m: set() for m in files}
+    for module, path in files.items():
+        for named in references(module, code_of(path.read_text())):
+            target = next((named[:k] for k in range(len(named), -1, -1) if named[:k] in files), None)
+            if target is None or target == module:
+                continue
+            # A folder and the files inside it are one room.
+            if target[:len(module)] == module or module[:len(target)] == target:
+                continue
+            graph[module].add(target)
+    return graph
+
+
+def cycles(graph):
+    """The strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted("::".join(c) or "crate" for c in component))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_no_import_loop_between_modules():
+    """Read from every path a file names, `use` lines and inline paths
+    alike; a folder and its own files are one room, sibling files are not."""
+    for src in [ROOT / "src", ROOT / "cli/src", ROOT / "build-fmu/src", ROOT / "python/src"]:
+        loops = cycles(import_graph(src))
+        assert not loops, f"{src.relative_to(ROOT)}: {loops}"
+
+
+def test_the_loop_check_sees_an_inline_path(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "lib.rs").write_text("mod a;\n")
+    (tmp_path / "a/mod.rs").write_text("mod x;\nmod y;\n")
+    (tmp_path / "a/x.rs").write_text("use super::y::thing;\n")
+    (tmp_path / "a/y.rs").write_text("fn f() { let _ = &crate::a::x::OTHER; } // crate::a::z\n")
+    assert cycles(import_graph(tmp_path)) == [["a::x", "a::y"]]
+
+
+def test_the_architecture_page_names_what_is_there():
+    """ARCHITECTURE.md: every Rust file it names exists; every module of
+    the library, every file of the layer and the model, and every crate of
+    the workspace is named in it."""
+    import subprocess
+    import tomllib
+
+    page = (ROOT / "ARCHITECTURE.md").read_text()
+    files = subprocess.run(["git", "ls-files", "*.rs"], cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    named = set(re.findall(r"[\w/.-]*\w\.rs\b", page))
+    missing = sorted(n for n in named if not any(f == n or f.endswith("/" + n) for f in files))
+    assert not missing, f"ARCHITECTURE.md names files that are not there: {missing}"
+    words = set(re.findall(r"[\w.-]+", page))
+    src = ROOT / "src"
+    modules = sorted({p.relative_to(src).parts[0].removesuffix(".rs") for p in src.iterdir()} - {"lib", "main"})
+    unnamed = [m for m in modules if m not in words and f"{m}.rs" not in words]
+    for folder in ["fmi", "fmi/instance", "model", "leg_fmu", "knee_fmu", "lab", "trial"]:
+        unnamed += [f"{folder}/{p.name}" for p in sorted((src / folder).glob("*.rs")) if p.name not in words]
+    members = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
+    unnamed += [m for m in members if m != "." and m.split("/")[-1] not in words]
+    assert not unnamed, f"ARCHITECTURE.md does not name {unnamed}"
