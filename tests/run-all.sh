@@ -4,10 +4,30 @@
 # Pinocchio) in a local virtual environment with pinned packages (.venv).
 # Installs what it needs: the Python packages, and libclang (Debian's
 # libclang-dev, for the `fmi` crate's bindgen) when it is missing.
+#
+# `--quick` runs the tier a change is checked with before the full run:
+# formatting, lints, the generated files' staleness and the Rust unit tests
+# (no FMU build, no cross platform, no Python), a few minutes with a warm
+# build cache. CI (.ci/run) runs the full tier.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 step() { printf '\n== %s\n' "$*"; }
+
+if [ "${1:-}" = "--quick" ]; then
+  step "quick: cargo fmt --check"
+  cargo fmt --all -- --check
+  step "quick: cargo clippy -D warnings"
+  cargo clippy --quiet --workspace --all-targets -- -D warnings
+  step "quick: generated files are current"
+  cargo run --quiet --release -p build-fmu -- --check
+  step "quick: the Rust unit tests (libraries and programs)"
+  cargo test --quiet --workspace --lib --bins
+  exit 0
+elif [ -n "${1:-}" ]; then
+  echo "usage: bash tests/run-all.sh [--quick]" >&2
+  exit 2
+fi
 
 # A run from a clean clone writes about NEED_GB into target/, .venv and the
 # tests' temporary folders (measured on 2026-12-24: target 4.3 GB and .venv
