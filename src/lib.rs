@@ -31,25 +31,29 @@
 
 pub mod analysis;
 pub mod c3d;
-pub mod controller_fmu;
-pub mod fmi;
 pub mod forceplate;
-pub mod free_leg_fmu;
 pub mod gait;
-pub mod knee_fmu;
 pub mod lab;
-pub mod leg_fmu;
-pub mod model;
 pub mod opensim;
 pub mod osim;
-pub mod plant;
-pub mod playback;
 pub mod study;
 pub mod swing;
 pub mod table;
-pub mod text;
 pub mod trial;
 mod vec3;
+
+// The FMU wing lives in crates of its own (crates/), so that an FMU's
+// library links none of the lab's dependencies; Rust users keep the paths
+// they had.
+pub use controller_fmu;
+pub use fmi_layer as fmi;
+pub use gait_playback as playback;
+pub use knee_fmu;
+pub use knee_model as model;
+pub use knee_model::plant;
+pub use leg_fmu;
+pub use leg_fmu::free_leg as free_leg_fmu;
+pub use text_table as text;
 
 /// The knee FMU's variable table, where its users have always found it.
 pub use knee_fmu::variables;

@@ -1,6 +1,6 @@
 //! The FMI 3.0 C ABI, beside FMI 2.0's in the same library: every function
 //! of the standard with its exact signature, over the same instance, state
-//! machine and model (`transfemoral_knee::fmi::instance`). An importer
+//! machine and model (`fmi_layer::instance`). An importer
 //! chooses the version by the modelDescription.xml it reads: the FMU's
 //! 3.0 archive carries the same binary as its 2.0 one.
 //!
@@ -30,13 +30,13 @@
 use super::Instance;
 use super::boundary::*;
 use super::fmu_state::*;
+use fmi_layer::abi3::*;
+use fmi_layer::instance::{
+    CallResult, Failure, FmiVersion, Function, Instantiation, Logger, Status, in_fmi3_words,
+};
 use libc::{c_char, size_t};
 use std::ffi::CString;
 use std::panic::catch_unwind;
-use transfemoral_knee::fmi::abi3::*;
-use transfemoral_knee::fmi::instance::{
-    CallResult, Failure, FmiVersion, Function, Instantiation, Logger, Status, in_fmi3_words,
-};
 
 const fmi3Error: fmi3Status = Status::Error as fmi3Status;
 

@@ -11,9 +11,9 @@
 
 use super::boundary::*;
 use super::fmi3::{get_values, not_provided, scalars, set_values};
+use fmi_layer::abi3::*;
+use fmi_layer::instance::Function;
 use libc::size_t;
-use transfemoral_knee::fmi::abi3::*;
-use transfemoral_knee::fmi::instance::Function;
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFloat32(

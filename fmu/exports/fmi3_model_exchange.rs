@@ -10,9 +10,9 @@
 use super::Instance;
 use super::boundary::*;
 use super::fmi3::not_provided;
+use fmi_layer::abi3::*;
+use fmi_layer::instance::{Array, Function, Status};
 use libc::size_t;
-use transfemoral_knee::fmi::abi3::*;
-use transfemoral_knee::fmi::instance::{Array, Function, Status};
 
 // ---------------------------------------------------------------------------
 // Discrete states (FMI 3.0 section 2.3.6)

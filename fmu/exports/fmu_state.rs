@@ -5,8 +5,8 @@
 
 use super::boundary::*;
 use super::{Function, Status};
+use fmi_layer::instance::Failure;
 use libc::{c_void, size_t};
-use transfemoral_knee::fmi::instance::Failure;
 
 /// fmi2FreeInstance, fmi3FreeInstance: the instance is released if the
 /// pointer is one of this library's live instances.

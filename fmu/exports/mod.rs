@@ -10,7 +10,7 @@
 //!
 //! The only code with `unsafe`. Each export converts its raw pointers with
 //! NULL-checked helpers and calls the instance
-//! (`transfemoral_knee::fmi::instance`) inside one panic boundary
+//! (`fmi_layer::instance`) inside one panic boundary
 //! ([`call`]); a panic never crosses into the importer. No export decides
 //! anything of FMI or of the model. Specification:
 //! <https://fmi-standard.org/docs/2.0.4/>.
@@ -46,14 +46,14 @@ pub use fmi3_model_exchange::*;
 use fmu_state::*;
 pub use model_exchange::*;
 
-use libc::{c_char, size_t};
-use std::ffi::{CStr, CString};
-use std::panic::{AssertUnwindSafe, catch_unwind};
-use transfemoral_knee::fmi::abi::*;
-use transfemoral_knee::fmi::instance::{
+use fmi_layer::abi::*;
+use fmi_layer::instance::{
     CallResult, Failure, FmiVersion, Function, Instance as GenericInstance, Instantiation, Logger,
     ModelState, SavedState, Status,
 };
+use libc::{c_char, size_t};
+use std::ffi::{CStr, CString};
+use std::panic::{AssertUnwindSafe, catch_unwind};
 
 const fmi2OK: fmi2Status = Status::Ok as fmi2Status;
 const fmi2Error: fmi2Status = Status::Error as fmi2Status;

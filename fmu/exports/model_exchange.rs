@@ -7,9 +7,9 @@
 
 use super::Instance;
 use super::boundary::*;
+use fmi_layer::abi::*;
+use fmi_layer::instance::{Array, Function, Status};
 use libc::size_t;
-use transfemoral_knee::fmi::abi::*;
-use transfemoral_knee::fmi::instance::{Array, Function, Status};
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {

@@ -11,7 +11,7 @@ from conftest import ROOT
 
 MAX_FILE_LINES = 700
 MAX_FUNCTION_LINES = 120
-SOURCE_FOLDERS = ["src", "fmu", "cli/src", "build-fmu/src", "benches", "python/src"]
+SOURCE_FOLDERS = ["src", "crates", "fmu", "cli/src", "build-fmu/src", "benches", "python/src"]
 FUNCTION = re.compile(r'^(\s*)(pub(\([a-z]+\))? )?(const )?(unsafe )?(extern "C" )?fn (\w+)')
 
 
@@ -63,28 +63,29 @@ def test_the_checker_finds_a_long_function():
     assert len(without_unit_tests(["fn a() {}", "#[cfg(test)]", "mod tests {", "}"])) == 1
 
 
-def model_modules():
-    """Every module of the library over the FMI layer (it names `fmi::`),
-    the layer itself aside: the models, found rather than listed, so that a
-    new one is checked from its first commit."""
-    found = set()
-    for path in (ROOT / "src").rglob("*.rs"):
-        top = path.relative_to(ROOT / "src").parts[0].removesuffix(".rs")
-        if top != "fmi" and "fmi::" in code_of(path.read_text()):
-            found.add(top)
-    return sorted(found)
+def model_crates():
+    """Every crate of crates/ over the FMI layer (it depends on fmi-layer):
+    the models, found rather than listed, so that a new one is checked from
+    its first commit."""
+    import tomllib
+
+    found = []
+    for manifest in sorted((ROOT / "crates").glob("*/Cargo.toml")):
+        if "fmi-layer" in tomllib.loads(manifest.read_text()).get("dependencies", {}):
+            found.append(manifest.parent)
+    return found
 
 
 def test_the_models_speak_no_fmi_version():
     """Every model (knee, playback, both legs, controller) reaches the FMI
     layer through the version-neutral trait: no state-machine function, no
     FMI 2.0 state."""
-    models = model_modules()
-    assert {"knee_fmu", "playback", "leg_fmu", "free_leg_fmu", "controller_fmu"} <= set(models), models
+    models = model_crates()
+    names = {m.name for m in models}
+    assert {"knee-fmu", "gait-playback", "leg-fmu", "controller-fmu"} <= names, names
     found = []
-    for top in models:
-        paths = [ROOT / "src" / f"{top}.rs"] if (ROOT / "src" / f"{top}.rs").exists() else []
-        for path in paths + sorted((ROOT / "src" / top).rglob("*.rs")):
+    for crate in models:
+        for path in sorted((crate / "src").rglob("*.rs")):
             for n, line in enumerate(path.read_text().split("\n"), 1):
                 code = line.split("//")[0]
                 if re.search(r"\bFunction::|\bModelState\b", code):
@@ -172,7 +173,8 @@ def cycles(graph):
 def test_no_import_loop_between_modules():
     """Read from every path a file names, `use` lines and inline paths
     alike; a folder and its own files are one room, sibling files are not."""
-    for src in [ROOT / "src", ROOT / "cli/src", ROOT / "build-fmu/src", ROOT / "python/src"]:
+    roots = [ROOT / "src", ROOT / "cli/src", ROOT / "build-fmu/src", ROOT / "python/src"]
+    for src in roots + sorted((ROOT / "crates").glob("*/src")):
         loops = cycles(import_graph(src))
         assert not loops, f"{src.relative_to(ROOT)}: {loops}"
 
@@ -203,8 +205,45 @@ def test_the_architecture_page_names_what_is_there():
     src = ROOT / "src"
     modules = sorted({p.relative_to(src).parts[0].removesuffix(".rs") for p in src.iterdir()} - {"lib", "main"})
     unnamed = [m for m in modules if m not in words and f"{m}.rs" not in words]
-    for folder in ["fmi", "fmi/instance", "model", "leg_fmu", "knee_fmu", "lab", "trial"]:
-        unnamed += [f"{folder}/{p.name}" for p in sorted((src / folder).glob("*.rs")) if p.name not in words]
+    for folder in ["crates/fmi-layer/src", "crates/fmi-layer/src/instance", "crates/knee-model/src",
+                   "crates/leg-fmu/src", "crates/knee-fmu/src", "src/lab", "src/trial"]:
+        unnamed += [f"{folder}/{p.name}" for p in sorted((ROOT / folder).glob("*.rs")) if p.name not in words]
     members = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
     unnamed += [m for m in members if m != "." and m.split("/")[-1] not in words]
     assert not unnamed, f"ARCHITECTURE.md does not name {unnamed}"
+
+
+def normal_dependencies(package):
+    """(name, version, local) of every crate in `package`'s normal
+    dependency tree, itself aside."""
+    import subprocess
+
+    out = subprocess.run(["cargo", "tree", "-q", "-e", "normal", "-p", package, "--prefix", "none"],
+                         cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    found = set()
+    for line in out.splitlines()[1:]:
+        parts = line.replace(" (*)", "").split()
+        if parts:
+            found.add((parts[0], parts[1], "(/" in line))
+    return found
+
+
+FMU_CRATES = ["transfemoral-knee-fmu", "gait-playback-fmu", "transfemoral-leg-fmu",
+              "transfemoral-free-leg-fmu", "knee-controller-fmu"]
+LAB = {"quick-xml", "serde_derive", "sci-rs", "transfemoral-knee"}
+
+
+def test_an_fmu_library_links_only_the_fmu_wing():
+    """The layering the compiler keeps: no FMU crate reaches the lab wing
+    (no quick-xml, serde derive or sci-rs, not the facade crate), each has
+    one nalgebra, and csv only where a record is read (GaitPlayback)."""
+    for package in FMU_CRATES:
+        deps = normal_dependencies(package)
+        names = {name for name, _, _ in deps}
+        assert not names & LAB, (package, names & LAB)
+        assert len([d for d in deps if d[0] == "nalgebra"]) <= 1, package
+        assert ("csv" in names) == (package == "gait-playback-fmu"), package
+        external = {(n, v) for n, v, local in deps if not local}
+        assert len(external) <= 32, (package, len(external))
+    # The check sees the lab where it is: the CLI links it.
+    assert {"quick-xml", "sci-rs"} <= {n for n, _, _ in normal_dependencies("knee-cli")}

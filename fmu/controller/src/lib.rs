@@ -5,7 +5,7 @@
 #![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 /// The model this library exports.
-pub type ExportedModel = transfemoral_knee::controller_fmu::KneeController;
+pub type ExportedModel = controller_fmu::KneeController;
 
 #[path = "../../exports/mod.rs"]
 mod exports;

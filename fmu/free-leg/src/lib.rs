@@ -6,7 +6,7 @@
 #![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 /// The model this library exports.
-pub type ExportedModel = transfemoral_knee::free_leg_fmu::FreeLegInstance;
+pub type ExportedModel = leg_fmu::free_leg::FreeLegInstance;
 
 #[path = "../../exports/mod.rs"]
 mod exports;

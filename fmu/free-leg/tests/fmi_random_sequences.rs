@@ -2,7 +2,7 @@
 //! TransfemoralLeg's test (`tests/support/leg_random_sequences.rs`: the
 //! states-and-events functions with array sizes that are right and wrong,
 //! NULL arrays, NaN and ±∞ states; the state machine of FMI 2.0's tables,
-//! restated independently of `src/fmi/state_machine.rs`) with four states.
+//! restated independently of `crates/fmi-layer/src/state_machine.rs`) with four states.
 //! Invariants: nothing panics or hangs; the status is never Warning or
 //! Fatal; an illegal call returns Error and does not change the state; a
 //! wrong size or NULL array is an Error; OK values are finite; a

@@ -5,7 +5,7 @@
 #![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 /// The model this library exports.
-pub type ExportedModel = transfemoral_knee::playback::fmu::GaitPlayback;
+pub type ExportedModel = gait_playback::fmu::GaitPlayback;
 
 #[path = "../../exports/mod.rs"]
 mod exports;

@@ -5,7 +5,7 @@
 #![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 /// The model this library exports.
-pub type ExportedModel = transfemoral_knee::knee_fmu::Knee;
+pub type ExportedModel = knee_fmu::Knee;
 
 #[path = "../../exports/mod.rs"]
 mod exports;

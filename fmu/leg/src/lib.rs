@@ -5,7 +5,7 @@
 #![cfg_attr(not(test), warn(unused_crate_dependencies))]
 
 /// The model this library exports.
-pub type ExportedModel = transfemoral_knee::leg_fmu::Leg;
+pub type ExportedModel = leg_fmu::Leg;
 
 #[path = "../../exports/mod.rs"]
 mod exports;

@@ -9,7 +9,7 @@
 //! illegal call returns Error and does not change the state; a wrong size
 //! or NULL array is an Error; OK values are finite; the state machine
 //! follows FMI 2.0's tables, restated here independently of
-//! `src/fmi/state_machine.rs` (section 3.2.3 for Model Exchange, 4.2.4 for
+//! `crates/fmi-layer/src/state_machine.rs` (section 3.2.3 for Model Exchange, 4.2.4 for
 //! Co-Simulation).
 //!
 //! A second property: every state such a sequence reaches serializes, reads

@@ -1,0 +1,338 @@
+//! KneeController's variable table: the single source of its value
+//! references and modelDescription.xml.
+
+use fmi_layer::variables::{
+    Causality, ChoiceType, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
+};
+
+/// The model identifier of the FMU.
+pub const MODEL_IDENTIFIER: &str = "KneeController";
+
+/// The table as the FMI layer reads it.
+pub const TABLE: VariableTable = VariableTable {
+    variables: &VARIABLES,
+    choices: &CHOICES,
+};
+
+/// Input indices.
+pub mod input {
+    pub const KNEE_ANGLE: usize = 0;
+    pub const KNEE_VELOCITY: usize = 1;
+    pub const LOAD: usize = 2;
+    pub const COUNT: usize = 3;
+}
+
+/// Value references of the outputs.
+pub mod vr {
+    pub const KNEE_TORQUE: u32 = 3;
+    pub const PHASE: u32 = 4;
+    pub const TIME_IN_PHASE: u32 = 5;
+}
+
+/// Real parameter indices: stiffness, damping and equilibrium per phase
+/// (phase p at 3 (p − 1)), then the transitions' thresholds.
+pub mod parameter {
+    pub const PER_PHASE: usize = 3;
+    pub const MIN_PHASE_TIME: usize = 12;
+    pub const SWING_LOAD: usize = 13;
+    pub const STANCE_LOAD: usize = 14;
+    pub const SWING_FLEXION: usize = 15;
+    pub const HEEL_STRIKE_FLEXION: usize = 16;
+    pub const TORQUE_LIMIT: usize = 17;
+    pub const COUNT: usize = 18;
+}
+
+/// The phase output's code list.
+pub static CHOICES: [ChoiceType; 1] = [ChoiceType {
+    name: "Phase",
+    description: "The phase of the gait cycle the controller is in",
+    items: &[
+        (
+            "early_stance",
+            "from heel strike until the stance flexion peaks (the knee extends again)",
+        ),
+        (
+            "late_stance",
+            "until toe-off (the load falls below swing_load, or the knee flexes past swing_flexion)",
+        ),
+        (
+            "early_swing",
+            "until the swing flexion peaks (the knee extends again)",
+        ),
+        (
+            "late_swing",
+            "until heel strike (the load rises above stance_load, or the knee, extended to heel_strike_flexion, flexes again)",
+        ),
+    ],
+}];
+
+const fn real(
+    name: &'static str,
+    description: &'static str,
+    causality: Causality,
+    unit: &'static str,
+    range: (Option<f64>, Option<f64>),
+    start: Option<f64>,
+    storage: Storage,
+) -> Variable {
+    Variable {
+        name,
+        description,
+        causality,
+        variability: match causality {
+            Causality::Parameter => Variability::Fixed,
+            _ => Variability::Continuous,
+        },
+        kind: Kind::Real(RealAttributes {
+            unit,
+            display_unit: match unit.as_bytes() {
+                b"rad" => Some("deg"),
+                b"rad/s" => Some("deg/s"),
+                _ => None,
+            },
+            min: range.0,
+            max: range.1,
+            start,
+            derivative_of: None,
+        }),
+        storage,
+    }
+}
+
+const fn input(
+    name: &'static str,
+    description: &'static str,
+    unit: &'static str,
+    i: usize,
+) -> Variable {
+    real(
+        name,
+        description,
+        Causality::Input,
+        unit,
+        (None, None),
+        Some(0.0),
+        Storage::Input(i),
+    )
+}
+
+const fn parameter(
+    name: &'static str,
+    description: &'static str,
+    unit: &'static str,
+    (min, max, start): (f64, f64, f64),
+    i: usize,
+) -> Variable {
+    real(
+        name,
+        description,
+        Causality::Parameter,
+        unit,
+        (Some(min), Some(max)),
+        Some(start),
+        Storage::Parameter(i),
+    )
+}
+
+/// Number of variables.
+pub const VARIABLE_COUNT: usize = 25;
+
+/// Stiffness, damping and equilibrium of a phase's impedance.
+const fn impedance(
+    [k, b, e]: [&'static str; 3],
+    (stiffness, damping, equilibrium): (f64, f64, f64),
+    first: usize,
+) -> [Variable; 3] {
+    [
+        parameter(
+            k,
+            "Stiffness of the phase's impedance: knee_torque = stiffness * (knee_angle - equilibrium) + damping * knee_velocity",
+            "N.m/rad",
+            (0.0, 2000.0, stiffness),
+            first,
+        ),
+        parameter(
+            b,
+            "Damping of the phase's impedance",
+            "N.m.s/rad",
+            (0.0, 100.0, damping),
+            first + 1,
+        ),
+        parameter(
+            e,
+            "Equilibrium knee flexion of the phase's impedance",
+            "rad",
+            (-0.2, 2.5, equilibrium),
+            first + 2,
+        ),
+    ]
+}
+
+const ES: [Variable; 3] = impedance(
+    [
+        "stiffness_early_stance",
+        "damping_early_stance",
+        "equilibrium_early_stance",
+    ],
+    (120.0, 3.0, 0.25),
+    0,
+);
+const LS: [Variable; 3] = impedance(
+    [
+        "stiffness_late_stance",
+        "damping_late_stance",
+        "equilibrium_late_stance",
+    ],
+    (55.0, 2.0, 0.15),
+    3,
+);
+const ESW: [Variable; 3] = impedance(
+    [
+        "stiffness_early_swing",
+        "damping_early_swing",
+        "equilibrium_early_swing",
+    ],
+    (2.0, 0.3, 1.0),
+    6,
+);
+const LSW: [Variable; 3] = impedance(
+    [
+        "stiffness_late_swing",
+        "damping_late_swing",
+        "equilibrium_late_swing",
+    ],
+    (6.0, 0.4, 0.05),
+    9,
+);
+
+/// Every variable; the value reference is the index.
+pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
+    input(
+        "knee_angle",
+        "Knee flexion, 0 at full extension, positive in flexion (the plant's knee_angle)",
+        "rad",
+        input::KNEE_ANGLE,
+    ),
+    input(
+        "knee_velocity",
+        "Knee flexion rate (the plant's knee_velocity)",
+        "rad/s",
+        input::KNEE_VELOCITY,
+    ),
+    input(
+        "load",
+        "Vertical load on the foot, positive upward (the force plate's or the pylon's F2)",
+        "N",
+        input::LOAD,
+    ),
+    real(
+        "knee_torque",
+        "The torque command on the shank, positive in extension (the plant's knee_torque): the phase's impedance, limited to +-torque_limit",
+        Causality::Output,
+        "N.m",
+        (None, None),
+        None,
+        Storage::Output(0),
+    ),
+    Variable {
+        name: "phase",
+        description: "The controller's phase",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        kind: Kind::Choice {
+            type_index: 0,
+            start: 1,
+        },
+        storage: Storage::Output(1),
+    },
+    real(
+        "time_in_phase",
+        "Time since the phase began",
+        Causality::Output,
+        "s",
+        (None, None),
+        None,
+        Storage::Output(2),
+    ),
+    ES[0],
+    ES[1],
+    ES[2],
+    LS[0],
+    LS[1],
+    LS[2],
+    ESW[0],
+    ESW[1],
+    ESW[2],
+    LSW[0],
+    LSW[1],
+    LSW[2],
+    parameter(
+        "min_phase_time",
+        "The shortest time in a phase before a transition (a debounce)",
+        "s",
+        (0.0, 1.0, 0.05),
+        parameter::MIN_PHASE_TIME,
+    ),
+    parameter(
+        "swing_load",
+        "Toe-off: late stance ends when the load falls below this (0, the default: no load cue, for a loop without a force signal; with one, about 5 % of body weight)",
+        "N",
+        (0.0, 5000.0, 0.0),
+        parameter::SWING_LOAD,
+    ),
+    parameter(
+        "stance_load",
+        "Heel strike: late swing ends when the load rises above this (with a force signal, about 10 % of body weight)",
+        "N",
+        (0.0, 5000.0, 0.0),
+        parameter::STANCE_LOAD,
+    ),
+    parameter(
+        "swing_flexion",
+        "Toe-off without a load signal: late stance ends when the knee flexes past this",
+        "rad",
+        (0.0, 2.5, 0.3),
+        parameter::SWING_FLEXION,
+    ),
+    parameter(
+        "heel_strike_flexion",
+        "Heel strike without a load signal: late swing ends when the knee, extended to below this, flexes again",
+        "rad",
+        (0.0, 1.0, 0.15),
+        parameter::HEEL_STRIKE_FLEXION,
+    ),
+    parameter(
+        "torque_limit",
+        "The actuator's torque limit",
+        "N.m",
+        (0.0, 1000.0, 150.0),
+        parameter::TORQUE_LIMIT,
+    ),
+    Variable {
+        name: "initial_phase",
+        description: "The phase the run starts in (a record that starts in swing starts in early or late swing)",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Choice {
+            type_index: 0,
+            start: 1,
+        },
+        storage: Storage::Choice(0),
+    },
+];
+
+/// The parameter defaults.
+pub fn default_parameters() -> [f64; parameter::COUNT] {
+    TABLE.real_starts(|s| match s {
+        Storage::Parameter(i) => Some(i),
+        _ => None,
+    })
+}
+
+/// A GUID derived from the variable table and the crate version.
+pub fn guid() -> &'static str {
+    static GUID: std::sync::OnceLock<[u8; 38]> = std::sync::OnceLock::new();
+    let bytes = GUID
+        .get_or_init(|| TABLE.guid(MODEL_IDENTIFIER, 0x2a6f_0d93_c18e_4b57_8e34_9b1c_77d0_5a62));
+    std::str::from_utf8(bytes).expect("ASCII")
+}

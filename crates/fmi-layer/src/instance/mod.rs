@@ -1,0 +1,426 @@
+//! One FMU instance of a [`Model`], in safe Rust, split by FMI concept:
+//!
+//! | file | concept |
+//! |---|---|
+//! | `../status.rs` | fmi2Status, failures and their messages |
+//! | `../state_machine.rs` | the states, the table of functions and where each is allowed |
+//! | `logging.rs` | log categories, the importer's logger, call traces |
+//! | `mod.rs` (here) | the instance, its life cycle (setup, initialization, terminate, reset) |
+//! | `access.rs` | fmi2Get/Set of every type |
+//! | `derivatives.rs` | fmi2GetDirectionalDerivative |
+//! | `fmu_state.rs` | fmi2Get/SetFMUstate and (de)serialization |
+//! | `model_exchange.rs` | time, event and continuous-time modes, no states |
+//! | `co_simulation.rs` | steps, input and output derivatives, status queries |
+//!
+//! Each child adds an `impl` block to [`Instance`]; this parent imports none
+//! of them. The C ABI in [`crate`] only converts pointers and calls in.
+//!
+//! Status policy: a rejected call (illegal call sequence, bad argument, bad
+//! value) returns `Error` and leaves the instance exactly as it was; a
+//! result outside the model's domain returns `Discard` (a Co-Simulation read
+//! `Warning`, see `access.rs`); only an internal fault (a caught panic) is
+//! `Fatal`.
+
+mod access;
+mod co_simulation;
+mod derivatives;
+mod fmu_state;
+mod logging;
+mod model_exchange;
+#[cfg(test)]
+mod test_ball;
+#[cfg(test)]
+mod test_model;
+
+pub use fmu_state::SavedState;
+pub use logging::{LOG_CATEGORIES, Logger};
+pub use model_exchange::Array;
+// The layer's vocabulary lives a floor below (`fmi/status.rs`,
+// `fmi/state_machine.rs`), where `fmi/model.rs` imports it too; named here
+// as well, where the instance's callers look for it.
+pub use super::state_machine::{
+    FUNCTIONS, FmiVersion, Function, FunctionFacts, InterfaceType, ModelState, StateSet,
+    in_fmi3_words,
+};
+pub use super::status::{CallResult, Failure, Status};
+
+use super::model::{Context, Model, Phase};
+
+/// Relative tolerance of time comparisons (communication points, the stop
+/// time): rounding of an importer's time grid, relative to the time scale.
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// How far two times `a` and `b` may differ and still be the same instant.
+#[inline]
+pub fn time_tolerance(a: f64, b: f64) -> f64 {
+    TIME_TOLERANCE * a.abs().max(b.abs())
+}
+
+/// Why `M` cannot be instantiated as `interface`, if it cannot: the
+/// interfaces are those its modelDescription.xml declares
+/// ([`crate::model::Capabilities::model_exchange`]).
+pub fn interface_refusal<M: Model>(interface: InterfaceType) -> Option<String> {
+    (interface == InterfaceType::ModelExchange && !M::CAPABILITIES.model_exchange).then(|| {
+        "fmuType = fmi2ModelExchange, but this FMU is Co-Simulation only (its modelDescription.xml has no <ModelExchange> element): instantiate it as fmi2CoSimulation".to_string()
+    })
+}
+
+/// One FMU instance.
+pub struct Instance<M: Model> {
+    pub name: String,
+    logger: Logger,
+    logging_on: bool,
+    categories: [bool; LOG_CATEGORIES.len()],
+    /// The state machine's state (the model is told its [`Phase`]).
+    state: ModelState,
+    /// The interface, the phase and the time: what the model is told, kept
+    /// as the model reads it (no copy per call).
+    ctx: Context,
+    /// Whether the model's outputs are those of its current inputs,
+    /// parameters and time: the dirty flag of every model, kept here once
+    /// ([`Model::calculate_outputs`]).
+    outputs_current: bool,
+    stop_time: Option<f64>,
+    /// Status of the last fmi2DoStep.
+    last_step: Status,
+    model: M,
+}
+
+/// What the importer passes to fmi2Instantiate (or to
+/// fmi3InstantiateModelExchange and fmi3InstantiateCoSimulation, which say
+/// the interface by their name), as read from its pointers (None for a NULL
+/// string).
+pub struct Instantiation<'a> {
+    pub version: FmiVersion,
+    pub name: Option<&'a str>,
+    pub fmu_type: i32,
+    /// FMI 2.0's GUID, FMI 3.0's instantiationToken.
+    pub guid: Option<&'a str>,
+    /// FMI 2.0's fmuResourceLocation (a URI), FMI 3.0's resourcePath (a
+    /// path).
+    pub resource_location: Option<&'a str>,
+    pub logging_on: bool,
+}
+
+impl<M: Model> Instance<M> {
+    /// fmi2Instantiate: every argument checked (a non-empty name, a known
+    /// interface the model has, this binary's GUID), the resources folder
+    /// found, the model instantiated; or None, with the reason logged
+    /// through `logger`.
+    pub fn instantiate(args: &Instantiation, mut logger: Logger) -> Option<Self> {
+        match Self::instantiated(args) {
+            Ok((name, interface, model)) => Some(
+                Self::with_model(name, interface, args.logging_on, logger, model)
+                    .in_version(args.version),
+            ),
+            Err(why) => {
+                let function = match (args.version, args.fmu_type) {
+                    (FmiVersion::Fmi2, _) => "fmi2Instantiate",
+                    (FmiVersion::Fmi3, 0) => "fmi3InstantiateModelExchange",
+                    (FmiVersion::Fmi3, _) => "fmi3InstantiateCoSimulation",
+                };
+                logger(
+                    Status::Error,
+                    "logStatusError",
+                    &format!("{function}: {why}"),
+                );
+                None
+            }
+        }
+    }
+
+    fn instantiated<'a>(args: &Instantiation<'a>) -> Result<(&'a str, InterfaceType, M), String> {
+        let name = args.name.ok_or("instanceName is NULL")?;
+        if name.trim().is_empty() {
+            return Err(format!(
+                "instanceName {name:?} is empty: the standard requires a non-empty name, which the FMU uses in its messages"
+            ));
+        }
+        let interface = match args.fmu_type {
+            0 => InterfaceType::ModelExchange,
+            1 => InterfaceType::CoSimulation,
+            other => {
+                return Err(format!(
+                    "fmuType = {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ));
+            }
+        };
+        let token = match args.version {
+            FmiVersion::Fmi2 => "fmuGUID",
+            FmiVersion::Fmi3 => "instantiationToken",
+        };
+        let guid = args.guid.ok_or_else(|| format!("{token} is NULL"))?;
+        let expected = M::guid();
+        if guid != expected {
+            return Err(format!(
+                "{token} {guid} does not match this binary's {token} {expected}: the modelDescription.xml and the binary are from different builds"
+            ));
+        }
+        if let Some(why) = interface_refusal::<M>(interface) {
+            return Err(why);
+        }
+        // The resources folder (None when the importer gives no file URI
+        // or path; a model that needs it says so).
+        let resources = match args.version {
+            FmiVersion::Fmi2 => args
+                .resource_location
+                .and_then(super::resources::resource_path),
+            FmiVersion::Fmi3 => args
+                .resource_location
+                .filter(|path| !path.is_empty())
+                .map(std::path::PathBuf::from),
+        };
+        let model = M::instantiate(resources.as_deref())?;
+        Ok((name, interface, model))
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// Creates an instance after the GUID has been checked by the caller.
+    /// An instance of a model that needs no resources (the tests' way).
+    pub fn new(name: &str, interface: InterfaceType, logging_on: bool, logger: Logger) -> Self {
+        let model = M::instantiate(None).expect("a model that needs no resources folder");
+        Self::with_model(name, interface, logging_on, logger, model)
+    }
+
+    /// An instance of `model` (fmi2Instantiate's way).
+    pub fn with_model(
+        name: &str,
+        interface: InterfaceType,
+        logging_on: bool,
+        logger: Logger,
+        model: M,
+    ) -> Self {
+        let mut instance = Instance {
+            name: name.to_owned(),
+            logger,
+            logging_on,
+            categories: [true; LOG_CATEGORIES.len()],
+            state: ModelState::Instantiated,
+            ctx: Context {
+                interface,
+                version: FmiVersion::Fmi2,
+                phase: Phase::Instantiated,
+                time: 0.0,
+            },
+            outputs_current: false,
+            stop_time: None,
+            last_step: Status::Ok,
+            model,
+        };
+        instance.categories[logging::LOG_ALL] = logging_on;
+        instance
+    }
+
+    /// The instance as one of `version` (FMI 2.0 by default).
+    pub fn in_version(mut self, version: FmiVersion) -> Self {
+        self.ctx.version = version;
+        self
+    }
+
+    /// The state machine's state.
+    pub fn state(&self) -> ModelState {
+        self.state
+    }
+
+    /// Moves the state machine to `state`, and the model's phase with it.
+    #[inline]
+    fn set_state(&mut self, state: ModelState) {
+        self.state = state;
+        self.ctx.phase = Phase::of(state);
+    }
+
+    /// Something the outputs depend on changed.
+    #[inline(always)]
+    fn outputs_changed(&mut self) {
+        self.outputs_current = false;
+    }
+
+    /// The FMU's time.
+    pub fn time(&self) -> f64 {
+        self.ctx.time
+    }
+
+    /// The model, as stored (read only: every change goes through a call).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> CallResult {
+        if !start.is_finite() {
+            return Err(Failure::error(format!(
+                "fmi2SetupExperiment: startTime = {start} must be finite"
+            )));
+        }
+        if let Some(stop) = stop
+            && !(stop.is_finite() && stop >= start)
+        {
+            return Err(Failure::error(format!(
+                "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"
+            )));
+        }
+        if let Some(t) = tolerance
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(Failure::error(format!(
+                "fmi2SetupExperiment: tolerance = {t} must be finite and > 0"
+            )));
+        }
+        self.ctx.time = start;
+        self.stop_time = stop;
+        self.outputs_changed();
+        self.model.experiment_set_up(&self.ctx);
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.set_state(ModelState::InitializationMode);
+        self.outputs_changed();
+        self.model.enter_initialization(&self.ctx);
+        Ok(Status::Ok)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        let f = Function::ExitInitializationMode;
+        self.model
+            .exit_initialization(&self.ctx)
+            .map_err(|e| e.in_call(f))?;
+        self.outputs_changed();
+        self.set_state(match self.ctx.interface {
+            InterfaceType::ModelExchange => ModelState::EventMode,
+            InterfaceType::CoSimulation => ModelState::StepComplete,
+        });
+        Ok(Status::Ok)
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.set_state(ModelState::Terminated);
+        Ok(Status::Ok)
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        self.set_state(ModelState::Instantiated);
+        self.outputs_changed();
+        self.ctx.time = 0.0;
+        self.stop_time = None;
+        self.last_step = Status::Ok;
+        self.model.reset();
+        Ok(Status::Ok)
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// True when the state machine and the interface allow `f` now: for a
+    /// constant `f` one mask test and one compare (the step path's check).
+    #[inline]
+    pub fn may_call(&self, f: Function) -> bool {
+        f.allowed_states(self.ctx.version).contains(self.state)
+            && f.interface().is_none_or(|i| i == self.ctx.interface)
+    }
+
+    /// fmi3EnterInitializationMode: the experiment (FMI 2.0's
+    /// fmi2SetupExperiment) and the start of initialization in one call;
+    /// a refused experiment leaves the instance as it was.
+    pub fn enter_initialization_mode_with(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> CallResult {
+        self.setup_experiment(tolerance, start, stop)?;
+        self.enter_initialization_mode()
+    }
+
+    /// Why `f` is refused now (for a call that [`Instance::may_call`] refuses).
+    #[cold]
+    pub fn refusal(&self, f: Function) -> Failure {
+        // FMI 3.0's Co-Simulation has an Event Mode where the FMU declares
+        // one (hasEventMode); none of these does.
+        if self.ctx.version == FmiVersion::Fmi3
+            && f == Function::EnterEventMode
+            && self.ctx.interface == InterfaceType::CoSimulation
+        {
+            return Failure::error(
+                "fmi3EnterEventMode: illegal call sequence: this FMU has no Event Mode in Co-Simulation (hasEventMode is false), and the instance was instantiated with eventModeUsed = false",
+            );
+        }
+        match f.interface() {
+            Some(interface) if interface != self.ctx.interface => Failure::error(format!(
+                "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",
+                f.name(),
+                f.name(),
+                interface.name(),
+                self.ctx.interface.name()
+            )),
+            _ => Failure::error(format!(
+                "{}: illegal call sequence: not allowed in state {}",
+                f.name(),
+                self.state
+            )),
+        }
+    }
+
+    /// Marks the instance unusable after an internal fault.
+    pub fn set_fatal(&mut self) {
+        self.set_state(ModelState::Fatal);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_model::{Doubler, instance};
+    use super::*;
+
+    #[test]
+    fn the_life_cycle_tells_the_model_and_reset_starts_over() {
+        for interface in [InterfaceType::CoSimulation, InterfaceType::ModelExchange] {
+            let (mut i, _) = instance(interface);
+            i.setup_experiment(None, 2.0, Some(3.0)).unwrap();
+            i.enter_initialization_mode().unwrap();
+            i.set_real(&[0], &[4.0]).unwrap();
+            i.exit_initialization_mode().unwrap();
+            let expected = match interface {
+                InterfaceType::CoSimulation => ModelState::StepComplete,
+                InterfaceType::ModelExchange => ModelState::EventMode,
+            };
+            assert_eq!((i.state(), i.time()), (expected, 2.0));
+            i.terminate().unwrap();
+            i.reset().unwrap();
+            assert_eq!(i.state(), ModelState::Instantiated);
+            assert_eq!(i.time(), 0.0);
+            assert_eq!(*i.model(), Doubler::default());
+        }
+    }
+
+    #[test]
+    fn setup_refuses_bad_times_and_tolerances() {
+        let (mut i, _) = instance(InterfaceType::CoSimulation);
+        assert!(i.setup_experiment(None, f64::NAN, None).is_err());
+        assert!(i.setup_experiment(None, 1.0, Some(0.5)).is_err());
+        assert!(i.setup_experiment(Some(0.0), 0.0, None).is_err());
+        assert_eq!(i.time(), 0.0);
+    }
+
+    #[test]
+    fn the_interfaces_the_model_declares_are_accepted() {
+        assert_eq!(
+            interface_refusal::<Doubler>(InterfaceType::ModelExchange),
+            None
+        );
+        assert_eq!(
+            interface_refusal::<Doubler>(InterfaceType::CoSimulation),
+            None
+        );
+    }
+
+    #[test]
+    fn the_time_tolerance_is_relative() {
+        assert_eq!(time_tolerance(0.0, 0.0), 0.0);
+        assert_eq!(time_tolerance(-2.0, 1.0), 2e-9);
+    }
+}

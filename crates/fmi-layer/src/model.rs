@@ -1,0 +1,251 @@
+//! What a model gives the FMI layer: the one interface between the
+//! model-agnostic FMI 2.0 machinery ([`crate`]) and a model (its
+//! variables, its evaluation, its Jacobian, its saved-state payload). The
+//! knee (`knee_fmu::Knee`, a crate of its own over this one) is the first model.
+//!
+//! The FMI layer owns the state machine, the time, the stop time, the step
+//! status, logging and the C ABI; it calls a model only where the standard
+//! allows the call, and tells it where it stands through a [`Context`].
+
+use super::saved_state::Payload;
+use super::state_machine::InterfaceType;
+pub use super::state_machine::{FmiVersion, Phase};
+use super::status::{CallResult, Failure, Status};
+use super::variables::{Access, Causality, ValueType, VariableTable};
+
+/// Where the instance stands when the FMI layer calls the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Context {
+    pub interface: InterfaceType,
+    /// The version of the standard the importer instantiated: a model asks
+    /// it where what it may offer differs ([`Context::sets_input_derivatives`]).
+    pub version: FmiVersion,
+    pub phase: Phase,
+    /// The FMU's time: the current communication point (Co-Simulation) or
+    /// the time set by the importer (Model Exchange).
+    pub time: f64,
+}
+
+impl Context {
+    /// Whether the importer can set input derivatives at all: FMI 2.0's
+    /// Co-Simulation has fmi2SetRealInputDerivatives; Model Exchange has no
+    /// such call, and FMI 3.0 none in either interface (its Co-Simulation
+    /// updates inputs between communication points instead).
+    pub fn sets_input_derivatives(&self) -> bool {
+        self.version.has_input_derivatives(self.interface)
+    }
+}
+
+/// The capability flags of the model description, in one place: the XML,
+/// the documentation and the code read them here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Whether the model can be instantiated as Model Exchange (every model
+    /// here is Co-Simulation; one without a continuous-time form, such as a
+    /// played record, is Co-Simulation only).
+    pub model_exchange: bool,
+    /// Highest order of fmi2GetRealOutputDerivatives (0: none).
+    pub max_output_derivative_order: u32,
+    /// Highest order fmi2SetRealInputDerivatives accepts (0: none).
+    pub max_input_derivative_order: u32,
+    pub can_interpolate_inputs: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub provides_directional_derivative: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub completed_integrator_step_not_needed: bool,
+}
+
+/// What handling an event changed (fmi2NewDiscreteStates' event info, in
+/// the words of any FMI version).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Another round of event handling is needed at the same time.
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    /// The continuous states jumped (an impact, a lock): the integrator
+    /// must read them again.
+    pub states_changed: bool,
+    /// The time of the next time event, if the model has one.
+    pub next_event_time: Option<f64>,
+}
+
+/// A model behind the FMI layer. It declares its variables and
+/// capabilities and writes only what it has: every method a model may lack
+/// has a default that refuses in the layer's words (for the FMI version the
+/// layer speaks), and the layer refuses what [`Capabilities`] says is
+/// absent before the model is asked. Failures carry no function name: the
+/// instance puts it in front. An `Err` with `Error` or `Discard` leaves the
+/// model exactly as it was; a `Discard` says the model's domain ends there,
+/// and the layer turns it into what the function may return.
+///
+/// Continuous states, event indicators and FMI 3.0 plug in as additions:
+/// new methods with refusing defaults and new capability flags, and a layer
+/// that maps its own states onto [`Phase`] (ARCHITECTURE.md).
+pub trait Model: Clone + Sized + 'static {
+    /// The variables: value references, types, causalities, ranges.
+    const VARIABLES: VariableTable;
+    /// The number of continuous states: the derivatives the table declares
+    /// (none: a model of algebraic outputs).
+    const CONTINUOUS_STATES: usize = Self::VARIABLES.state_count();
+    /// The number of event indicators (none by default).
+    const EVENT_INDICATORS: usize = 0;
+    /// Each event indicator's name and description, in order: FMI 3.0
+    /// declares them as variables (value references from
+    /// [`crate::variables::EVENT_INDICATOR_VALUE_REFERENCE`]).
+    const EVENT_INDICATOR_VARIABLES: &'static [(&'static str, &'static str)] = &[];
+    const CAPABILITIES: Capabilities;
+    /// Whether the model checks its get/set calls itself (value references,
+    /// types, phases, ranges), with compile-time tables on its fast path and
+    /// the layer's refusal words on its cold one. When false, the layer
+    /// checks value references, types and phases against
+    /// [`Model::VARIABLES`] before the model is asked.
+    const CHECKS_ACCESS: bool = false;
+    /// The GUID of the model description this binary belongs to.
+    fn guid() -> &'static str;
+    /// The magic bytes that begin this model's serialized FMU states, and
+    /// the version of their format: its payload's.
+    const STATE_MAGIC: [u8; 8] = <Self::Payload as Payload>::MAGIC;
+    const STATE_FORMAT_VERSION: u32 = <Self::Payload as Payload>::FORMAT_VERSION;
+
+    /// Instantiation: a model at its start values; `resources` is the
+    /// unzipped FMU's resources folder when the importer gave one. An `Err`
+    /// says why the FMU cannot be instantiated.
+    fn instantiate(resources: Option<&std::path::Path>) -> Result<Self, String>;
+    /// Reset: back to the start values, keeping what `instantiate` loaded.
+    fn reset(&mut self);
+    /// The experiment moved the time to the start time `ctx.time` (before
+    /// initialization): what the model recorded against the time before is
+    /// not of this run.
+    fn experiment_set_up(&mut self, _ctx: &Context) {}
+    /// Initialization starts at `ctx.time`.
+    fn enter_initialization(&mut self, _ctx: &Context) {}
+    /// Initialization ends: the parameters are checked and fixed.
+    fn exit_initialization(&mut self, _ctx: &Context) -> CallResult<()> {
+        Ok(())
+    }
+    /// Computes the outputs of the current inputs, parameters and time: the
+    /// layer calls it before a read of outputs when anything they depend on
+    /// was set since they were computed (the dirty flag is the layer's).
+    fn calculate_outputs(&mut self, _ctx: &Context) -> CallResult<()> {
+        Ok(())
+    }
+    /// Whether a read of `vrs` asks for an output (the layer then brings
+    /// the outputs up to date first): from the table by default; a model
+    /// may answer from compact tables of its own (the step path's).
+    #[inline]
+    fn reads_output(vrs: &[u32]) -> bool {
+        vrs.iter().any(|&vr| {
+            Self::VARIABLES
+                .get(vr)
+                .is_some_and(|v| v.causality == Causality::Output)
+        })
+    }
+
+    fn get_real(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [f64]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Real, Access::Get)
+    }
+    fn set_real(&mut self, _ctx: &Context, vrs: &[u32], _values: &[f64]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Real, Access::Set)
+    }
+    fn get_integer(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [i32]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Integer, Access::Get)
+    }
+    fn set_integer(&mut self, _ctx: &Context, vrs: &[u32], _values: &[i32]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::Integer, Access::Set)
+    }
+    /// ∂unknowns/∂knowns · `seeds` into `out` (asked only when
+    /// [`Capabilities::provides_directional_derivative`]).
+    fn directional_derivative(
+        &mut self,
+        _ctx: &Context,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seeds: &[f64],
+        _out: &mut [f64],
+    ) -> CallResult {
+        Err(Failure::error(
+            "this FMU provides no directional derivatives (providesDirectionalDerivative is false)",
+        ))
+    }
+    /// Input derivatives (asked only with inputs and orders 1 to
+    /// [`Capabilities::max_input_derivative_order`]).
+    fn set_real_input_derivatives(
+        &mut self,
+        _ctx: &Context,
+        _vrs: &[u32],
+        _orders: &[i32],
+        _values: &[f64],
+    ) -> CallResult {
+        Err(Failure::error("this FMU takes no input derivatives"))
+    }
+    /// Output derivatives (asked only with outputs and orders 1 to
+    /// [`Capabilities::max_output_derivative_order`]).
+    fn get_real_output_derivatives(
+        &mut self,
+        _ctx: &Context,
+        _vrs: &[u32],
+        _orders: &[i32],
+        _values: &mut [f64],
+    ) -> CallResult {
+        Err(Failure::error("this FMU provides no output derivatives"))
+    }
+    /// One Co-Simulation step from `ctx.time` by `h` to `end` (checked by
+    /// the FMI layer), after which the outputs are those at `end`. A
+    /// Discard changes nothing. By default the outputs are computed at the
+    /// step's end: a model without states or memory has nothing else to do.
+    fn do_step(&mut self, ctx: &Context, _h: f64, end: f64) -> CallResult {
+        self.calculate_outputs(&Context { time: end, ..*ctx })?;
+        Ok(Status::Ok)
+    }
+
+    /// The continuous states into `x` (`CONTINUOUS_STATES` of them).
+    fn continuous_states(&self, _x: &mut [f64]) {}
+    /// The states the integrator sets (finite, checked by the layer).
+    fn set_continuous_states(&mut self, _ctx: &Context, _x: &[f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// The states' time derivatives at the time, the inputs and the states
+    /// (a Discard: outside the model's domain, the integrator retries).
+    fn derivatives(&mut self, _ctx: &Context, _dx: &mut [f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// The states' nominal magnitudes (1 by default).
+    fn nominals(&self, nominals: &mut [f64]) {
+        nominals.fill(1.0);
+    }
+    /// The event indicators: an event where one changes sign.
+    fn event_indicators(&mut self, _ctx: &Context, _z: &mut [f64]) -> CallResult<()> {
+        Ok(())
+    }
+    /// An event is handled now: the model updates its discrete state (a
+    /// knee locks, a phase changes) and says what changed.
+    fn update_discrete_states(&mut self, _ctx: &Context) -> CallResult<EventUpdate> {
+        Ok(EventUpdate::default())
+    }
+    /// An integrator step was accepted: whether the model wants an event
+    /// now (a step event), none by default.
+    fn completed_integrator_step(&mut self, _ctx: &Context) -> CallResult<bool> {
+        Ok(false)
+    }
+
+    /// The model's part of a serialized FMU state, as stored (its layout:
+    /// [`Payload::visit`]).
+    type Payload: Payload;
+    fn payload(&self) -> Self::Payload;
+    /// The model of a payload read back into the instance whose model is
+    /// `self` (which keeps what it loaded), or why no run of this model could
+    /// have saved it (each field must pass the check of the call that sets
+    /// it); `ctx` is the validated envelope.
+    fn restored(&self, payload: &Self::Payload, ctx: &Context) -> Result<Self, String>;
+}
+
+/// The default of an access a model does not give: refused in the layer's
+/// words (only an empty call succeeds).
+#[cold]
+fn refuse_type<M: Model>(vrs: &[u32], ty: ValueType, access: Access) -> CallResult {
+    M::VARIABLES.none_of_type(vrs, ty, access)?;
+    Ok(Status::Ok)
+}

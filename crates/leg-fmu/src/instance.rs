@@ -1,0 +1,374 @@
+//! One leg FMU over any configuration of the plant ([`Hybrid`]): the
+//! inputs as set and as held, the parameters, the choices, the states, the
+//! knee's mode and the outputs, and the FMI model they make, written once
+//! for TransfemoralLeg (the thigh prescribed) and TransfemoralFreeLeg (both
+//! segments free). A configuration ([`LegKind`]) gives only what differs:
+//! its table, its plant of the parameters, its outputs, its partials and
+//! the words of its refusals.
+
+use super::shared::{
+    LegPayloadOf, check_start, get_integers, mode_code, set_input_derivatives, set_integers,
+    step_refusal,
+};
+use super::variables::parameter;
+use fmi_layer::model::{Capabilities, Context, EventUpdate, Model};
+use fmi_layer::saved_state::Payload;
+use fmi_layer::status::{CallResult, Failure, Status};
+use fmi_layer::variables::{Storage, VariableTable};
+use knee_model::plant::{self, Hybrid, Path};
+use knee_model::{KneeMode, Params};
+use std::fmt::Debug;
+use std::marker::PhantomData;
+
+/// What a configuration of the leg gives its FMU: `I` inputs, `P` real
+/// parameters, `S` states, `O` algebraic outputs.
+pub trait LegKind<const I: usize, const P: usize, const S: usize, const O: usize>:
+    Debug + Clone + PartialEq + 'static
+{
+    type Plant: Hybrid<S, I>;
+    /// The inputs over a Co-Simulation step, from those held and their
+    /// first derivatives.
+    type Path: Path<I>;
+    const TABLE: VariableTable;
+    fn guid() -> &'static str;
+    /// The plant of the parameters and the codes of friction_model and
+    /// grf_point (the layer has checked them).
+    fn plant(parameters: &[f64; P], choices: [i32; 2]) -> Self::Plant;
+    /// The plant's segment parameters, checked when initialization ends.
+    fn segments(plant: &Self::Plant) -> &Params;
+    fn path(start: [f64; I], derivatives: [f64; I]) -> Self::Path;
+    /// The states at the start: those the parameters give.
+    fn initial_states(parameters: &[f64; P]) -> [f64; S];
+    /// The state a parameter gives the start of, if it does.
+    fn state_started_by(parameter: usize) -> Option<usize>;
+    /// The algebraic outputs of the held inputs, the states and the mode.
+    fn outputs(
+        plant: &Self::Plant,
+        held: &[f64; I],
+        states: &[f64; S],
+        mode: KneeMode,
+        outputs: &mut [f64; O],
+    );
+    /// The start's angles, named for a refusal of the start.
+    fn start_words(held: &[f64; I], states: &[f64; S]) -> String;
+    /// Why derivatives that are not finite are refused, at `states`.
+    fn not_finite_words(states: &[f64; S]) -> String;
+    /// ∂unknowns/∂knowns · seeds into `out`.
+    fn jacobian_product(
+        fmu: &LegFmu<Self, I, P, S, O>,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seeds: &[f64],
+        out: &mut [f64],
+    ) -> CallResult;
+}
+
+/// An instance: the inputs as set, the inputs in use now (after a
+/// Co-Simulation step, the inputs moved to its end), the parameters, the
+/// leg's states and the knee's mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegFmu<K, const I: usize, const P: usize, const S: usize, const O: usize> {
+    pub(crate) inputs: [f64; I],
+    pub(crate) held: [f64; I],
+    /// First derivatives of the inputs for the next step (then cleared).
+    pub(crate) input_derivatives: [f64; I],
+    pub(crate) parameters: [f64; P],
+    /// Codes of friction_model and grf_point.
+    pub(crate) choices: [i32; 2],
+    pub(crate) states: [f64; S],
+    pub(crate) mode: KneeMode,
+    pub(crate) outputs: [f64; O],
+    /// The events handled so far (Co-Simulation and Model Exchange).
+    pub events: u64,
+    kind: PhantomData<K>,
+}
+
+const CAPABILITIES: Capabilities = Capabilities {
+    model_exchange: true,
+    max_output_derivative_order: 0,
+    max_input_derivative_order: 1,
+    can_interpolate_inputs: true,
+    can_handle_variable_communication_step_size: true,
+    provides_directional_derivative: true,
+    can_get_and_set_fmu_state: true,
+    can_serialize_fmu_state: true,
+    can_not_use_memory_management_functions: true,
+    completed_integrator_step_not_needed: true,
+};
+
+impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, const O: usize> Default
+    for LegFmu<K, I, P, S, O>
+{
+    fn default() -> Self {
+        let inputs = K::TABLE.real_starts(|s| match s {
+            Storage::Input(i) => Some(i),
+            _ => None,
+        });
+        let parameters = K::TABLE.real_starts(|s| match s {
+            Storage::Parameter(i) => Some(i),
+            _ => None,
+        });
+        LegFmu {
+            inputs,
+            held: inputs,
+            input_derivatives: [0.0; I],
+            parameters,
+            choices: [1, 1],
+            states: K::initial_states(&parameters),
+            mode: KneeMode::Free,
+            outputs: [0.0; O],
+            events: 0,
+            kind: PhantomData,
+        }
+    }
+}
+
+impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, const O: usize>
+    LegFmu<K, I, P, S, O>
+{
+    /// The plant of the parameters as set.
+    pub fn plant(&self) -> K::Plant {
+        K::plant(&self.parameters, self.choices)
+    }
+
+    /// The knee's mode now.
+    pub fn mode(&self) -> KneeMode {
+        self.mode
+    }
+
+    /// The value of a real variable (the layer has checked `r`).
+    fn real_value(&self, r: u32) -> f64 {
+        match K::TABLE.variables[r as usize].storage {
+            Storage::Input(i) => self.inputs[i],
+            Storage::Output(i) => self.outputs[i],
+            Storage::State(i) => self.states[i],
+            Storage::Parameter(i) => self.parameters[i],
+            Storage::Choice(_) => unreachable!("the layer checks the type"),
+        }
+    }
+
+    fn checked_plant(&self) -> CallResult<K::Plant> {
+        let plant = self.plant();
+        K::segments(&plant).validate().map_err(|e| {
+            Failure::error(format!(
+                "{e}; still in initialization mode, set a valid value and call again"
+            ))
+        })?;
+        Ok(plant)
+    }
+
+    fn compute_outputs(&mut self, plant: &K::Plant) {
+        K::outputs(
+            plant,
+            &self.held,
+            &self.states,
+            self.mode,
+            &mut self.outputs,
+        );
+    }
+
+    /// Settles the knee at the current inputs and states (the initial mode,
+    /// every event); whether the states jumped.
+    fn settle(&mut self) -> bool {
+        let plant = self.plant();
+        plant.handle_event(&self.held, &mut self.states, &mut self.mode)
+    }
+}
+
+impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, const O: usize> Model
+    for LegFmu<K, I, P, S, O>
+where
+    LegPayloadOf<I, P, S, O>: Payload,
+{
+    const VARIABLES: VariableTable = K::TABLE;
+    const EVENT_INDICATORS: usize = 2;
+    const EVENT_INDICATOR_VARIABLES: &'static [(&'static str, &'static str)] =
+        &super::variables::STOP_INDICATORS;
+    const CAPABILITIES: Capabilities = CAPABILITIES;
+
+    fn guid() -> &'static str {
+        K::guid()
+    }
+
+    fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
+        Ok(Self::default())
+    }
+
+    fn reset(&mut self) {
+        *self = Self::default();
+    }
+
+    /// The parameters are checked and the knee's initial mode found: a
+    /// knee started beyond a stop is refused, one on a stop whose reaction
+    /// holds it starts locked.
+    fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
+        let plant = self.checked_plant()?;
+        let (phi, _) = plant.flexion(&self.held, &self.states);
+        check_start(plant.knee(), phi, &K::start_words(&self.held, &self.states))?;
+        self.settle();
+        Ok(())
+    }
+
+    fn calculate_outputs(&mut self, ctx: &Context) -> CallResult<()> {
+        let plant = if ctx.phase.parameters_settable() {
+            self.checked_plant()
+                .map_err(|e| Failure::error(format!("cannot compute outputs: {}", e.message)))?
+        } else {
+            self.plant()
+        };
+        self.compute_outputs(&plant);
+        Ok(())
+    }
+
+    fn get_real(&mut self, _: &Context, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        for (value, &r) in values.iter_mut().zip(vrs) {
+            *value = self.real_value(r);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Every value is checked before any is set: finite, and a parameter
+    /// within its range.
+    fn set_real(&mut self, _: &Context, vrs: &[u32], values: &[f64]) -> CallResult {
+        K::TABLE.check_reals(vrs, values, |r| self.real_value(r))?;
+        for (&value, &r) in values.iter().zip(vrs) {
+            match K::TABLE.variables[r as usize].storage {
+                Storage::Input(i) => {
+                    self.inputs[i] = value;
+                    self.held[i] = value;
+                }
+                Storage::Parameter(i) => {
+                    self.parameters[i] = value;
+                    // The initial state follows its parameters until
+                    // initialization ends (parameters are fixed then).
+                    if let Some(s) = K::state_started_by(i) {
+                        self.states[s] = value;
+                    }
+                }
+                _ => unreachable!("the layer lets only inputs and parameters be set"),
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_integer(&mut self, _: &Context, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        get_integers(&K::TABLE, &self.choices, self.mode, vrs, values);
+        Ok(Status::Ok)
+    }
+
+    fn set_integer(&mut self, _: &Context, vrs: &[u32], values: &[i32]) -> CallResult {
+        set_integers(&K::TABLE, &mut self.choices, vrs, values)
+    }
+
+    /// First derivatives of any input (the path of the step says what they
+    /// move).
+    fn set_real_input_derivatives(
+        &mut self,
+        _: &Context,
+        vrs: &[u32],
+        _orders: &[i32],
+        values: &[f64],
+    ) -> CallResult {
+        set_input_derivatives(&K::TABLE, &mut self.input_derivatives, vrs, values)
+    }
+
+    /// Integrates the step (fixed-step RK4, events located in it); a step
+    /// that cannot be taken is discarded and changes nothing.
+    fn do_step(&mut self, ctx: &Context, h: f64, _end: f64) -> CallResult {
+        let plant = self.plant();
+        let path = K::path(self.held, self.input_derivatives);
+        let max_substep = self.parameters[parameter::MAX_SUBSTEP];
+        let (states, mode, events) = plant::step(
+            &plant,
+            &path,
+            self.states,
+            self.mode,
+            (h, max_substep, ctx.time),
+            &mut |_, _, _| {},
+        )
+        .map_err(|failure| step_refusal(failure, ctx.time, h, max_substep))?;
+        self.states = states;
+        self.mode = mode;
+        self.events += events as u64;
+        self.held = path.at(h);
+        self.input_derivatives = [0.0; I];
+        self.compute_outputs(&plant);
+        Ok(Status::Ok)
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.states);
+    }
+
+    fn set_continuous_states(&mut self, _: &Context, x: &[f64]) -> CallResult<()> {
+        self.states.copy_from_slice(x);
+        Ok(())
+    }
+
+    fn derivatives(&mut self, _: &Context, dx: &mut [f64]) -> CallResult<()> {
+        let d = self
+            .plant()
+            .derivatives(&self.held, &self.states, self.mode);
+        if !d.iter().all(|v| v.is_finite()) {
+            return Err(Failure::discard(K::not_finite_words(&self.states)));
+        }
+        dx.copy_from_slice(&d);
+        Ok(())
+    }
+
+    fn directional_derivative(
+        &mut self,
+        _: &Context,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seeds: &[f64],
+        out: &mut [f64],
+    ) -> CallResult {
+        K::jacobian_product(self, unknowns, knowns, seeds, out)
+    }
+
+    fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {
+        z.copy_from_slice(&self.plant().indicators(&self.held, &self.states, self.mode));
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self, _: &Context) -> CallResult<EventUpdate> {
+        let changed = self.settle();
+        self.events += 1;
+        Ok(EventUpdate {
+            states_changed: changed,
+            ..EventUpdate::default()
+        })
+    }
+
+    type Payload = LegPayloadOf<I, P, S, O>;
+
+    fn payload(&self) -> Self::Payload {
+        LegPayloadOf {
+            inputs: self.inputs,
+            held: self.held,
+            input_derivatives: self.input_derivatives,
+            parameters: self.parameters,
+            choices: self.choices,
+            states: self.states,
+            mode: mode_code(self.mode),
+            outputs: self.outputs,
+        }
+    }
+
+    fn restored(&self, p: &Self::Payload, _: &Context) -> Result<Self, String> {
+        let mode = p.checked_mode()?;
+        Ok(LegFmu {
+            inputs: p.inputs,
+            held: p.held,
+            input_derivatives: p.input_derivatives,
+            parameters: p.parameters,
+            choices: p.choices,
+            states: p.states,
+            mode,
+            outputs: p.outputs,
+            events: self.events,
+            kind: PhantomData,
+        })
+    }
+}
