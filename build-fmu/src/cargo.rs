@@ -66,13 +66,17 @@ pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
     let platform = toolchain::host_platform();
     let linker =
         toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
-    let status = library_command(root, platform, &toolchain::KNEE_FMU, &linker)
+    let status = library_command(root, platform, &crate::registry::FMUS[0].library, &linker)
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
         return Err("cargo build of the shared library failed".into());
     }
-    Ok(library_path(root, platform, &toolchain::KNEE_FMU))
+    Ok(library_path(
+        root,
+        platform,
+        &crate::registry::FMUS[0].library,
+    ))
 }
 
 /// Where [`library_command`] writes the library of `fmu` for `platform`.

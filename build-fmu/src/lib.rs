@@ -22,6 +22,7 @@ pub mod model_description;
 pub mod model_description3;
 pub mod package;
 pub mod playback;
+pub mod registry;
 pub mod ssp;
 pub mod toolchain;
 
@@ -38,14 +39,20 @@ pub fn repository_root() -> PathBuf {
 /// The generated files committed under `modelDescription/`: (path relative
 /// to the repository, contents).
 pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
-    let mut files = vec![
-        (
-            PathBuf::from("modelDescription/modelDescription.xml"),
-            knee::model_description(),
-        ),
+    let mut files = Vec::new();
+    for fmu in &registry::FMUS {
+        let [fmi2, fmi3] = fmu.description_paths();
+        files.push((PathBuf::from(fmi2), (fmu.fmi2_description)()?));
+        files.push((PathBuf::from(fmi3), (fmu.fmi3_description)()?));
+    }
+    files.extend([
         (
             PathBuf::from("modelDescription/TransfemoralKnee.h"),
             header::header(root)?,
+        ),
+        (
+            PathBuf::from("modelDescription/fmi3/TransfemoralKnee.h"),
+            header::header3(root)?,
         ),
         (
             PathBuf::from("modelDescription/documentation/index.html"),
@@ -55,53 +62,12 @@ pub fn generated_files(root: &Path) -> anyhow::Result<Vec<(PathBuf, String)>> {
             PathBuf::from("modelDescription/GaitPlayback/resources/trial.csv"),
             playback::default_record()?,
         ),
-        (
-            PathBuf::from("modelDescription/GaitPlayback/modelDescription.xml"),
-            playback::model_description(&playback::default_record()?)?,
-        ),
-        (
-            PathBuf::from("modelDescription/TransfemoralLeg/modelDescription.xml"),
-            leg::model_description(),
-        ),
-        (
-            PathBuf::from("modelDescription/TransfemoralFreeLeg/modelDescription.xml"),
-            free_leg::model_description(),
-        ),
-        (
-            PathBuf::from("modelDescription/KneeController/modelDescription.xml"),
-            controller::model_description(),
-        ),
+        // The system models stay SSP 1.0 over FMI 2.0.
         (
             PathBuf::from("modelDescription/ssp/SystemStructure.ssd"),
             ssp::ssd(),
         ),
-        // FMI 3.0: the same models (the system models stay SSP 1.0 over
-        // FMI 2.0).
-        (
-            PathBuf::from("modelDescription/fmi3/modelDescription.xml"),
-            knee::model_description3(),
-        ),
-        (
-            PathBuf::from("modelDescription/fmi3/TransfemoralKnee.h"),
-            header::header3(root)?,
-        ),
-        (
-            PathBuf::from("modelDescription/fmi3/GaitPlayback/modelDescription.xml"),
-            playback::model_description3(&playback::default_record()?)?,
-        ),
-        (
-            PathBuf::from("modelDescription/fmi3/KneeController/modelDescription.xml"),
-            controller::model_description3(),
-        ),
-        (
-            PathBuf::from("modelDescription/fmi3/TransfemoralLeg/modelDescription.xml"),
-            leg::model_description3(),
-        ),
-        (
-            PathBuf::from("modelDescription/fmi3/TransfemoralFreeLeg/modelDescription.xml"),
-            free_leg::model_description3(),
-        ),
-    ];
+    ]);
     let record = transfemoral_knee::study::Study::winter(transfemoral_knee::Params::default())?;
     let first = record.kinematics.inputs(0.0, 0.0, 0.0, None)[0];
     let passive_beta2 = loop_ssp::passive_beta2()?;

@@ -7,19 +7,16 @@ use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
 use build_fmu::model_description3::binaries_folder;
 use build_fmu::package::{Entry, extract, write_fmu};
-use build_fmu::toolchain::{
-    self, CONTROLLER_FMU, FREE_LEG_FMU, FmuCrate, Host, KNEE_FMU, LEG_FMU, PLAYBACK_FMU, Platform,
-    ReadyLinker,
-};
+use build_fmu::registry::{FMUS, Fmu};
+use build_fmu::toolchain::{self, FmuCrate, Host, Platform, ReadyLinker};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
 use transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER as CONTROLLER;
-use transfemoral_knee::free_leg_fmu::variables::MODEL_IDENTIFIER as FREE_LEG;
 use transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER as LEG;
 use transfemoral_knee::model::{Inputs, Params};
-use transfemoral_knee::playback::variables::{MODEL_IDENTIFIER as PLAYBACK, RECORD_FILE};
+use transfemoral_knee::playback::variables::MODEL_IDENTIFIER as PLAYBACK;
 use transfemoral_knee::study::{Study, TABLE2, Window};
 use transfemoral_knee::variables::{self, MODEL_IDENTIFIER};
 
@@ -83,12 +80,6 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-/// What the FMI 3.0 FMUs are, as the build says.
-const ME_CS3: &str = "FMI 3.0 ME + CS";
-const CS3: &str = "FMI 3.0 CS";
-const LEG3: &str = "FMI 3.0 ME + CS, 2 continuous states, 2 event indicators";
-const FREE_LEG3: &str = "FMI 3.0 ME + CS, 4 continuous states, 2 event indicators";
-
 fn build(args: Args) -> Result<()> {
     let root = repository_root();
     let stale = update_generated_files(&root, !args.check)?;
@@ -102,94 +93,41 @@ fn build(args: Args) -> Result<()> {
     if args.generate {
         return Ok(());
     }
-    let read = |p: &str| read(&root, p);
-    let description = |folder: &str| -> Result<Entry> {
-        Ok(Entry {
-            path: "modelDescription.xml".into(),
-            contents: read(&format!("modelDescription/{folder}modelDescription.xml"))?,
-            executable: false,
-        })
-    };
-    let mut knee_entries = vec![description("")?];
-    let mut playback_entries = vec![
-        description("GaitPlayback/")?,
-        Entry {
-            path: format!("resources/{RECORD_FILE}"),
-            contents: read("modelDescription/GaitPlayback/resources/trial.csv")?,
-            executable: false,
-        },
-    ];
-    let mut leg_entries = vec![description("TransfemoralLeg/")?];
-    let mut free_leg_entries = vec![description("TransfemoralFreeLeg/")?];
-    let mut controller_entries = vec![description("KneeController/")?];
-    let built = build_binaries(
-        &root,
-        &args.platforms,
-        &mut [
-            (&mut knee_entries, &KNEE_FMU),
-            (&mut playback_entries, &PLAYBACK_FMU),
-            (&mut leg_entries, &LEG_FMU),
-            (&mut free_leg_entries, &FREE_LEG_FMU),
-            (&mut controller_entries, &CONTROLLER_FMU),
-        ],
-    )?;
-    knee_entries.push(Entry {
-        path: "documentation/index.html".into(),
-        contents: read("modelDescription/documentation/index.html")?,
-        executable: false,
-    });
+    let shipped: Vec<&Fmu> = FMUS.iter().filter(|f| f.shipped).collect();
+    let mut entries = shipped
+        .iter()
+        .map(|f| fmi2_entries(&root, f))
+        .collect::<Result<Vec<_>>>()?;
+    let built = build_binaries(&root, &args.platforms, &shipped, &mut entries)?;
     let fmu = args.output.unwrap_or_else(|| {
         cargo::target_dir(&root)
             .join("fmu")
             .join(format!("{MODEL_IDENTIFIER}.fmu"))
     });
     let binaries = built.join(", ");
-    let unit = |name: &str, entries: &[Entry], what: &str| -> Result<PathBuf> {
-        let path = fmu.with_file_name(format!("{name}.fmu"));
-        write_unit(&path, entries, what, &binaries)?;
-        Ok(path)
-    };
-    // The knee first: the system models package it.
-    unit(MODEL_IDENTIFIER, &knee_entries, "FMI 2.0 ME + CS")?;
-    let playback = unit(
-        PLAYBACK,
-        &playback_entries,
-        &format!("FMI 2.0 CS; record: Winter's, resources/{RECORD_FILE}"),
-    )?;
-    package_ssp(&root, &fmu, &playback)?;
-    let controller = unit(
-        CONTROLLER,
-        &controller_entries,
-        "FMI 2.0 CS, a finite-state impedance controller",
-    )?;
-    let leg = unit(
-        LEG,
-        &leg_entries,
-        "FMI 2.0 ME + CS, 2 continuous states, 2 event indicators",
-    )?;
-    package_loop_ssp(&root, &playback, &leg, &controller)?;
-    unit(
-        FREE_LEG,
-        &free_leg_entries,
-        "FMI 2.0 ME + CS, both segments free: 4 continuous states, 2 event indicators",
+    let mut packaged = std::collections::BTreeMap::new();
+    for (f, entries) in shipped.iter().zip(&entries) {
+        let path = fmu.with_file_name(format!("{}.fmu", f.model_identifier()));
+        write_unit(&path, entries, f.fmi2_summary, &binaries)?;
+        packaged.insert(f.model_identifier(), path);
+    }
+    package_ssp(&root, &fmu, &packaged[PLAYBACK])?;
+    package_loop_ssp(
+        &root,
+        &packaged[PLAYBACK],
+        &packaged[LEG],
+        &packaged[CONTROLLER],
     )?;
     package_fmi3(
         &root,
-        &fmu,
+        &fmu.with_file_name("fmi3"),
         &built,
-        &[
-            (MODEL_IDENTIFIER, "", &knee_entries, ME_CS3),
-            (PLAYBACK, "GaitPlayback/", &playback_entries, CS3),
-            (CONTROLLER, "KneeController/", &controller_entries, CS3),
-            (LEG, "TransfemoralLeg/", &leg_entries, LEG3),
-            (
-                FREE_LEG,
-                "TransfemoralFreeLeg/",
-                &free_leg_entries,
-                FREE_LEG3,
-            ),
-        ],
+        &shipped,
+        &entries,
     )?;
+    if built.contains(&"linux64") {
+        package_examples(&root, &fmu.with_file_name("examples"))?;
+    }
     println!("GUID      {}", variables::guid());
     if !args.no_demo && built.contains(&"linux64") {
         demo(&fmu)?;
@@ -197,30 +135,63 @@ fn build(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The FMI 3.0 FMUs beside the FMI 2.0 ones in `fmu`'s folder, in `fmi3/`:
-/// each model's FMI 2.0 entries (its description first) with its FMI 3.0
-/// description from `modelDescription/fmi3/<folder>`.
+/// The FMI 3.0 FMUs of `fmus` in `folder`: each model's FMI 2.0 `entries`
+/// (its description first) with its FMI 3.0 description from
+/// `modelDescription/fmi3/<folder>`.
 fn package_fmi3(
     root: &Path,
-    fmu: &Path,
+    folder: &Path,
     built: &[&str],
-    models: &[(&str, &str, &Vec<Entry>, &str)],
+    fmus: &[&Fmu],
+    entries: &[Vec<Entry>],
 ) -> Result<()> {
     let folders: Vec<&str> = built.iter().map(|p| binaries_folder(p)).collect();
-    for (name, folder, entries, what) in models {
-        let path = fmu.with_file_name("fmi3").join(format!("{name}.fmu"));
-        let description = read(
-            root,
-            &format!("modelDescription/fmi3/{folder}modelDescription.xml"),
-        )?;
+    for (f, entries) in fmus.iter().zip(entries) {
+        let path = folder.join(format!("{}.fmu", f.model_identifier()));
+        let description = read(root, &f.description_paths()[1])?;
         write_unit(
             &path,
             &fmi3_entries(description, entries),
-            what,
+            f.fmi3_summary,
             &folders.join(", "),
         )?;
     }
     Ok(())
+}
+
+/// A model's FMI 2.0 entries before its binaries: its committed
+/// description, then the files its row names.
+fn fmi2_entries(root: &Path, fmu: &Fmu) -> Result<Vec<Entry>> {
+    let mut entries = vec![Entry {
+        path: "modelDescription.xml".into(),
+        contents: read(root, &fmu.description_paths()[0])?,
+        executable: false,
+    }];
+    for (path, source) in (fmu.files)() {
+        entries.push(Entry {
+            path,
+            contents: read(root, &source)?,
+            executable: false,
+        });
+    }
+    Ok(entries)
+}
+
+/// The examples (the registry's rows that are not shipped), for this
+/// machine only, in both versions: `folder/<model>.fmu` and
+/// `folder/fmi3/<model>.fmu`.
+fn package_examples(root: &Path, folder: &Path) -> Result<()> {
+    let examples: Vec<&Fmu> = FMUS.iter().filter(|f| !f.shipped).collect();
+    let mut entries = examples
+        .iter()
+        .map(|f| fmi2_entries(root, f))
+        .collect::<Result<Vec<_>>>()?;
+    let built = build_binaries(root, &["linux64".into()], &examples, &mut entries)?;
+    for (f, entries) in examples.iter().zip(&entries) {
+        let path = folder.join(format!("{}.fmu", f.model_identifier()));
+        write_unit(&path, entries, f.fmi2_summary, "linux64")?;
+    }
+    package_fmi3(root, &folder.join("fmi3"), &built, &examples, &entries)
 }
 
 /// A file of the repository.
@@ -290,7 +261,8 @@ fn update_generated_files(root: &Path, write: bool) -> Result<Vec<PathBuf>> {
 fn build_binaries(
     root: &Path,
     platforms: &[String],
-    fmus: &mut [(&mut Vec<Entry>, &FmuCrate)],
+    fmus: &[&Fmu],
+    entries: &mut [Vec<Entry>],
 ) -> Result<Vec<&'static str>> {
     let mut built = Vec::new();
     for name in platforms {
@@ -311,14 +283,14 @@ fn build_binaries(
                 continue;
             }
         };
-        for (entries, fmu) in fmus.iter_mut() {
+        for (fmu, entries) in fmus.iter().zip(entries.iter_mut()) {
             entries.push(Entry {
                 path: format!(
                     "binaries/{}/{}",
                     platform.folder,
-                    platform.packaged(fmu.model_identifier)
+                    platform.packaged(fmu.model_identifier())
                 ),
-                contents: build_platform(root, platform, fmu, &linker)?,
+                contents: build_platform(root, platform, &fmu.library, &linker)?,
                 executable: true,
             });
         }

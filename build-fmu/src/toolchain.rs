@@ -42,7 +42,8 @@ impl Platform {
     }
 }
 
-/// The crate of a shipped FMU's shared library (`fmu/…`): one per model.
+/// The crate of an FMU's shared library (`fmu/…`): one per model, named in
+/// the registry (`crate::registry::FMUS`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FmuCrate {
     /// The cargo package.
@@ -52,41 +53,6 @@ pub struct FmuCrate {
     /// The FMU's model identifier (the binary's name in the FMU).
     pub model_identifier: &'static str,
 }
-
-/// TransfemoralKnee.fmu's library.
-pub const KNEE_FMU: FmuCrate = FmuCrate {
-    package: "transfemoral-knee-fmu",
-    lib: "transfemoral_knee_fmu",
-    model_identifier: transfemoral_knee::variables::MODEL_IDENTIFIER,
-};
-
-/// GaitPlayback.fmu's library.
-pub const PLAYBACK_FMU: FmuCrate = FmuCrate {
-    package: "gait-playback-fmu",
-    lib: "gait_playback_fmu",
-    model_identifier: transfemoral_knee::playback::variables::MODEL_IDENTIFIER,
-};
-
-/// TransfemoralLeg.fmu's library.
-pub const LEG_FMU: FmuCrate = FmuCrate {
-    package: "transfemoral-leg-fmu",
-    lib: "transfemoral_leg_fmu",
-    model_identifier: transfemoral_knee::leg_fmu::variables::MODEL_IDENTIFIER,
-};
-
-/// TransfemoralFreeLeg.fmu's library.
-pub const FREE_LEG_FMU: FmuCrate = FmuCrate {
-    package: "transfemoral-free-leg-fmu",
-    lib: "transfemoral_free_leg_fmu",
-    model_identifier: transfemoral_knee::free_leg_fmu::variables::MODEL_IDENTIFIER,
-};
-
-/// KneeController.fmu's library.
-pub const CONTROLLER_FMU: FmuCrate = FmuCrate {
-    package: "knee-controller-fmu",
-    lib: "knee_controller_fmu",
-    model_identifier: transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER,
-};
 
 /// How a platform's library is linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -48,9 +48,8 @@ def test_validate_fmu_reports_no_problems(fmu):
 def test_archive_contents(fmu):
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
-    assert names == ["modelDescription.xml", "binaries/linux64/TransfemoralKnee.so",
-                     "binaries/win64/TransfemoralKnee.dll", "binaries/aarch64-linux/TransfemoralKnee.so",
-                     "documentation/index.html"]
+    assert names == ["modelDescription.xml", "documentation/index.html", "binaries/linux64/TransfemoralKnee.so",
+                     "binaries/win64/TransfemoralKnee.dll", "binaries/aarch64-linux/TransfemoralKnee.so"]
 
 
 def extracted_library(fmu, tmp_path):
@@ -172,12 +171,15 @@ def test_two_builds_are_byte_identical(fmu, tmp_path):
 
 
 def test_the_library_links_no_fmi_symbols(tmp_path):
-    """The C functions live in the FMU crates (fmu/knee, fmu/gait-playback)
+    """The C functions live in the FMU crates (fmu/*: the shared libraries)
     only: the library depends on no FMU crate, and a shared library that
     links it (as a Python extension would) exports no fmi2 symbol."""
     tree = subprocess.run(["cargo", "tree", "--quiet", "-p", "transfemoral-knee", "--edges", "normal"], cwd=ROOT,
                           check=True, capture_output=True, text=True).stdout
-    assert "transfemoral-knee v" in tree and "-fmu" not in tree, tree
+    fmu_crates = [re.search(r'^name = "([^"]+)"', m.read_text(), re.M).group(1)
+                  for m in sorted((ROOT / "fmu").glob("*/Cargo.toml"))]
+    assert len(fmu_crates) >= 6 and "transfemoral-knee-fmu" in fmu_crates, fmu_crates
+    assert "transfemoral-knee v" in tree and not [c for c in fmu_crates if f"{c} v" in tree], tree
     user = tmp_path / "library-user"
     (user / "src").mkdir(parents=True)
     (user / "Cargo.toml").write_text(f"""[package]

@@ -209,7 +209,9 @@ def test_the_architecture_page_names_what_is_there():
                    "crates/leg-fmu/src", "crates/knee-fmu/src", "src/lab", "src/trial"]:
         unnamed += [f"{folder}/{p.name}" for p in sorted((ROOT / folder).glob("*.rs")) if p.name not in words]
     members = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["members"]
-    unnamed += [m for m in members if m != "." and m.split("/")[-1] not in words]
+    crates = [str(p.parent.relative_to(ROOT)) for m in members if m != "." for p in ROOT.glob(f"{m}/Cargo.toml")]
+    assert len(crates) >= 15, crates
+    unnamed += [c for c in crates if c.split("/")[-1] not in words]
     assert not unnamed, f"ARCHITECTURE.md does not name {unnamed}"
 
 
