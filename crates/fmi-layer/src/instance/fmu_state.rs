@@ -4,7 +4,8 @@
 //! one a run could have produced.
 
 use super::{
-    CallResult, Failure, Function, Instance, InterfaceType, ModelState, Status, time_tolerance,
+    CallResult, Failure, FmiVersion, Function, Instance, InterfaceType, ModelState, Status,
+    time_tolerance,
 };
 use crate::model::{Context, Model, Phase};
 use crate::saved_state::{self, RawState};
@@ -109,7 +110,7 @@ impl<M: Model> Instance<M> {
                 self.ctx.interface.name()
             )));
         }
-        let envelope = validated_envelope::<M>(&raw, interface).map_err(bad)?;
+        let envelope = validated_envelope::<M>(&raw, interface, self.ctx.version).map_err(bad)?;
         let ctx = Context {
             interface,
             version: self.ctx.version,
@@ -138,14 +139,24 @@ struct Envelope {
 /// The FMI layer's fields of a deserialized state, or why no run could have
 /// saved them: a state of the interface's state machine (Error and Fatal are
 /// never saved), a finite time, a stop time as fmi2SetupExperiment accepts
-/// it and not before the time, and a step status that fits the state.
+/// it and not before the time, and a step status that fits the state in
+/// the instance's `version` (both versions share the format, but not every
+/// state: FMI 3.0 has no StepFailed, and its discarded step stays in Step
+/// Mode, which FMI 2.0's never does).
 fn validated_envelope<M: Model>(
     raw: &RawState<M::Payload>,
     interface: InterfaceType,
+    version: FmiVersion,
 ) -> Result<Envelope, String> {
     let state = ModelState::from_bits(raw.state)
         .filter(|s| !matches!(s, ModelState::Error | ModelState::Fatal))
         .ok_or_else(|| format!("invalid model state code {}", raw.state))?;
+    if version == FmiVersion::Fmi3 && state == ModelState::StepFailed {
+        return Err(
+            "model state StepFailed: an FMI 2.0 instance saved it after a discarded step, and FMI 3.0 has no such state (its instance stays in Step Mode); restore it into an FMI 2.0 instance"
+                .into(),
+        );
+    }
     if !state.belongs_to(interface) {
         return Err(format!(
             "model state {state} is not a state of {}",
@@ -182,6 +193,7 @@ fn validated_envelope<M: Model>(
     let consistent = match state {
         ModelState::StepFailed => last_step == Status::Discard,
         ModelState::Terminated => true,
+        ModelState::StepComplete if version == FmiVersion::Fmi3 => true,
         _ => last_step == Status::Ok,
     };
     if !consistent {
@@ -262,5 +274,40 @@ mod tests {
                 .message
                 .contains("u = NaN")
         );
+    }
+
+    /// FMI 3.0 §4.2.2: after a discarded fmi3DoStep the instance stays in
+    /// Step Mode and may go on, so its own state from there reads back; an
+    /// FMI 2.0 state in StepFailed, which FMI 3.0 has not, does not.
+    #[test]
+    fn each_version_reads_back_the_step_states_it_has() {
+        let (mut i, _) = instance(InterfaceType::CoSimulation);
+        let mut i3 = {
+            let (j, _) = instance(InterfaceType::CoSimulation);
+            j.in_version(FmiVersion::Fmi3)
+        };
+        for instance in [&mut i, &mut i3] {
+            instance.enter_initialization_mode().unwrap();
+            instance.exit_initialization_mode().unwrap();
+            instance.set_real(&[0], &[1e7]).unwrap();
+            assert_eq!(
+                instance.do_step(0.0, 0.5).unwrap_err().status,
+                Status::Discard
+            );
+        }
+        assert_eq!(i.state(), ModelState::StepFailed);
+        assert_eq!(i3.state(), ModelState::StepComplete);
+        let saved3 = i3.get_fmu_state();
+        assert_eq!(saved3.last_step, Status::Discard);
+        assert_eq!(i3.deserialize(&i3.serialize(&saved3)).unwrap(), saved3);
+        let failed2 = i.serialize(&i.get_fmu_state());
+        assert_eq!(i.deserialize(&failed2).unwrap(), i.get_fmu_state());
+        let why = i3.deserialize(&failed2).unwrap_err().message;
+        assert!(
+            why.contains("StepFailed") && why.contains("FMI 3.0"),
+            "{why}"
+        );
+        // The FMI 2.0 instance still refuses a Discard in StepComplete.
+        assert!(i.deserialize(&i3.serialize(&saved3)).is_err());
     }
 }
