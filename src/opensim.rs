@@ -392,7 +392,7 @@ impl ForceColumns {
 
     /// The set whose force prefix is `force` (e.g. `1_ground_force_v`), or
     /// None when it does not end in `v` as OpenSim's do.
-    pub fn from_force_prefix(force: &str) -> Option<Self> {
+    pub(crate) fn from_force_prefix(force: &str) -> Option<Self> {
         force.strip_suffix('v').map(Self::of_base)
     }
 }

@@ -127,7 +127,7 @@ struct Joint {
 /// The largest rotation at coordinate 0 a joint of the leg's chain may have
 /// and still be taken as unrotated: 0.01 rad (0.57°) turns a segment's
 /// planar length by less than 5e-5 of itself.
-pub const ROTATION_TOLERANCE: f64 = 0.01;
+pub(crate) const ROTATION_TOLERANCE: f64 = 0.01;
 
 /// The bodies and joints of a model file.
 #[derive(Debug, Clone, PartialEq)]
@@ -306,7 +306,7 @@ impl OsimModel {
     }
 
     /// The range of a coordinate, if the model has it.
-    pub fn coordinate_range(&self, name: &str) -> Option<[f64; 2]> {
+    pub(crate) fn coordinate_range(&self, name: &str) -> Option<[f64; 2]> {
         self.coordinates
             .iter()
             .find(|(n, _)| n == name)

@@ -112,7 +112,7 @@ impl Study {
     }
 
     /// Per-sample factor of the forces in the window.
-    pub fn grf_scale(&self, window: Window, grf: GrfMode) -> Result<Vec<f64>, StudyError> {
+    pub(crate) fn grf_scale(&self, window: Window, grf: GrfMode) -> Result<Vec<f64>, StudyError> {
         let range = self.range(window)?;
         Ok(match grf {
             GrfMode::Constant => vec![1.0; range.clone().count()],

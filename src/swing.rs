@@ -22,14 +22,14 @@ use crate::plant::{self, InputPath, InputValues, Path, Plant, StepFailure, input
 use thiserror::Error;
 
 /// The integrator's substep (s): the FMU's default `max_substep`.
-pub const SUBSTEP: f64 = 5e-4;
+pub(crate) const SUBSTEP: f64 = 5e-4;
 
 /// The dampers `knee swing` tries by default, N·m·s/rad.
 pub const STUDY_BETA2: [f64; 7] = [0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0];
 
 /// Output points per record interval: the grid the trajectory and its
 /// peak are read on (1.43 ms on Winter's record).
-pub const OUTPUTS_PER_SAMPLE: usize = 10;
+pub(crate) const OUTPUTS_PER_SAMPLE: usize = 10;
 
 /// Why a swing could not be studied.
 #[derive(Debug, Error)]

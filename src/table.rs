@@ -84,7 +84,7 @@ impl InputColumns {
 
 /// The header line of [`write_outputs`] and [`evaluate_plain`]: `time` and
 /// every output's name.
-pub fn output_header() -> String {
+pub(crate) fn output_header() -> String {
     let mut header = String::from("time");
     for name in Outputs::NAMES {
         header.push(',');

@@ -280,7 +280,7 @@ impl C3dFile {
         Some(self.points.iter().map(|row| row[i]).collect())
     }
 
-    pub fn point_index(&self, label: &str) -> Option<usize> {
+    pub(crate) fn point_index(&self, label: &str) -> Option<usize> {
         self.point_labels
             .iter()
             .position(|l| l == label)
@@ -298,7 +298,7 @@ impl C3dFile {
 
     /// The subject's values the file has (Vicon writes them to PROCESSING):
     /// body mass (kg), height and leg lengths (mm), by name.
-    pub fn subject_values(&self) -> Vec<(String, f64)> {
+    pub(crate) fn subject_values(&self) -> Vec<(String, f64)> {
         let mut out = Vec::new();
         for group in ["PROCESSING", "SUBJECTS", "SUBJECT"] {
             for name in [

@@ -87,7 +87,7 @@ impl GaitEvents {
     }
 
     /// Indices of the heel strikes.
-    pub fn heel_strikes(&self) -> Vec<usize> {
+    pub(crate) fn heel_strikes(&self) -> Vec<usize> {
         self.of(EventKind::HeelStrike)
     }
 

@@ -12,14 +12,14 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// Winter's Table A.1, bundled (see data/README.md for its source).
-pub const WINTER_TABLE_A1: &str = include_str!("../../data/WinterTableA1.txt");
+pub(crate) const WINTER_TABLE_A1: &str = include_str!("../../data/WinterTableA1.txt");
 
 /// Winter's sampling interval: the TIME column is this grid rounded to 1 ms.
 pub const WINTER_DT: f64 = 0.0143;
 /// Cut-off of the zero-lag low-pass filter, Hz.
-pub const CUTOFF_HZ: f64 = 6.0;
+pub(crate) const CUTOFF_HZ: f64 = 6.0;
 /// Samples of odd-reflection padding at each end (scipy's default 3·max(len a, len b)).
-pub const PAD_LEN: usize = 9;
+pub(crate) const PAD_LEN: usize = 9;
 
 /// Errors of reading and processing gait data.
 #[derive(Debug, Error)]
@@ -141,7 +141,7 @@ impl Markers {
 
     /// Hip, knee and ankle low-passed as the kinematics are (6 Hz zero-lag
     /// Butterworth); heel and toe are kept raw (the events use them so).
-    pub fn lowpassed(&self) -> Result<Markers, GaitError> {
+    pub(crate) fn lowpassed(&self) -> Result<Markers, GaitError> {
         if self.len() < 4 {
             return Err(GaitError::TooShort {
                 what: "marker record",

@@ -60,7 +60,7 @@ pub struct ParamOverrides {
 impl ParamOverrides {
     /// Whether every segment mass, centre-of-mass distance and inertia is
     /// given.
-    pub fn all_segments_given(&self) -> bool {
+    pub(crate) fn all_segments_given(&self) -> bool {
         [self.m1, self.r1, self.i1, self.m2, self.r2, self.i2]
             .iter()
             .all(Option::is_some)

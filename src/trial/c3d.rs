@@ -12,7 +12,7 @@ use crate::vec3::{cross, dot, sub};
 /// Gait's (or any model's) joint centres, Plug-in Gait's segment points
 /// (femur proximal = hip centre, femur origin = knee centre, tibia
 /// origin = ankle centre), Winter's names.
-pub fn default_names(c3d: &C3dFile, leg: Leg) -> Option<[String; 3]> {
+pub(crate) fn default_names(c3d: &C3dFile, leg: Leg) -> Option<[String; 3]> {
     let s = match leg {
         Leg::Right => "R",
         Leg::Left => "L",
@@ -28,7 +28,7 @@ pub fn default_names(c3d: &C3dFile, leg: Leg) -> Option<[String; 3]> {
 }
 
 /// The other leg's name for a joint-centre name (R… ↔ L…, RIGHT ↔ LEFT).
-pub fn other_side(name: &str) -> Option<String> {
+pub(crate) fn other_side(name: &str) -> Option<String> {
     let (prefix, rest) = match name.rsplit_once(':') {
         Some((p, r)) => (format!("{p}:"), r),
         None => (String::new(), name),
@@ -49,7 +49,7 @@ pub fn other_side(name: &str) -> Option<String> {
 
 impl JointCentres {
     /// The joint centres `names` (hip, knee, ankle) of a C3D file, m.
-    pub fn from_c3d(c3d: &C3dFile, names: [&str; 3]) -> Result<Self, TrialError> {
+    pub(crate) fn from_c3d(c3d: &C3dFile, names: [&str; 3]) -> Result<Self, TrialError> {
         let metres = c3d
             .point_metres()
             .map_err(|e| data_error(&c3d.file, "POINT:UNITS", e.to_string()))?;
@@ -146,7 +146,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 /// Each plate is the leg's when, while it is loaded, its centre of
 /// pressure is within 0.3 m (horizontally, median) of the leg's ankle
 /// and nearer to it than to the other ankle.
-pub fn leg_force(
+pub(crate) fn leg_force(
     c3d: &C3dFile,
     ankle: &[[f64; 3]],
     other_ankle: Option<&[[f64; 3]]>,

@@ -144,7 +144,7 @@ impl JointCentres {
     /// The knee centre's slide with flexion from the marker `name` (the
     /// centre moved by its displacement per radian of flexion), beside the
     /// axes.
-    pub fn with_knee_slide(
+    pub(crate) fn with_knee_slide(
         mut self,
         trc: &crate::opensim::TrcFile,
         name: &str,

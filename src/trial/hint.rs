@@ -152,7 +152,7 @@ impl Note {
     }
 
     /// A note with what can be changed.
-    pub fn hinted(text: String, hint: Hint) -> Note {
+    pub(crate) fn hinted(text: String, hint: Hint) -> Note {
         Note {
             text,
             hint: Some(hint),

@@ -105,7 +105,7 @@ impl KneeController {
 
     /// The phase that follows the current one at the inputs, if its
     /// transition holds.
-    pub fn transition(&self) -> Option<Phase> {
+    pub(crate) fn transition(&self) -> Option<Phase> {
         let p = &self.parameters;
         if self.time_in_phase < p[parameter::MIN_PHASE_TIME] {
             return None;

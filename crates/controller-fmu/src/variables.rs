@@ -18,7 +18,7 @@ pub const TABLE: VariableTable = VariableTable {
 pub mod input {
     pub const KNEE_ANGLE: usize = 0;
     pub const KNEE_VELOCITY: usize = 1;
-    pub const LOAD: usize = 2;
+    pub(crate) const LOAD: usize = 2;
     pub const COUNT: usize = 3;
 }
 
@@ -32,13 +32,13 @@ pub mod vr {
 /// Real parameter indices: stiffness, damping and equilibrium per phase
 /// (phase p at 3 (p − 1)), then the transitions' thresholds.
 pub mod parameter {
-    pub const PER_PHASE: usize = 3;
-    pub const MIN_PHASE_TIME: usize = 12;
-    pub const SWING_LOAD: usize = 13;
-    pub const STANCE_LOAD: usize = 14;
-    pub const SWING_FLEXION: usize = 15;
-    pub const HEEL_STRIKE_FLEXION: usize = 16;
-    pub const TORQUE_LIMIT: usize = 17;
+    pub(crate) const PER_PHASE: usize = 3;
+    pub(crate) const MIN_PHASE_TIME: usize = 12;
+    pub(crate) const SWING_LOAD: usize = 13;
+    pub(crate) const STANCE_LOAD: usize = 14;
+    pub(crate) const SWING_FLEXION: usize = 15;
+    pub(crate) const HEEL_STRIKE_FLEXION: usize = 16;
+    pub(crate) const TORQUE_LIMIT: usize = 17;
     pub const COUNT: usize = 18;
 }
 
@@ -322,7 +322,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
 ];
 
 /// The parameter defaults.
-pub fn default_parameters() -> [f64; parameter::COUNT] {
+pub(crate) fn default_parameters() -> [f64; parameter::COUNT] {
     TABLE.real_starts(|s| match s {
         Storage::Parameter(i) => Some(i),
         _ => None,

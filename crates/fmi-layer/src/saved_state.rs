@@ -24,7 +24,7 @@ pub trait Payload: Default + Copy {
 }
 
 /// Length of a GUID in braces.
-pub const GUID_LEN: usize = 38;
+pub(crate) const GUID_LEN: usize = 38;
 /// Length of the trailing checksum.
 pub const CHECKSUM_LEN: usize = 8;
 
@@ -160,7 +160,7 @@ pub fn serialized_len<P: Payload>() -> usize {
 }
 
 /// FNV-1a, 64 bits: detects damaged buffers (not an authentication).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
         (h ^ *b as u64).wrapping_mul(0x0000_0100_0000_01b3)
     })

@@ -32,7 +32,7 @@ impl FmiVersion {
     /// Whether an importer of this version can set input derivatives of an
     /// instance of `interface`: only FMI 2.0 Co-Simulation has the call
     /// (fmi2SetRealInputDerivatives); FMI 3.0 dropped it.
-    pub fn has_input_derivatives(self, interface: InterfaceType) -> bool {
+    pub(crate) fn has_input_derivatives(self, interface: InterfaceType) -> bool {
         self == FmiVersion::Fmi2 && interface == InterfaceType::CoSimulation
     }
 }
@@ -86,21 +86,13 @@ impl ModelState {
 
     /// Whether an instance of `interface` can be in this state (the states
     /// of its state machine).
-    pub fn belongs_to(self, interface: InterfaceType) -> bool {
+    pub(crate) fn belongs_to(self, interface: InterfaceType) -> bool {
         use ModelState::*;
         match self {
             Instantiated | InitializationMode | Terminated | Error | Fatal => true,
             EventMode | ContinuousTimeMode => interface == InterfaceType::ModelExchange,
             StepComplete | StepFailed => interface == InterfaceType::CoSimulation,
         }
-    }
-
-    /// Before fmi2ExitInitializationMode: parameters can still be set.
-    pub fn before_initialized(self) -> bool {
-        matches!(
-            self,
-            ModelState::Instantiated | ModelState::InitializationMode
-        )
     }
 }
 
@@ -164,7 +156,7 @@ impl fmt::Display for Phase {
 pub struct StateSet(u32);
 
 impl StateSet {
-    pub const NONE: StateSet = StateSet(0);
+    pub(crate) const NONE: StateSet = StateSet(0);
 
     pub const fn of(states: &[ModelState]) -> StateSet {
         let mut bits = 0;
@@ -472,7 +464,7 @@ impl Function {
 
     /// The states in which the standard of `version` allows the call.
     #[inline]
-    pub const fn allowed_states(self, version: FmiVersion) -> StateSet {
+    pub(crate) const fn allowed_states(self, version: FmiVersion) -> StateSet {
         match version {
             FmiVersion::Fmi2 => self.facts().allowed,
             FmiVersion::Fmi3 => self.facts().allowed_fmi3,

@@ -37,7 +37,7 @@ impl Failure {
     /// The failure of a model's part of the call `f`, with the function's
     /// name in front (models word their failures without it).
     #[cold]
-    pub fn in_call(mut self, f: Function) -> Self {
+    pub(crate) fn in_call(mut self, f: Function) -> Self {
         self.message = format!("{}: {}", f.name(), self.message);
         self
     }

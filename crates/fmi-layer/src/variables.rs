@@ -173,7 +173,7 @@ impl Variable {
     }
 
     /// The value type of the FMI functions that get and set it.
-    pub fn value_type(&self) -> ValueType {
+    pub(crate) fn value_type(&self) -> ValueType {
         match self.kind {
             Kind::Real(_) => ValueType::Real,
             Kind::Choice { .. } => ValueType::Integer,
@@ -394,7 +394,7 @@ impl VariableTable {
     }
 
     /// The number of continuous states (of derivatives in the table).
-    pub const fn state_count(&self) -> usize {
+    pub(crate) const fn state_count(&self) -> usize {
         let mut n = 0;
         let mut row = 0;
         while row < self.variables.len() {
@@ -414,7 +414,7 @@ impl VariableTable {
     }
 
     /// Whether the variable is a continuous state.
-    pub fn is_state(&self, vr: u32) -> bool {
+    pub(crate) fn is_state(&self, vr: u32) -> bool {
         self.derivatives().any(|(_, state)| state == vr)
     }
 
@@ -484,7 +484,12 @@ impl VariableTable {
     /// A get or set of a type of which the model has no variables: only the
     /// empty call succeeds.
     #[cold]
-    pub fn none_of_type(&self, vrs: &[u32], ty: ValueType, access: Access) -> Result<(), Failure> {
+    pub(crate) fn none_of_type(
+        &self,
+        vrs: &[u32],
+        ty: ValueType,
+        access: Access,
+    ) -> Result<(), Failure> {
         match vrs.first() {
             None => Ok(()),
             Some(&vr) => {
@@ -519,7 +524,7 @@ impl VariableTable {
     /// its range; the refusal names the value the variable keeps.
     /// `kept` is asked only for a refusal (fmi2SetReal runs this for every
     /// value it sets).
-    pub fn check_real(
+    pub(crate) fn check_real(
         &self,
         v: &Variable,
         value: f64,

@@ -35,7 +35,7 @@ pub enum Interpolation {
 
 impl Interpolation {
     /// The FMU's codes: 1 = hold, 2 = linear, 3 = cubic.
-    pub fn from_code(code: i32) -> Option<Self> {
+    pub(crate) fn from_code(code: i32) -> Option<Self> {
         match code {
             1 => Some(Interpolation::Hold),
             2 => Some(Interpolation::Linear),
@@ -63,7 +63,7 @@ pub struct Record {
 }
 
 /// Value, first and second time derivative.
-pub type Sample = [f64; 3];
+pub(crate) type Sample = [f64; 3];
 
 impl Record {
     /// Reads a record file: `time` and the signals it has.

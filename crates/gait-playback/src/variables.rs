@@ -43,10 +43,10 @@ pub const SIGNALS: [Signal; 12] = [
 ];
 
 /// The value reference of the `interpolation` parameter (an Integer).
-pub const INTERPOLATION_VR: u32 = SIGNALS.len() as u32;
+pub(crate) const INTERPOLATION_VR: u32 = SIGNALS.len() as u32;
 
 /// The interpolation codes and their meanings.
-pub const INTERPOLATION_CODES: [(&str, &str); 3] = [
+pub(crate) const INTERPOLATION_CODES: [(&str, &str); 3] = [
     (
         "hold",
         "the last sample's value until the next sample (zero-order hold)",
@@ -59,7 +59,7 @@ pub const INTERPOLATION_CODES: [(&str, &str); 3] = [
 ];
 
 /// The start code of `interpolation`: linear.
-pub const INTERPOLATION_START: i32 = 2;
+pub(crate) const INTERPOLATION_START: i32 = 2;
 
 /// The code list of `interpolation`.
 pub static CHOICES: [ChoiceType; 1] = [ChoiceType {
@@ -197,7 +197,7 @@ pub const RECORD_FILE: &str = "trial.csv";
 
 impl Signal {
     /// The knee input of the same name: its unit and meaning.
-    pub fn knee_variable(&self) -> &'static knee::Variable {
+    pub(crate) fn knee_variable(&self) -> &'static knee::Variable {
         knee::by_value_reference(knee::input_value_reference(self.knee_input))
             .expect("a knee input")
     }
@@ -219,19 +219,6 @@ impl Signal {
             self.knee_variable().description
         )
     }
-}
-
-/// The description of the `interpolation` parameter with its codes.
-pub fn interpolation_description() -> String {
-    let codes: Vec<String> = INTERPOLATION_CODES
-        .iter()
-        .enumerate()
-        .map(|(i, (name, meaning))| format!("{} = {name}: {meaning}", i + 1))
-        .collect();
-    format!(
-        "How the outputs are made between the record's samples. Codes: {}",
-        codes.join("; ")
-    )
 }
 
 /// A GUID derived from the variable table and the crate version.

@@ -32,7 +32,7 @@ pub struct History {
 
 impl History {
     /// No sample but the current θ, set at `time`.
-    pub fn starting_at(time: f64) -> Self {
+    pub(crate) fn starting_at(time: f64) -> Self {
         History {
             current_time: time,
             ..History::default()
@@ -83,7 +83,7 @@ impl History {
 
     /// Why these samples cannot come from a run at FMU time `time` (None:
     /// no bound by the time), if they cannot.
-    pub fn invalid_reason(&self, time: Option<f64>) -> Option<String> {
+    pub(crate) fn invalid_reason(&self, time: Option<f64>) -> Option<String> {
         if self.len > 2 {
             return Some(format!("{} past θ samples (at most 2)", self.len));
         }

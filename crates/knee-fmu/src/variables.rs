@@ -38,7 +38,7 @@ pub const PARAMETER_NAMES: [&str; knee_model::parameter_index::COUNT] =
     ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2", "g", "beta1"];
 
 /// Number of choice parameters (and of their code lists).
-pub const CHOICE_COUNT: usize = 3;
+pub(crate) const CHOICE_COUNT: usize = 3;
 
 /// The code lists of the choice parameters.
 pub static CHOICES: [ChoiceType; CHOICE_COUNT] = [
@@ -96,7 +96,7 @@ pub enum DerivativeSource {
 }
 
 impl DerivativeSource {
-    pub fn from_item(value: i32) -> Option<Self> {
+    pub(crate) fn from_item(value: i32) -> Option<Self> {
         match value {
             1 => Some(Self::Inputs),
             2 => Some(Self::InputDerivatives),
@@ -126,7 +126,7 @@ pub fn friction_model_item(model: FrictionModel) -> i32 {
 /// Index of the `friction_model`, `derivative_source` and `grf_point`
 /// parameters in [`Storage::Choice`].
 pub const FRICTION_MODEL: usize = 0;
-pub const DERIVATIVE_SOURCE: usize = 1;
+pub(crate) const DERIVATIVE_SOURCE: usize = 1;
 pub const GRF_POINT: usize = 2;
 
 /// The point of a `grf_point` code.
@@ -139,7 +139,7 @@ pub fn grf_point_from_item(value: i32) -> Option<GrfPoint> {
 }
 
 /// The `grf_point` code of a point.
-pub fn grf_point_item(point: GrfPoint) -> i32 {
+pub(crate) fn grf_point_item(point: GrfPoint) -> i32 {
     match point {
         GrfPoint::FootPoint => 1,
         GrfPoint::Given => 2,

@@ -130,15 +130,15 @@ impl Params {
 /// the order m1, r1, I1, L1, m2, r2, I2, L2, g, β1.
 pub mod parameter_index {
     pub const M1: usize = 0;
-    pub const R1: usize = 1;
+    pub(crate) const R1: usize = 1;
     pub const I1: usize = 2;
     pub const L1: usize = 3;
-    pub const M2: usize = 4;
-    pub const R2: usize = 5;
+    pub(crate) const M2: usize = 4;
+    pub(crate) const R2: usize = 5;
     pub const I2: usize = 6;
     pub const L2: usize = 7;
     pub const G: usize = 8;
-    pub const BETA1: usize = 9;
+    pub(crate) const BETA1: usize = 9;
     /// Number of real parameters.
     pub const COUNT: usize = 10;
 }

@@ -266,7 +266,7 @@ impl Params {
     }
 
     /// Je = ∂(xe, ye)/∂(θ1, θ2).
-    pub fn foot_jacobian(&self, theta1: f64, theta2: f64) -> Matrix2<f64> {
+    pub(crate) fn foot_jacobian(&self, theta1: f64, theta2: f64) -> Matrix2<f64> {
         Matrix2::new(
             self.l1 * theta1.cos(),
             self.l2 * theta2.cos(),

@@ -30,10 +30,10 @@ pub mod input {
 /// A knee that rebounds from a stop slower than this locks (rad/s): with a
 /// restitution above 0, the rebounds shrink geometrically and would
 /// otherwise take events without end (a Zeno run).
-pub const LOCK_RATE: f64 = 1e-3;
+pub(crate) const LOCK_RATE: f64 = 1e-3;
 
 /// Events are located to this width in time (s).
-pub const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+pub(crate) const EVENT_TIME_TOLERANCE: f64 = 1e-12;
 
 /// More events than this inside one communication step are refused (the
 /// knee chatters on a stop): the step is discarded.

@@ -125,7 +125,8 @@ impl LegKind<{ input::COUNT }, { parameter::COUNT }, 2, { output::COUNT }> for T
 }
 
 /// TransfemoralLeg's saved-state payload.
-pub type LegPayload = LegPayloadOf<{ input::COUNT }, { parameter::COUNT }, 2, { output::COUNT }>;
+pub(crate) type LegPayload =
+    LegPayloadOf<{ input::COUNT }, { parameter::COUNT }, 2, { output::COUNT }>;
 
 impl Payload for LegPayload {
     const MAGIC: [u8; 8] = *b"FEMLEG01";

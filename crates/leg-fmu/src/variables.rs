@@ -31,8 +31,6 @@ pub mod vr {
     pub const KNEE_VELOCITY: u32 = 14;
     pub const KNEE_POWER: u32 = 15;
     pub const KNEE_MODE: u32 = 16;
-    /// The first parameter.
-    pub const FIRST_PARAMETER: u32 = 17;
 }
 
 /// Output indices (`Storage::Output`) of the algebraic outputs.
@@ -54,9 +52,9 @@ pub mod parameter {
     pub const FLEXION_STOP: usize = 13;
     pub const RESTITUTION: usize = 14;
     pub const MAX_SUBSTEP: usize = 15;
-    pub const THETA2_START: usize = 16;
-    pub const OMEGA2_START: usize = 17;
-    pub const EXTENSION_STOP: usize = 18;
+    pub(crate) const THETA2_START: usize = 16;
+    pub(crate) const OMEGA2_START: usize = 17;
+    pub(crate) const EXTENSION_STOP: usize = 18;
     pub const COUNT: usize = 19;
 }
 
@@ -203,8 +201,8 @@ pub(crate) const fn choice(name: &'static str, index: usize) -> Variable {
 /// Their initial values are parameters (theta2_start, omega2_start), not
 /// the states' own start values: system-simulation masters (libcosim,
 /// FMPy's SSP runner) set parameters from a parameter set but not outputs.
-pub const STATE_THETA2: usize = 0;
-pub const STATE_OMEGA2: usize = 1;
+pub(crate) const STATE_THETA2: usize = 0;
+pub(crate) const STATE_OMEGA2: usize = 1;
 
 /// Number of variables.
 pub const VARIABLE_COUNT: usize = 38;

@@ -48,7 +48,7 @@ use super::model::{Context, Model, Phase};
 
 /// Relative tolerance of time comparisons (communication points, the stop
 /// time): rounding of an importer's time grid, relative to the time scale.
-pub const TIME_TOLERANCE: f64 = 1e-9;
+pub(crate) const TIME_TOLERANCE: f64 = 1e-9;
 
 /// How far two times `a` and `b` may differ and still be the same instant.
 #[inline]
@@ -184,7 +184,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// An instance of `model` (fmi2Instantiate's way).
-    pub fn with_model(
+    pub(crate) fn with_model(
         name: &str,
         interface: InterfaceType,
         logging_on: bool,
@@ -213,7 +213,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The instance as one of `version` (FMI 2.0 by default).
-    pub fn in_version(mut self, version: FmiVersion) -> Self {
+    pub(crate) fn in_version(mut self, version: FmiVersion) -> Self {
         self.ctx.version = version;
         self
     }

@@ -110,7 +110,7 @@ impl LegKind<{ input::COUNT }, { parameter::COUNT }, { state::COUNT }, { output:
 }
 
 /// The saved-state payload (the leg FMUs' layout, `LegPayloadOf`).
-pub type FreeLegPayload =
+pub(crate) type FreeLegPayload =
     LegPayloadOf<{ input::COUNT }, { parameter::COUNT }, { state::COUNT }, { output::COUNT }>;
 
 impl Payload for FreeLegPayload {

@@ -66,9 +66,9 @@ pub mod parameter {
     pub use crate::variables::parameter::{
         BETA2, FLEXION_STOP, MAX_SUBSTEP, REST_FLEXION, RESTITUTION, SEGMENTS, STIFFNESS,
     };
-    pub const EXTENSION_STOP: usize = 16;
+    pub(crate) const EXTENSION_STOP: usize = 16;
     /// The initial states, in [`super::state`] order from here.
-    pub const THETA1_START: usize = 17;
+    pub(crate) const THETA1_START: usize = 17;
     pub const COUNT: usize = 21;
 }
 
