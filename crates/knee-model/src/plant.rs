@@ -35,6 +35,11 @@ pub(crate) const LOCK_RATE: f64 = 1e-3;
 /// Events are located to this width in time (s).
 pub(crate) const EVENT_TIME_TOLERANCE: f64 = 1e-12;
 
+/// A knee this close to a stop (rad) sits on it: an impact puts it there
+/// exactly, up to the rounding of θ1 − θ2 (about 1e-16 rad), far below
+/// any motion the integrator resolves.
+pub(crate) const ON_STOP: f64 = 1e-12;
+
 /// More events than this inside one communication step are refused (the
 /// knee chatters on a stop): the step is discarded.
 pub const MAX_EVENTS_PER_STEP: usize = 1000;
@@ -114,6 +119,25 @@ pub trait Hybrid<const N: usize, const M: usize> {
             KneeMode::AtExtensionStop => [-self.reaction(u, x, mode), to_flexion_stop],
             KneeMode::AtFlexionStop => [to_extension_stop, self.reaction(u, x, mode)],
         }
+    }
+
+    /// How far each indicator is shifted while the integrator tracks it
+    /// from a substep's start (a step's, or an event's): a free knee that
+    /// sits on a stop to rounding (|z| ≤ [`ON_STOP`], as an impact leaves
+    /// it) and moves away from it is watched at z + ON_STOP, so that its
+    /// return onto the stop is a crossing even inside the same substep.
+    /// A sign test from z = 0 sees none, and the knee would go on past its
+    /// stop, free; from a rounding-level z < 0 it would see one that is
+    /// not. The return is then located where the knee is ON_STOP past the
+    /// stop, which the event puts back onto it.
+    fn leaving_offsets(&self, u: &[f64; M], x: &[f64; N], mode: KneeMode) -> [f64; 2] {
+        let z = self.indicators(u, x, mode);
+        let (_, rate) = self.flexion(u, x);
+        std::array::from_fn(|i| {
+            let away = if i == 0 { rate } else { -rate };
+            let leaving = mode == KneeMode::Free && z[i].abs() <= ON_STOP && away > 0.0;
+            if leaving { ON_STOP } else { 0.0 }
+        })
     }
 
     /// Handles an event at the inputs `u`: a knee reaching a stop moving
@@ -496,11 +520,11 @@ fn locate<const N: usize, const M: usize>(
     mode: KneeMode,
     tau: f64,
     dt: f64,
-    [z0, z1]: [[f64; 2]; 2],
+    ([z0, z1], offsets): ([[f64; 2]; 2], [f64; 2]),
 ) -> f64 {
     let z_at = |s: f64, i: usize| {
         let xs = rk4(plant, path, x, mode, tau, s);
-        plant.indicators(&path.at(tau + s), &xs, mode)[i]
+        plant.indicators(&path.at(tau + s), &xs, mode)[i] + offsets[i]
     };
     let mut earliest = dt;
     for i in 0..2 {
@@ -587,7 +611,12 @@ pub fn integrate<const N: usize, const M: usize>(
     let mut k = 1;
     // The indicators at the substep's start: the last substep's end, or
     // computed anew after an event.
-    let mut z0 = plant.indicators(&path.at(tau), &x, mode);
+    let watched = |u: &[f64; M], x: &[f64; N], mode: KneeMode, offsets: [f64; 2]| {
+        let z = plant.indicators(u, x, mode);
+        [z[0] + offsets[0], z[1] + offsets[1]]
+    };
+    let mut offsets = plant.leaving_offsets(&path.at(tau), &x, mode);
+    let mut z0 = watched(&path.at(tau), &x, mode, offsets);
     while k <= n {
         // The substeps' ends on one grid from the step's start (no sum of
         // rounded lengths), the last exactly at h.
@@ -597,9 +626,9 @@ pub fn integrate<const N: usize, const M: usize>(
         if !xn.iter().all(|v| v.is_finite()) {
             return Err(StepFailure::NotFinite { time: t0 + tau });
         }
-        let z1 = plant.indicators(&path.at(next), &xn, mode);
+        let z1 = watched(&path.at(next), &xn, mode, offsets);
         if (0..2).any(|i| crossed(z0[i], z1[i])) {
-            let s = locate(plant, path, &x, mode, tau, dt, [z0, z1]);
+            let s = locate(plant, path, &x, mode, tau, dt, ([z0, z1], offsets));
             x = rk4(plant, path, &x, mode, tau, s);
             tau = if s == dt { next } else { tau + s };
             let u = path.at(tau);
@@ -612,7 +641,8 @@ pub fn integrate<const N: usize, const M: usize>(
             if tau == next {
                 k += 1;
             }
-            z0 = plant.indicators(&path.at(tau), &x, mode);
+            offsets = plant.leaving_offsets(&path.at(tau), &x, mode);
+            z0 = watched(&path.at(tau), &x, mode, offsets);
             continue;
         }
         x = xn;
