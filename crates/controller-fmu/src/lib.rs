@@ -239,9 +239,26 @@ impl Model for KneeController {
     fn restored(&self, p: &ControllerPayload, _: &Context) -> Result<Self, String> {
         let phase = Phase::of(p.phase)
             .ok_or_else(|| format!("phase = {} is not a code (1 to 4)", p.phase))?;
-        let finite = p.inputs.iter().chain(&p.parameters).all(|v| v.is_finite());
-        if !finite || !p.time_in_phase.is_finite() {
-            return Err("a value is not finite".into());
+        // Every field as the call that sets it would take it: the inputs
+        // and parameters in their ranges, initial_phase a code; the time
+        // in the phase as a run counts it, from 0.
+        let real_of = |storage| match storage {
+            Storage::Input(i) => Some(p.inputs[i]),
+            Storage::Parameter(i) => Some(p.parameters[i]),
+            _ => None,
+        };
+        let code_of = |storage| match storage {
+            Storage::Choice(_) => Some(p.initial_phase),
+            _ => None,
+        };
+        if let Some(why) = TABLE.stored_refusal(real_of, code_of) {
+            return Err(why);
+        }
+        if !(p.time_in_phase.is_finite() && p.time_in_phase >= 0.0) {
+            return Err(format!(
+                "time_in_phase = {:?} s: a run counts it from 0, finite",
+                p.time_in_phase
+            ));
         }
         let mut restored = KneeController {
             inputs: p.inputs,

@@ -542,6 +542,57 @@ impl VariableTable {
         }
     }
 
+    /// Why the stored values of a state read back could not have been set,
+    /// if they could not: the first input or parameter whose value
+    /// (`real_of` and `code_of` its storage, None where the payload keeps
+    /// none) is one fmi2SetReal or fmi2SetInteger would have refused, not
+    /// finite, outside the variable's range, not a code. A model's
+    /// `restored` asks it so that every field passes the check of the call
+    /// that sets it.
+    pub fn stored_refusal(
+        &self,
+        real_of: impl Fn(Storage) -> Option<f64>,
+        code_of: impl Fn(Storage) -> Option<i32>,
+    ) -> Option<String> {
+        let settable =
+            |v: &&Variable| matches!(v.causality, Causality::Input | Causality::Parameter);
+        for v in self.variables.iter().filter(settable) {
+            match (v.real(), self.choice_type(v)) {
+                (Some(r), _) => {
+                    let Some(value) = real_of(v.storage) else {
+                        continue;
+                    };
+                    let inside = value.is_finite()
+                        && r.min.is_none_or(|m| value >= m)
+                        && r.max.is_none_or(|m| value <= m);
+                    if !inside {
+                        return Some(format!(
+                            "{} = {value:?} {}: not a value fmi2SetReal accepts (finite, within {})",
+                            v.name,
+                            r.unit,
+                            r.range()
+                        ));
+                    }
+                }
+                (None, Some(codes)) => {
+                    let Some(code) = code_of(v.storage) else {
+                        continue;
+                    };
+                    if !codes.has(code) {
+                        return Some(format!(
+                            "{} = {code}: not a code of {} ({})",
+                            v.name,
+                            codes.name,
+                            codes.codes()
+                        ));
+                    }
+                }
+                (None, None) => {}
+            }
+        }
+        None
+    }
+
     /// Every value of an fmi2SetInteger call is a code of its choice, before
     /// the model sets any.
     pub fn check_codes(&self, vrs: &[u32], values: &[i32]) -> Result<(), Failure> {

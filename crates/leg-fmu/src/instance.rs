@@ -11,6 +11,7 @@ use super::shared::{
     step_refusal,
 };
 use super::variables::parameter;
+use fmi_layer::instance::InterfaceType;
 use fmi_layer::model::{Capabilities, Context, EventUpdate, Model};
 use fmi_layer::saved_state::Payload;
 use fmi_layer::status::{CallResult, Failure, Status};
@@ -30,6 +31,11 @@ pub trait LegKind<const I: usize, const P: usize, const S: usize, const O: usize
     /// first derivatives.
     type Path: Path<I>;
     const TABLE: VariableTable;
+    /// Whether the knee's flexion is the states' alone (both segments
+    /// free): then a Co-Simulation state always has the knee within its
+    /// stops. With the thigh an input, a master that sets it between steps
+    /// may put the knee past a stop until the next step settles it.
+    const FLEXION_OF_STATES: bool;
     fn guid() -> &'static str;
     /// The plant of the parameters and the codes of friction_model and
     /// grf_point (the layer has checked them).
@@ -165,6 +171,36 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
             self.mode,
             &mut self.outputs,
         );
+    }
+
+    /// What initialization established still holds (a state read back
+    /// from after it): the segments valid, the knee within its stops, a
+    /// locked knee on its stop.
+    fn checked_running(&self, mode: KneeMode, interface: InterfaceType) -> Result<(), String> {
+        let plant = self.plant();
+        K::segments(&plant).validate().map_err(|e| e.to_string())?;
+        if interface == InterfaceType::ModelExchange || !K::FLEXION_OF_STATES {
+            return Ok(());
+        }
+        let (phi, _) = plant.flexion(&self.held, &self.states);
+        let knee = plant.knee();
+        check_start(knee, phi, "the state").map_err(|f| {
+            // Its advice is for initialization: the state's fault is the state.
+            f.message
+                .split("; still in")
+                .next()
+                .unwrap_or_default()
+                .to_owned()
+        })?;
+        if let Some(stop) = knee.stop_flexion(mode)
+            && (phi - stop).abs() > 1e-9
+        {
+            return Err(format!(
+                "knee_mode {} (locked) with the knee at flexion {phi} rad, off its stop at {stop} rad",
+                mode_code(mode)
+            ));
+        }
+        Ok(())
     }
 
     /// Settles the knee at the current inputs and states (the initial mode,
@@ -356,9 +392,30 @@ where
         }
     }
 
-    fn restored(&self, p: &Self::Payload, _: &Context) -> Result<Self, String> {
+    /// Every field as the call that sets it would take it (the inputs and
+    /// parameters in their ranges, the codes); past initialization also
+    /// the segments as fmi2ExitInitializationMode checks them, and in
+    /// Co-Simulation, where the FMU handles the events, the knee within
+    /// its stops and a locked knee on its stop (in Model Exchange the
+    /// master's integrator sets the states, and may pass a stop between
+    /// the events it locates).
+    fn restored(&self, p: &Self::Payload, ctx: &Context) -> Result<Self, String> {
         let mode = p.checked_mode()?;
-        Ok(LegFmu {
+        for values in [&p.inputs, &p.held] {
+            let real_of = |storage| match storage {
+                Storage::Input(i) => Some(values[i]),
+                Storage::Parameter(i) => Some(p.parameters[i]),
+                _ => None,
+            };
+            let code_of = |storage| match storage {
+                Storage::Choice(i) => p.choices.get(i).copied(),
+                _ => None,
+            };
+            if let Some(why) = K::TABLE.stored_refusal(real_of, code_of) {
+                return Err(why);
+            }
+        }
+        let restored = LegFmu {
             inputs: p.inputs,
             held: p.held,
             input_derivatives: p.input_derivatives,
@@ -369,6 +426,10 @@ where
             outputs: p.outputs,
             events: self.events,
             kind: PhantomData,
-        })
+        };
+        if !ctx.phase.parameters_settable() {
+            restored.checked_running(mode, ctx.interface)?;
+        }
+        Ok(restored)
     }
 }

@@ -49,6 +49,7 @@ impl LegKind<{ input::COUNT }, { parameter::COUNT }, 2, { output::COUNT }> for T
     type Plant = Plant;
     type Path = InputPath;
     const TABLE: VariableTable = TABLE;
+    const FLEXION_OF_STATES: bool = false;
 
     fn guid() -> &'static str {
         variables::guid()

@@ -37,6 +37,7 @@ impl LegKind<{ input::COUNT }, { parameter::COUNT }, { state::COUNT }, { output:
     type Plant = FreeLeg;
     type Path = LinearPath<{ input::COUNT }>;
     const TABLE: VariableTable = TABLE;
+    const FLEXION_OF_STATES: bool = true;
 
     fn guid() -> &'static str {
         variables::guid()
