@@ -469,12 +469,27 @@ impl VariableTable {
         access: Access,
         phase: Phase,
     ) -> Result<(), Failure> {
+        self.check_with_states(vrs, ty, access, phase, false)
+    }
+
+    /// [`VariableTable::check`], where `states_settable` says that the
+    /// continuous-time states may be set by value too (FMI 2.0's
+    /// Continuous-Time Mode, condition 5 of the table of section 3.2.3 as
+    /// 2.0.1 clarified it).
+    pub fn check_with_states(
+        &self,
+        vrs: &[u32],
+        ty: ValueType,
+        access: Access,
+        phase: Phase,
+        states_settable: bool,
+    ) -> Result<(), Failure> {
         for &vr in vrs {
             let v = self.variable(vr)?;
             if v.value_type() != ty {
                 return Err(self.wrong_type(v, access));
             }
-            if access == Access::Set {
+            if access == Access::Set && !(states_settable && self.is_state(vr)) {
                 self.settable(v, phase)?;
             }
         }

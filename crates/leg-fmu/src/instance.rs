@@ -281,7 +281,10 @@ where
                         self.states[s] = value;
                     }
                 }
-                _ => unreachable!("the layer lets only inputs and parameters be set"),
+                // A continuous-time state, which FMI 2.0's Continuous-Time
+                // Mode lets fmi2SetReal set as fmi2SetContinuousStates does.
+                Storage::State(i) => self.states[i] = value,
+                _ => unreachable!("the layer lets only inputs, parameters and states be set"),
             }
         }
         Ok(Status::Ok)

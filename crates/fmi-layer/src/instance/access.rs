@@ -6,7 +6,7 @@
 //! them in one place. Outputs are computed before a read that asks for one
 //! when anything they depend on changed.
 
-use super::{CallResult, Failure, Function, Instance, Status};
+use super::{CallResult, Failure, FmiVersion, Function, Instance, ModelState, Status};
 use crate::model::Model;
 use crate::variables::{Access, EVENT_INDICATOR_VALUE_REFERENCE, TIME_VALUE_REFERENCE, ValueType};
 
@@ -18,8 +18,16 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         M::VARIABLES
-            .check(vrs, ty, access, self.ctx.phase)
+            .check_with_states(vrs, ty, access, self.ctx.phase, self.sets_states_by_value())
             .map_err(|e| e.in_call(f))
+    }
+
+    /// Whether fmi2SetReal may set a continuous-time state: FMI 2.0 allows
+    /// it in Continuous-Time Mode (section 3.2.3, condition 5 as 2.0.1
+    /// clarified it); FMI 3.0.1 allows fmi3SetFloat64 there for continuous
+    /// inputs only.
+    fn sets_states_by_value(&self) -> bool {
+        self.state == ModelState::ContinuousTimeMode && self.ctx.version == FmiVersion::Fmi2
     }
 
     /// Brings the outputs up to date before a read of `vrs`, if it asks for

@@ -213,7 +213,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The instance as one of `version` (FMI 2.0 by default).
-    pub(crate) fn in_version(mut self, version: FmiVersion) -> Self {
+    pub fn in_version(mut self, version: FmiVersion) -> Self {
         self.ctx.version = version;
         self
     }
