@@ -101,7 +101,7 @@ pub(crate) struct ParamArgs {
     /// Hip friction β1, N·m·s/rad.
     #[arg(long)]
     beta1: Option<f64>,
-    /// Friction model for β2 (default: paper; `swing`: relative, a knee damper).
+    /// Friction model for β2 (default: paper; `relative`: a damper between thigh and shank).
     #[arg(long, value_enum)]
     friction_model: Option<Friction>,
     /// Where F1, F2 act: the paper's foot point (L2 along the shank), or the

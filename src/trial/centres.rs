@@ -241,10 +241,29 @@ impl JointCentres {
             return Ok(());
         }
         if best.1 - best.0 < 4 {
+            // Which centres are missing, and how often: a file whose
+            // points all read invalid says so, rather than only that no
+            // window is left.
+            let missing: Vec<String> = self
+                .names
+                .iter()
+                .zip([&self.hip, &self.knee, &self.ankle])
+                .map(|(name, series)| {
+                    let gaps = series
+                        .iter()
+                        .filter(|v| !v.iter().all(|x| x.is_finite()))
+                        .count();
+                    format!("{name} missing in {gaps} of {n} frames")
+                })
+                .collect();
             return Err(data_error(
                 &self.file,
                 self.names.join(", "),
-                "no 4 consecutive frames have all three joint centres",
+                format!(
+                    "no 4 consecutive frames have all three joint centres (the longest stretch has {}): {}; a missing sample is one the file leaves empty or marks invalid (in a C3D file, a negative residual word)",
+                    best.1 - best.0,
+                    missing.join(", ")
+                ),
             ));
         }
         let (t0, dt) = (self.t0, self.dt);
@@ -344,4 +363,41 @@ pub(super) fn fill_gaps(x: &mut [f64], max: usize) -> Option<(usize, usize)> {
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file whose hip reads invalid everywhere (a C3D writer whose
+    /// residual words the reader took for gaps, say) names the centre and
+    /// how many of its frames are missing, not only that no window is left.
+    #[test]
+    fn too_few_complete_frames_says_which_centres_are_missing_and_how_often() {
+        let n = 10;
+        let point = |k: usize| [0.1 * k as f64, 1.0, 0.0];
+        let mut centres = JointCentres {
+            file: PathBuf::from("trial.c3d"),
+            names: ["RHJC", "RKJC", "RAJC"].map(str::to_owned),
+            t0: 0.0,
+            dt: 0.01,
+            hip: vec![[f64::NAN; 3]; n],
+            knee: (0..n).map(point).collect(),
+            ankle: (0..n)
+                .map(|k| if k == 4 { [f64::NAN; 3] } else { point(k) })
+                .collect(),
+            unit: "m".into(),
+            unit_metres: 1.0,
+            axes: None,
+        };
+        let why = centres
+            .keep_longest_window(&mut Vec::new())
+            .unwrap_err()
+            .to_string();
+        assert!(why.contains("the longest stretch has 0"), "{why}");
+        assert!(why.contains("RHJC missing in 10 of 10 frames"), "{why}");
+        assert!(why.contains("RKJC missing in 0 of 10 frames"), "{why}");
+        assert!(why.contains("RAJC missing in 1 of 10 frames"), "{why}");
+        assert!(why.contains("negative residual word"), "{why}");
+    }
 }

@@ -115,7 +115,12 @@ proptest! {
             Damage::Append(extra) => [good.as_slice(), extra].concat(),
             Damage::Random(r) => r.clone(),
         };
-        prop_assume!(bad != good);
+        // A damage that changes nothing (the same version written back) is
+        // no case; passing it rather than rejecting it keeps a soak run of
+        // a million cases under proptest's limit of global rejects.
+        if bad == good {
+            return Ok(());
+        }
         prop_assert_eq!(deserialize(c, &bad), 3, "{:?} accepted", d);
         prop_assert_eq!(serialized(c), good);
     }
@@ -254,7 +259,10 @@ proptest! {
             _ => code,
         };
         let forged = forge(&good, field, &encoded);
-        prop_assume!(forged != good);
+        // A forged value equal to the saved one is no forgery (see above).
+        if forged == good {
+            return Ok(());
+        }
         let expected = allowed(field, value, code);
         let mut state = null_mut();
         // SAFETY: a live instance and a buffer of the stated size.
