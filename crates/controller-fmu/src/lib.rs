@@ -20,6 +20,7 @@
 
 pub mod variables;
 
+use fmi_layer::instance::time_tolerance;
 use fmi_layer::model::{Capabilities, Context, Model};
 use fmi_layer::saved_state::{FieldIo, Payload};
 use fmi_layer::status::{CallResult, Status};
@@ -107,7 +108,13 @@ impl KneeController {
     /// transition holds.
     pub(crate) fn transition(&self) -> Option<Phase> {
         let p = &self.parameters;
-        if self.time_in_phase < p[parameter::MIN_PHASE_TIME] {
+        // The time in the phase is a sum of the master's step sizes, whose
+        // last bits differ between masters (Ecos's 50 steps of 1 ms sum
+        // below 0.05 where FMPy's reach it): the same instant within the
+        // layer's time tolerance counts as reached, so every master
+        // switches on the same step.
+        let min = p[parameter::MIN_PHASE_TIME];
+        if self.time_in_phase < min - time_tolerance(self.time_in_phase, min) {
             return None;
         }
         let (angle, velocity, load) = (
@@ -297,5 +304,54 @@ impl Payload for ControllerPayload {
         io.i32("phase", 0, &mut self.phase);
         io.i32("initial_phase", 0, &mut self.initial_phase);
         io.f64("time_in_phase", 0, &mut self.time_in_phase);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_layer::instance::{Instance, InterfaceType};
+
+    /// The step on which the phase first leaves early stance, with the knee
+    /// extending from the start (its cue holds at once) and the step sizes
+    /// `h(k)`.
+    fn switch_step(h: impl Fn(usize) -> f64) -> usize {
+        let mut i = Instance::<KneeController>::new(
+            "phases",
+            InterfaceType::CoSimulation,
+            false,
+            Box::new(|_, _, _| {}),
+        );
+        i.enter_initialization_mode().unwrap();
+        let velocity = TABLE.value_reference(TABLE.by_name("knee_velocity").unwrap());
+        i.set_real(&[velocity], &[-1.0]).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut t = 0.0;
+        for k in 0..200 {
+            i.do_step(t, h(k)).unwrap();
+            t += h(k);
+            let mut phase = [0];
+            i.get_integer(&[vr::PHASE], &mut phase).unwrap();
+            if phase[0] != Phase::EarlyStance as i32 {
+                return k;
+            }
+        }
+        panic!("the phase never changed")
+    }
+
+    #[test]
+    fn masters_whose_step_sizes_differ_in_the_last_bits_switch_on_the_same_step() {
+        // A master that steps by h = 1 ms, one that steps by the
+        // differences of its grid of k ms (each a few ulps off), and one
+        // whose steps are a little short.
+        let plain = switch_step(|_| 1e-3);
+        let grid = switch_step(|k| (k + 1) as f64 * 1e-3 - k as f64 * 1e-3);
+        // A grid of rounded times: steps a part in 1e12 short of 1 ms.
+        let short = switch_step(|_| 1e-3 * (1.0 - 1e-12));
+        assert_eq!(plain, grid);
+        assert_eq!(plain, short);
+        // min_phase_time = 0.05 s by default: the cue is taken at the step
+        // that starts 50 ms into the phase.
+        assert_eq!(plain, 50);
     }
 }
