@@ -7,7 +7,9 @@
 //! a variant with the passive knee (the swing study's damper, no torque).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
-use crate::ssp::{Value, component, finish, open_system, parameter_set, write_units};
+use crate::ssp::{
+    OMS, Value, component, finish, oms_fixed_step_master, open_system, parameter_set, write_units,
+};
 use quick_xml::Writer;
 
 /// The communication step of the loop, s: a controller's rate (the
@@ -175,7 +177,7 @@ pub fn ssd(variant: Variant) -> String {
             Variant::Controlled => "TransfemoralLegLoop",
             Variant::Passive => "TransfemoralLegLoop (passive knee)",
         },
-        &[],
+        &[("xmlns:oms", OMS)],
         "Loop",
         match variant {
             Variant::Controlled => {
@@ -231,6 +233,7 @@ pub fn ssd(variant: Variant) -> String {
         );
     }
     close(&mut w, "ssd:Connections");
+    oms_fixed_step_master(&mut w, LOOP_STEP);
     close(&mut w, "ssd:System");
     let units = ["rad", "rad/s", "rad/s2", "m/s2", "N", "N.m", "W"];
     write_units(&mut w, "ssd:Units", &units);

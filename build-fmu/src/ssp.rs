@@ -22,7 +22,7 @@ pub(crate) const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescri
 pub(crate) const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub(crate) const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// OpenModelica's annotation namespace (OMSimulator's schema/oms.xsd).
-const OMS: &str =
+pub(crate) const OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// The playback outputs connected to the knee: the kinematics.
@@ -332,10 +332,16 @@ fn connections(w: &mut W) {
         );
     }
     close(w, "ssd:Connections");
-    // OMSimulator takes the system's kind and master only from its own
-    // annotation (its SSD import reads `oms:SimulationInformation`; without
-    // it OMSimulator 3.0 aborts with `Model "" does not exist in the
-    // scope`). SSP 1.0 allows tool annotations, which other tools ignore.
+    oms_fixed_step_master(w, STEP_SIZE);
+}
+
+/// OMSimulator takes a system's kind and master only from its own
+/// annotation (its SSD import reads `oms:SimulationInformation`; without
+/// it OMSimulator 3.0 aborts with `Model "" does not exist in the scope`),
+/// the system's last child. SSP 1.0 allows tool annotations, which other
+/// tools ignore. The root element declares the `oms` namespace
+/// ([`OMS`]).
+pub(crate) fn oms_fixed_step_master(w: &mut W, step_size: f64) {
     open(w, "ssd:Annotations", &[]);
     open(w, "ssc:Annotation", &[("type", s("org.openmodelica"))]);
     open(w, "oms:Annotations", &[]);
@@ -345,7 +351,7 @@ fn connections(w: &mut W) {
         "oms:FixedStepMaster",
         &[
             ("description", s("oms-ma")),
-            ("stepSize", fmt_real(STEP_SIZE)),
+            ("stepSize", fmt_real(step_size)),
         ],
     );
     close(w, "oms:SimulationInformation");

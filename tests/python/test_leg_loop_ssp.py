@@ -48,6 +48,25 @@ def test_the_loop_is_valid_against_the_ssp_schemas(loop):
     assert names == ["resources/GaitPlayback.fmu", "resources/KneeController.fmu", "resources/TransfemoralLeg.fmu"]
 
 
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_each_system_carries_openmodelicas_annotation_for_omsimulator(loop, variant):
+    """OMSimulator 3.0 aborts loading a system without its own annotation
+    (`Model "" does not exist in the scope`): each SSD's system ends with a
+    fixed-step master at the loop's step, as TransfemoralKnee.ssp's does
+    (test_ssp.py)."""
+    _, directory = loop
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+          "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+    system = etree.parse(str(directory / VARIANTS[variant][0])).getroot().find("ssd:System", ns)
+    annotations = system[-1]
+    assert annotations.tag == f"{{{ns['ssd']}}}Annotations"
+    (annotation,) = annotations.findall("ssc:Annotation", ns)
+    assert annotation.get("type") == "org.openmodelica"
+    (master,) = annotation.findall("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", ns)
+    assert master.get("description") == "oms-ma" and float(master.get("stepSize")) == STEP
+
+
 def test_the_passive_knee_has_the_swing_studys_damper_and_no_torque(loop, knee):
     """The passive variant's damper is the one `knee swing` finds closest to
     Winter's swing (its default dampers), in the knee-damper form; the
