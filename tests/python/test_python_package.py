@@ -1,5 +1,6 @@
 """The Python package (python/): its wheel built by python/build-wheel.sh
 (abi3, manylinux2014, only PyInit__native exported, glibc 2.17 at most);
+its source distribution, which pip builds where cargo is;
 the package's own tests (python/tests) in a fresh virtual environment where
 that wheel is installed with the pinned numpy, pandas, polars and pyarrow
 (no compiler); and its readers against the CLI's (`knee convert`,
@@ -251,3 +252,47 @@ def test_the_worked_example_gives_the_documents_figures(package, knee, tmp_path)
     assert f"| subject01, right leg | {rmse['knee']:.2f} | {rmse['hip']:.2f} |" in doc, rmse
     assert rmse["knee"] <= 3.0 and rmse["hip"] <= 3.0
     assert (tmp_path / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+EVALUATE_WINTER = """
+import sys
+import numpy as np
+import transfemoral_knee as tk
+table = np.genfromtxt(sys.argv[1], delimiter=",", names=True)
+columns = {name: np.ascontiguousarray(table[name]) for name in table.dtype.names}
+out = tk.evaluate(columns, beta2=0.9, F1=200.0, F2=400.0)
+np.save(sys.argv[2], np.stack([out[name] for name in tk.OUTPUTS]))
+print(tk.__file__)
+"""
+
+
+def test_pip_builds_the_sdist_from_source_with_the_wheels_results(package, winter_kinematics, tmp_path):
+    """`maturin sdist` (the workspace's crates it needs vendored in), then
+    `pip install` of it in a fresh virtual environment with cargo on the
+    PATH: the extension is compiled from source, and its evaluation of
+    Winter's record equals the wheel's bit for bit."""
+    import os
+    subprocess.run([sys.executable, "-m", "maturin", "sdist", "-m", ROOT / "python" / "Cargo.toml", "-o", tmp_path],
+                   check=True, capture_output=True)
+    (sdist,) = tmp_path.glob("transfemoral_knee-*.tar.gz")
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+    python = venv / "bin" / "python"
+    # The pinned maturin builds it (no build isolation: pip would fetch the
+    # newest maturin the sdist's bound allows).
+    pip = [python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
+    subprocess.run([*pip, *pins("numpy", "maturin")], check=True, capture_output=True)
+    activated = dict(os.environ, PATH=f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}")
+    built = subprocess.run([*pip, "--no-build-isolation", str(sdist)], capture_output=True, text=True, env=activated)
+    assert built.returncode == 0, built.stderr[-3000:]
+    path, _ = winter_kinematics
+    script = tmp_path / "evaluate.py"
+    script.write_text(EVALUATE_WINTER)
+    from_source = subprocess.run([python, script, path, tmp_path / "source.npy"], check=True, capture_output=True,
+                                 text=True, cwd=tmp_path)
+    assert str(venv) in from_source.stdout, from_source.stdout  # the built package, not the wheel's
+    subprocess.run([sys.executable, script, path, tmp_path / "wheel.npy"], check=True, cwd=tmp_path,
+                   env=dict(os.environ, PYTHONPATH=str(package.installed_at)))
+    source, wheel = np.load(tmp_path / "source.npy"), np.load(tmp_path / "wheel.npy")
+    assert source.shape == wheel.shape and source.shape[1] > 100
+    assert np.array_equal(source, wheel)
