@@ -66,17 +66,14 @@ pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
     let platform = toolchain::host_platform();
     let linker =
         toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
-    let status = library_command(root, platform, &crate::registry::FMUS[0].library, &linker)
+    let knee = &crate::registry::fmu(transfemoral_knee::variables::MODEL_IDENTIFIER).library;
+    let status = library_command(root, platform, knee, &linker)
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
         return Err("cargo build of the shared library failed".into());
     }
-    Ok(library_path(
-        root,
-        platform,
-        &crate::registry::FMUS[0].library,
-    ))
+    Ok(library_path(root, platform, knee))
 }
 
 /// Where [`library_command`] writes the library of `fmu` for `platform`.

@@ -11,6 +11,7 @@ use build_fmu::registry::{FMUS, Fmu};
 use build_fmu::toolchain::{self, FmuCrate, Host, Platform, ReadyLinker};
 use build_fmu::{generated_files, repository_root};
 use clap::Parser;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::analysis::nrmse;
 use transfemoral_knee::controller_fmu::variables::MODEL_IDENTIFIER as CONTROLLER;
@@ -93,24 +94,14 @@ fn build(args: Args) -> Result<()> {
     if args.generate {
         return Ok(());
     }
-    let shipped: Vec<&Fmu> = FMUS.iter().filter(|f| f.shipped).collect();
-    let mut entries = shipped
-        .iter()
-        .map(|f| fmi2_entries(&root, f))
-        .collect::<Result<Vec<_>>>()?;
-    let built = build_binaries(&root, &args.platforms, &shipped, &mut entries)?;
     let fmu = args.output.unwrap_or_else(|| {
         cargo::target_dir(&root)
             .join("fmu")
             .join(format!("{MODEL_IDENTIFIER}.fmu"))
     });
-    let binaries = built.join(", ");
-    let mut packaged = std::collections::BTreeMap::new();
-    for (f, entries) in shipped.iter().zip(&entries) {
-        let path = fmu.with_file_name(format!("{}.fmu", f.model_identifier()));
-        write_unit(&path, entries, f.fmi2_summary, &binaries)?;
-        packaged.insert(f.model_identifier(), path);
-    }
+    let folder = fmu.parent().expect("a file in a folder");
+    let shipped: Vec<&Fmu> = FMUS.iter().filter(|f| f.shipped).collect();
+    let (built, packaged) = package_units(&root, &shipped, &args.platforms, folder)?;
     package_ssp(&root, &fmu, &packaged[PLAYBACK])?;
     package_loop_ssp(
         &root,
@@ -118,15 +109,14 @@ fn build(args: Args) -> Result<()> {
         &packaged[LEG],
         &packaged[CONTROLLER],
     )?;
-    package_fmi3(
-        &root,
-        &fmu.with_file_name("fmi3"),
-        &built,
-        &shipped,
-        &entries,
-    )?;
     if built.contains(&"linux64") {
-        package_examples(&root, &fmu.with_file_name("examples"))?;
+        let examples: Vec<&Fmu> = FMUS.iter().filter(|f| !f.shipped).collect();
+        package_units(
+            &root,
+            &examples,
+            &["linux64".into()],
+            &folder.join("examples"),
+        )?;
     }
     println!("GUID      {}", variables::guid());
     if !args.no_demo && built.contains(&"linux64") {
@@ -135,28 +125,43 @@ fn build(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The FMI 3.0 FMUs of `fmus` in `folder`: each model's FMI 2.0 `entries`
-/// (its description first) with its FMI 3.0 description from
-/// `modelDescription/fmi3/<folder>`.
-fn package_fmi3(
+/// Builds the libraries of `fmus` for `platforms` and packages each FMU in
+/// both versions: `folder/<model>.fmu` and `folder/fmi3/<model>.fmu` (the
+/// FMI 2.0 entries, its description first, with the FMI 3.0 description
+/// from `modelDescription/fmi3/<its folder>`). Returns the platforms built
+/// and each FMI 2.0 FMU's path by model identifier.
+fn package_units(
     root: &Path,
-    folder: &Path,
-    built: &[&str],
     fmus: &[&Fmu],
-    entries: &[Vec<Entry>],
-) -> Result<()> {
-    let folders: Vec<&str> = built.iter().map(|p| binaries_folder(p)).collect();
-    for (f, entries) in fmus.iter().zip(entries) {
+    platforms: &[String],
+    folder: &Path,
+) -> Result<(Vec<&'static str>, BTreeMap<&'static str, PathBuf>)> {
+    let mut entries = fmus
+        .iter()
+        .map(|f| fmi2_entries(root, f))
+        .collect::<Result<Vec<_>>>()?;
+    let built = build_binaries(root, platforms, fmus, &mut entries)?;
+    let (binaries2, binaries3): (Vec<&str>, Vec<&str>) =
+        built.iter().map(|p| (*p, binaries_folder(p))).unzip();
+    let mut packaged = BTreeMap::new();
+    for (f, entries) in fmus.iter().zip(&entries) {
         let path = folder.join(format!("{}.fmu", f.model_identifier()));
+        write_unit(&path, entries, f.fmi2_summary, &binaries2.join(", "))?;
+        packaged.insert(f.model_identifier(), path);
+    }
+    for (f, entries) in fmus.iter().zip(&entries) {
+        let path = folder
+            .join("fmi3")
+            .join(format!("{}.fmu", f.model_identifier()));
         let description = read(root, &f.description_paths()[1])?;
         write_unit(
             &path,
             &fmi3_entries(description, entries),
             f.fmi3_summary,
-            &folders.join(", "),
+            &binaries3.join(", "),
         )?;
     }
-    Ok(())
+    Ok((built, packaged))
 }
 
 /// A model's FMI 2.0 entries before its binaries: its committed
@@ -175,23 +180,6 @@ fn fmi2_entries(root: &Path, fmu: &Fmu) -> Result<Vec<Entry>> {
         });
     }
     Ok(entries)
-}
-
-/// The examples (the registry's rows that are not shipped), for this
-/// machine only, in both versions: `folder/<model>.fmu` and
-/// `folder/fmi3/<model>.fmu`.
-fn package_examples(root: &Path, folder: &Path) -> Result<()> {
-    let examples: Vec<&Fmu> = FMUS.iter().filter(|f| !f.shipped).collect();
-    let mut entries = examples
-        .iter()
-        .map(|f| fmi2_entries(root, f))
-        .collect::<Result<Vec<_>>>()?;
-    let built = build_binaries(root, &["linux64".into()], &examples, &mut entries)?;
-    for (f, entries) in examples.iter().zip(&entries) {
-        let path = folder.join(format!("{}.fmu", f.model_identifier()));
-        write_unit(&path, entries, f.fmi2_summary, "linux64")?;
-    }
-    package_fmi3(root, &folder.join("fmi3"), &built, &examples, &entries)
 }
 
 /// A file of the repository.

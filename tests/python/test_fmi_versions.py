@@ -14,7 +14,7 @@ import pytest
 from conftest import ROOT
 from fmu_helpers import Opened
 from test_c_importer import FMI_HEADERS
-from test_fmi3 import Opened3, vrs
+from test_fmi3 import Opened3, fmi3_dir, vrs  # noqa: F401 (fmi3_dir: the fixture)
 
 ERROR = 3  # fmi2Error and fmi3Error
 NAME = re.compile(r"\bfmi([23])[A-Z][A-Za-z0-9_]*")
@@ -119,8 +119,3 @@ def test_an_fmi2_state_with_input_derivatives_is_refused_by_fmi3(fmu, fmi3_dir):
     assert o.fmu.getInt32([o.vr["derivative_source"]]) == [1]
     assert o.fmu.doStep(0.0, 0.1)[3] == pytest.approx(0.1)
     o.fmu.freeInstance()
-
-
-@pytest.fixture(scope="module")
-def fmi3_dir(fmu):
-    return fmu.parent / "fmi3"

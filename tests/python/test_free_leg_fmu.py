@@ -79,19 +79,23 @@ def locked_reaction(p, x):
     return (m[1, 0] + m[1, 1]) * alpha + bias[1]
 
 
-def reference(p, times, x0, e=0.0, impacts=1, **drive):
+def reference(p, times, x0, e=0.0, impacts=1, lock_rate=0.0, max_step=np.inf, **drive):
     """The states at `times` up to the impact after `impacts` impacts on
     the extension stop (θ1 = θ2, the knee extending), each an event
-    followed by the impulse; (states, impact times). The reference stops
-    there: it has no lock (after a plastic impact the knee may lock, which
-    the FMU's tests of the thigh-prescribed leg check)."""
+    followed by the impulse, or up to the first impact whose rebound is
+    slower than `lock_rate` (rad/s: where the FMU locks); (states, impact
+    times). SciPy's event test sees a sign change between its steps: a
+    rebound that returns within one step needs `max_step` below its
+    flight. The reference has no lock itself (after a plastic impact the
+    knee may lock, which the FMU's tests of the thigh-prescribed leg
+    check)."""
     f = lambda t, x: [x[2], x[3], *accelerations(p, x, **drive)]  # noqa: E731
     stop = lambda t, x: x[0] - x[1]  # noqa: E731 (the knee flexion)
     stop.terminal, stop.direction = True, -1
     t0, x, out, found = times[0], list(x0), [], []
     while True:
         sol = solve_ivp(f, (t0, times[-1]), x, method="DOP853", rtol=1e-12, atol=1e-12, events=stop,
-                        dense_output=True)
+                        dense_output=True, max_step=max_step)
         end = sol.t[-1]
         out.extend(sol.sol(t) for t in times if t0 < t <= end or (t == t0 and not out))
         if sol.status != 1:
@@ -100,6 +104,8 @@ def reference(p, times, x0, e=0.0, impacts=1, **drive):
         if len(found) > impacts:
             break
         t0, x = end, impact(p, sol.y[:, -1], e)
+        if abs(x[2] - x[3]) < lock_rate:
+            break
     return np.array(out), found
 
 
@@ -215,6 +221,30 @@ def test_impacts_are_located_and_keep_the_angular_momentum(free_leg, p, restitut
     if restitution == 0.0:
         assert after[0] == after[1]
         assert me["knee_mode"][at + 1] == (2 if locked_reaction(p, [*before[:2], *after]) <= 0 else 1)
+
+
+def test_a_rebound_train_keeps_every_contact_at_the_default_substep(free_leg, p):
+    """Restitution 0.3 and the paper's damper (beta2 = 0.3), the leg let go
+    with the thigh vertical and the knee at 0.7 rad of flexion: the rebounds
+    shrink until one is slower than the
+    lock rate (1e-3 rad/s, docs/leg.md). Late in the train a rebound leaves
+    the stop and comes back within one 0.5 ms substep; Co-Simulation at
+    FMPy's 1 ms steps and the default substep must see each return. Against
+    SciPy's reference through every impact up to that one: the same states
+    to 1e-7 rad, the free knee never past its stop, and the knee locked from
+    the first communication point after the reference's last impact (before
+    the fix: 273 of 3000 points past the stop, the lock 0.27 s late)."""
+    x0 = (0.0, -0.7, 0.0, 0.0)
+    h = 1e-3
+    t, states, modes = co_simulate(free_leg, h, 1.5, x0, beta2=0.3, beta1=0.0, restitution=0.3)
+    ref, impacts = reference(p, t, x0, e=0.3, impacts=1000, lock_rate=1e-3, max_step=2e-5, beta2=0.3)
+    assert len(impacts) >= 5 and len(ref) > 100, impacts
+    error = np.abs(states[: len(ref), :2] - ref[:, :2]).max()
+    assert error < 1e-7, error
+    flexion = states[:, 0] - states[:, 1]
+    assert (flexion[modes == 1] >= -1e-9).all(), flexion[modes == 1].min()
+    locked = t[np.argmax(modes == 2)]
+    assert (modes == 2).any() and impacts[-1] <= locked < impacts[-1] + h, (locked, impacts[-1])
 
 
 def test_a_knee_started_beyond_its_stop_is_refused_with_what_to_set(free_leg):

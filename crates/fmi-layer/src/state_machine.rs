@@ -416,7 +416,7 @@ fn fmi3_name_of(fmi2: &str) -> Option<&'static str> {
 fn renamed_functions() -> &'static [(&'static str, &'static str)] {
     static NAMES: std::sync::OnceLock<Vec<(&str, &str)>> = std::sync::OnceLock::new();
     NAMES.get_or_init(|| {
-        let names: Vec<(&str, &str)> = FUNCTIONS
+        FUNCTIONS
             .iter()
             .filter_map(|f| {
                 Some((
@@ -424,8 +424,7 @@ fn renamed_functions() -> &'static [(&'static str, &'static str)] {
                     f.fmi3.or_else(|| fmi3_doing_the_work_of(f.function))?,
                 ))
             })
-            .collect();
-        names
+            .collect()
     })
 }
 

@@ -100,6 +100,15 @@ impl std::fmt::Debug for RealAttributes {
 }
 
 impl RealAttributes {
+    /// Whether fmi2SetReal takes `value`: finite, and within the bounds the
+    /// table has.
+    #[inline]
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite()
+            && self.min.is_none_or(|m| value >= m)
+            && self.max.is_none_or(|m| value <= m)
+    }
+
     /// The accepted range as messages write it: `[min, max]`, `-inf` and
     /// `inf` where the table has no bound.
     pub fn range(&self) -> String {
@@ -545,12 +554,7 @@ impl VariableTable {
         value: f64,
         kept: impl FnOnce() -> f64,
     ) -> Result<(), Failure> {
-        let inside = v.real().is_some_and(|r| {
-            value.is_finite()
-                && r.min.is_none_or(|m| value >= m)
-                && r.max.is_none_or(|m| value <= m)
-        });
-        if inside {
+        if v.real().is_some_and(|r| r.accepts(value)) {
             Ok(())
         } else {
             Err(self.rejected_real(v, value, kept()))
@@ -577,10 +581,7 @@ impl VariableTable {
                     let Some(value) = real_of(v.storage) else {
                         continue;
                     };
-                    let inside = value.is_finite()
-                        && r.min.is_none_or(|m| value >= m)
-                        && r.max.is_none_or(|m| value <= m);
-                    if !inside {
+                    if !r.accepts(value) {
                         return Some(format!(
                             "{} = {value:?} {}: not a value fmi2SetReal accepts (finite, within {})",
                             v.name,

@@ -130,14 +130,24 @@ pub trait Hybrid<const N: usize, const M: usize> {
     /// stop, free; from a rounding-level z < 0 it would see one that is
     /// not. The return is then located where the knee is ON_STOP past the
     /// stop, which the event puts back onto it.
-    fn leaving_offsets(&self, u: &[f64; M], x: &[f64; N], mode: KneeMode) -> [f64; 2] {
-        let z = self.indicators(u, x, mode);
+    fn leaving_offsets(&self, u: &[f64; M], x: &[f64; N], mode: KneeMode, z: [f64; 2]) -> [f64; 2] {
+        if mode != KneeMode::Free {
+            return [0.0; 2];
+        }
         let (_, rate) = self.flexion(u, x);
-        std::array::from_fn(|i| {
-            let away = if i == 0 { rate } else { -rate };
-            let leaving = mode == KneeMode::Free && z[i].abs() <= ON_STOP && away > 0.0;
-            if leaving { ON_STOP } else { 0.0 }
-        })
+        let leaving = |zi: f64, away: f64| zi.abs() <= ON_STOP && away > 0.0;
+        [
+            if leaving(z[0], rate) { ON_STOP } else { 0.0 },
+            if leaving(z[1], -rate) { ON_STOP } else { 0.0 },
+        ]
+    }
+
+    /// The indicators at a substep's start as the integrator watches them
+    /// ([`Hybrid::leaving_offsets`]), and their offsets.
+    fn watched_from(&self, u: &[f64; M], x: &[f64; N], mode: KneeMode) -> ([f64; 2], [f64; 2]) {
+        let z = self.indicators(u, x, mode);
+        let offsets = self.leaving_offsets(u, x, mode, z);
+        ([z[0] + offsets[0], z[1] + offsets[1]], offsets)
     }
 
     /// Handles an event at the inputs `u`: a knee reaching a stop moving
@@ -611,12 +621,7 @@ pub fn integrate<const N: usize, const M: usize>(
     let mut k = 1;
     // The indicators at the substep's start: the last substep's end, or
     // computed anew after an event.
-    let watched = |u: &[f64; M], x: &[f64; N], mode: KneeMode, offsets: [f64; 2]| {
-        let z = plant.indicators(u, x, mode);
-        [z[0] + offsets[0], z[1] + offsets[1]]
-    };
-    let mut offsets = plant.leaving_offsets(&path.at(tau), &x, mode);
-    let mut z0 = watched(&path.at(tau), &x, mode, offsets);
+    let (mut z0, mut offsets) = plant.watched_from(&path.at(tau), &x, mode);
     while k <= n {
         // The substeps' ends on one grid from the step's start (no sum of
         // rounded lengths), the last exactly at h.
@@ -626,7 +631,8 @@ pub fn integrate<const N: usize, const M: usize>(
         if !xn.iter().all(|v| v.is_finite()) {
             return Err(StepFailure::NotFinite { time: t0 + tau });
         }
-        let z1 = watched(&path.at(next), &xn, mode, offsets);
+        let z1 = plant.indicators(&path.at(next), &xn, mode);
+        let z1 = [z1[0] + offsets[0], z1[1] + offsets[1]];
         if (0..2).any(|i| crossed(z0[i], z1[i])) {
             let s = locate(plant, path, &x, mode, tau, dt, ([z0, z1], offsets));
             x = rk4(plant, path, &x, mode, tau, s);
@@ -641,8 +647,7 @@ pub fn integrate<const N: usize, const M: usize>(
             if tau == next {
                 k += 1;
             }
-            offsets = plant.leaving_offsets(&path.at(tau), &x, mode);
-            z0 = watched(&path.at(tau), &x, mode, offsets);
+            (z0, offsets) = plant.watched_from(&u, &x, mode);
             continue;
         }
         x = xn;

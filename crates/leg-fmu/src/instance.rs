@@ -7,8 +7,8 @@
 //! the words of its refusals.
 
 use super::shared::{
-    LegPayloadOf, check_start, get_integers, mode_code, set_input_derivatives, set_integers,
-    step_refusal,
+    LegPayloadOf, check_start, get_integers, mode_code, outside_stops, set_input_derivatives,
+    set_integers, step_refusal,
 };
 use super::variables::parameter;
 use fmi_layer::instance::InterfaceType;
@@ -184,14 +184,9 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
         }
         let (phi, _) = plant.flexion(&self.held, &self.states);
         let knee = plant.knee();
-        check_start(knee, phi, "the state").map_err(|f| {
-            // Its advice is for initialization: the state's fault is the state.
-            f.message
-                .split("; still in")
-                .next()
-                .unwrap_or_default()
-                .to_owned()
-        })?;
+        if let Some(why) = outside_stops(knee, phi, "the state") {
+            return Err(why);
+        }
         if let Some(stop) = knee.stop_flexion(mode)
             && (phi - stop).abs() > 1e-9
         {

@@ -77,19 +77,40 @@ pub(crate) fn step_refusal(failure: StepFailure, time: f64, h: f64, max_substep:
 /// Refuses stops that leave the knee no range, or a start beyond them
 /// (`phi`: the initial flexion; the angles named for the message).
 pub(crate) fn check_start(knee: &KneeJoint, phi: f64, start: &str) -> CallResult<()> {
+    outside_stops(knee, phi, start).map_or(Ok(()), |why| {
+        Err(Failure::error(format!(
+            "{why}; still in initialization mode, {}",
+            start_advice(knee)
+        )))
+    })
+}
+
+/// Why a knee at flexion `phi` (`at`: what puts it there, for the message)
+/// is not within its stops, if it is not, or the stops leave it no range.
+pub(crate) fn outside_stops(knee: &KneeJoint, phi: f64, at: &str) -> Option<String> {
     let stop = knee.flexion_stop.unwrap_or(f64::INFINITY);
     let extension = knee.extension_stop.unwrap_or(f64::NEG_INFINITY);
     if extension >= stop {
-        return Err(Failure::error(format!(
-            "extension_stop = {extension} rad is not below flexion_stop = {stop} rad: the knee would have no range; still in initialization mode, set extension_stop below flexion_stop"
-        )));
+        return Some(format!(
+            "extension_stop = {extension} rad is not below flexion_stop = {stop} rad: the knee would have no range"
+        ));
     }
-    if !(extension - 1e-9..=stop + 1e-9).contains(&phi) {
-        return Err(Failure::error(format!(
-            "{start} puts the knee at flexion {phi} rad, beyond its stops [extension_stop = {extension}, flexion_stop = {stop}]; still in initialization mode, set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1 - extension_stop"
-        )));
+    (!(extension - 1e-9..=stop + 1e-9).contains(&phi)).then(|| {
+        format!(
+            "{at} puts the knee at flexion {phi} rad, beyond its stops [extension_stop = {extension}, flexion_stop = {stop}]"
+        )
+    })
+}
+
+/// What to set when [`outside_stops`] refuses a start.
+fn start_advice(knee: &KneeJoint) -> &'static str {
+    let stop = knee.flexion_stop.unwrap_or(f64::INFINITY);
+    let extension = knee.extension_stop.unwrap_or(f64::NEG_INFINITY);
+    if extension >= stop {
+        "set extension_stop below flexion_stop"
+    } else {
+        "set theta2_start (the initial shank angle) between theta1 - flexion_stop and theta1 - extension_stop"
     }
-    Ok(())
 }
 
 /// The saved-state payload of a leg FMU (TransfemoralLeg's and
