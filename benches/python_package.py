@@ -78,7 +78,7 @@ def fmpy_loop(fmu_path, columns, rows):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rows", type=int, default=1_000_000)
-    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--runs", type=int, default=11)
     parser.add_argument("--fmu", help="TransfemoralKnee.fmu, for FMPy's loop")
     parser.add_argument("--fmpy-rows", type=int, default=20_000)
     args = parser.parse_args()
