@@ -127,6 +127,7 @@ fn variable_rows() -> String {
                     items.join(", "),
                 )
             }
+            Kind::String { start } => ("String".to_owned(), start.to_owned(), String::new()),
         };
         rows += &format!(
             "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",

@@ -114,6 +114,7 @@ fn definitions(version: FmiVersion) -> String {
             Kind::Choice { type_index, .. } => {
                 format!("Integer code of {}", CHOICES[type_index].name)
             }
+            Kind::String { .. } => "String".to_owned(),
         };
         out += &format!(
             "#define {prefix}_VR_{} {vr}u /* {} {}, {unit} */\n",

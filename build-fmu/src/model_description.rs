@@ -334,6 +334,7 @@ fn model_variables(w: &mut W, table: &VariableTable) {
                 }
                 empty(w, "Integer", &a);
             }
+            Kind::String { start } => empty(w, "String", &[("start", s(start))]),
         }
         close(w, "ScalarVariable");
     }

@@ -147,6 +147,13 @@ fn model_variables(w: &mut W, table: &VariableTable) {
                 }
                 empty(w, "Int32", &attrs);
             }
+            // FMI 3.0 writes a String's start as an element (a String may
+            // be an array of them).
+            Kind::String { start } => {
+                open(w, "String", &attrs);
+                empty(w, "Start", &[("value", s(start))]);
+                close(w, "String");
+            }
         }
     }
 }

@@ -52,7 +52,7 @@ fn specifics(csv: &str) -> anyhow::Result<ModelSpecifics> {
         kinds: None,
     };
     let specifics = ModelSpecifics {
-        description: "A recorded gait trial (resources/trial.csv) played as the TransfemoralKnee inputs of the same names: thigh and shank angles, their rates and accelerations, hip accelerations, ground reaction force and its point",
+        description: "A recorded gait trial (resources/trial.csv, or the CSV the record parameter names) played as the TransfemoralKnee inputs of the same names: thigh and shank angles, their rates and accelerations, hip accelerations, ground reaction force and its point",
         default_experiment: vec![
             ("startTime", fmt_real(record.start())),
             ("stopTime", fmt_real(record.end())),

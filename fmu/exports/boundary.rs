@@ -236,6 +236,36 @@ pub(super) fn c_str(f: Function, what: &str, ptr: fmi2String) -> CallResult<Stri
         .into_owned())
 }
 
+/// The strings of a set call (fmi2SetString, fmi3SetString), each named
+/// when NULL or not UTF-8: a value is data (a file's path), so it is not
+/// repaired as a message would be, where a replaced byte would name another
+/// file.
+pub(super) fn utf8_strings(
+    f: Function,
+    array: &str,
+    pointers: &[fmi2String],
+) -> CallResult<Vec<String>> {
+    let mut values = Vec::with_capacity(pointers.len());
+    for (i, &p) in pointers.iter().enumerate() {
+        if p.is_null() {
+            return Err(Failure::error(format!(
+                "{}: {array}[{i}] is NULL",
+                f.name()
+            )));
+        }
+        // SAFETY: a non-NULL fmi2String is a NUL-terminated string (FMI contract).
+        let text = unsafe { CStr::from_ptr(p) };
+        let text = text.to_str().map_err(|e| {
+            Failure::error(format!(
+                "{}: {array}[{i}] is not UTF-8 ({e}): FMI's strings are UTF-8; pass the text in that encoding",
+                f.name()
+            ))
+        })?;
+        values.push(text.to_owned());
+    }
+    Ok(values)
+}
+
 /// fmi2SetDebugLogging's and fmi3SetDebugLogging's categories, each named
 /// when NULL.
 pub(super) fn category_names(

@@ -381,6 +381,39 @@ pub unsafe extern "C" fn fmi3SetInt32(
     )
 }
 
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: size_t,
+    values: *mut fmi3String,
+    nValues: size_t,
+) -> fmi3Status {
+    let arrays = (valueReferences, nValueReferences, values, nValues);
+    get_values(instance, Function::GetString, arrays, Instance::get_string)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: size_t,
+    values: *const fmi3String,
+    nValues: size_t,
+) -> fmi3Status {
+    let arrays = (valueReferences, nValueReferences, values, nValues);
+    set_values(
+        instance,
+        Function::SetString,
+        arrays,
+        |inst, vrs, pointers| {
+            let text = utf8_strings(Function::SetString, "values", pointers)?;
+            let values: Vec<&str> = text.iter().map(String::as_str).collect();
+            inst.set_string(vrs, &values)
+        },
+    )
+}
+
 // ---------------------------------------------------------------------------
 // Dependencies, FMU states, derivatives (FMI 3.0 sections 2.3.4 to 2.3.11)
 // ---------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 //! FMI 3.0's get and set of the types no model here has (every type but
-//! Float64 and Int32: the layer refuses all but the empty call, naming the
+//! Float64, Int32 and String: the layer refuses all but the empty call, naming the
 //! variable's own type), and its clocks and Configuration Mode, which no
 //! model here has either (refused with the flag that says so). Each export
 //! is written out rather than made by a macro: cbindgen, which writes the
@@ -264,34 +264,6 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     let arrays = (valueReferences, nValueReferences, values, nValues);
     set_values(instance, Function::SetBoolean, arrays, |inst, vrs, _| {
         inst.access_other(Function::SetBoolean, vrs)
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetString(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: size_t,
-    values: *mut fmi3String,
-    nValues: size_t,
-) -> fmi3Status {
-    let arrays = (valueReferences, nValueReferences, values, nValues);
-    get_values(instance, Function::GetString, arrays, |inst, vrs, _| {
-        inst.access_other(Function::GetString, vrs)
-    })
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetString(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: size_t,
-    values: *const fmi3String,
-    nValues: size_t,
-) -> fmi3Status {
-    let arrays = (valueReferences, nValueReferences, values, nValues);
-    set_values(instance, Function::SetString, arrays, |inst, vrs, _| {
-        inst.access_other(Function::SetString, vrs)
     })
 }
 

@@ -238,8 +238,8 @@ pub unsafe extern "C" fn fmi2GetString(
     let f = Function::GetString;
     call(c, f, |inst| {
         let vrs = input_slice(f, "vr[]", vr, nvr)?;
-        output_slice(f, "value[]", value, nvr)?;
-        inst.access_other(f, vrs)
+        let values = output_slice(f, "value[]", value, nvr)?;
+        inst.get_string(vrs, values)
     })
 }
 
@@ -298,8 +298,10 @@ pub unsafe extern "C" fn fmi2SetString(
     let f = Function::SetString;
     call(c, f, |inst| {
         let vrs = input_slice(f, "vr[]", vr, nvr)?;
-        input_slice(f, "value[]", value, nvr)?;
-        inst.access_other(f, vrs)
+        let pointers = input_slice(f, "value[]", value, nvr)?;
+        let text = utf8_strings(f, "value", pointers)?;
+        let values: Vec<&str> = text.iter().map(String::as_str).collect();
+        inst.set_string(vrs, &values)
     })
 }
 

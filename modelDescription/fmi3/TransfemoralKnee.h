@@ -177,6 +177,18 @@ fmi3Status fmi3SetInt32(fmi3Instance instance,
                         const fmi3Int32 *values,
                         size_t nValues);
 
+fmi3Status fmi3GetString(fmi3Instance instance,
+                         const fmi3ValueReference *valueReferences,
+                         size_t nValueReferences,
+                         fmi3String *values,
+                         size_t nValues);
+
+fmi3Status fmi3SetString(fmi3Instance instance,
+                         const fmi3ValueReference *valueReferences,
+                         size_t nValueReferences,
+                         const fmi3String *values,
+                         size_t nValues);
+
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
                                                fmi3ValueReference valueReference,
                                                size_t *nDependencies);
@@ -356,18 +368,6 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance,
                           size_t nValueReferences,
                           const fmi3Boolean *values,
                           size_t nValues);
-
-fmi3Status fmi3GetString(fmi3Instance instance,
-                         const fmi3ValueReference *valueReferences,
-                         size_t nValueReferences,
-                         fmi3String *values,
-                         size_t nValues);
-
-fmi3Status fmi3SetString(fmi3Instance instance,
-                         const fmi3ValueReference *valueReferences,
-                         size_t nValueReferences,
-                         const fmi3String *values,
-                         size_t nValues);
 
 fmi3Status fmi3GetBinary(fmi3Instance instance,
                          const fmi3ValueReference *valueReferences,

@@ -10,6 +10,7 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 from scipy.interpolate import CubicSpline
@@ -150,10 +151,9 @@ def test_a_bad_record_or_code_is_refused_with_the_reason(playback, tmp_path, cap
         unit.instantiate()
     # FMPy's logger prints the FMU's message.
     out = capfd.readouterr().out
-    assert "fmi2Instantiate:" in out and "trial.csv: time 0 s after 0 s (row 2): the times must increase" in out, out
+    assert "fmi2Instantiate:" in out and "trial.csv:3: time 0 s after 0 s: the times must increase" in out, out
     good = Opened(playback)
     try:
-        from fmpy.fmi1 import FMICallException
         good.unit.reset()
         good.unit.setupExperiment(startTime=0.0)
         good.unit.enterInitializationMode()
@@ -200,3 +200,90 @@ def test_the_playback_drives_the_knee_as_knee_evaluate(playback, fmu, knee, tmp_
     got = np.array(got)
     np.testing.assert_allclose(got[:, 0], ref["tau2"][:-1], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(got[:, 1], ref["tau_hip"][:-1], rtol=1e-12, atol=1e-12)
+
+
+def write_trial(path, t, columns):
+    with open(path, "w") as f:
+        f.write(",".join(["time", *columns]) + "\n")
+        for i in range(len(t)):
+            f.write(",".join(repr(float(v)) for v in [t[i], *(c[i] for c in columns.values())]) + "\n")
+
+
+def a_users_trial(tmp_path):
+    """A trial of another subject at its own (absolute) times, with the
+    ground's force: every value at full precision, so that equality at the
+    samples is bit for bit."""
+    rng = np.random.default_rng(7)
+    t = 12.34 + np.arange(81) * 0.0125
+    columns = {n: rng.normal(size=t.size) for n in ["theta1", "theta2", "omega1", "alpha2", "F1", "F2", "cop_dx"]}
+    path = tmp_path / "patient 7 trial.csv"
+    write_trial(path, t, columns)
+    return path, t, columns
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_a_users_trial_plays_through_the_record_parameter(playback, tmp_path, version):
+    """`record` names the user's CSV (absolute path, a path relative to the
+    resources folder, or a file URI); FMPy's defaults with the trial's times
+    and hold give back every sample bit for bit, in FMI 2.0 and FMI 3.0;
+    absent columns play 0."""
+    fmu = playback if version == "2.0" else playback.parent / "fmi3" / "GaitPlayback.fmu"
+    path, t, columns = a_users_trial(tmp_path)
+    assert read_model_description(str(fmu)).fmiVersion == version
+    for record in [str(path), path.as_uri()]:
+        result = simulate_fmu(str(fmu), start_time=float(t[0]), stop_time=float(t[-1]),
+                              output_interval=float(t[1] - t[0]),
+                              start_values={"record": record, "interpolation": 1},
+                              output=[*columns, "cop_dy"])
+        assert len(result) == len(t)
+        for name, values in columns.items():
+            assert np.array_equal(result[name], values), (record, name)
+        assert not result["cop_dy"].any()
+    directory = extract(str(fmu), unzipdir=str(tmp_path / f"unzipped{version}"))
+    shutil.copy(path, f"{directory}/resources/mine.csv")
+    result = simulate_fmu(directory, start_time=float(t[0]), stop_time=float(t[-1]),
+                          output_interval=float(t[1] - t[0]),
+                          start_values={"record": "mine.csv", "interpolation": 1}, output=["F2"])
+    assert np.array_equal(result["F2"], columns["F2"])
+
+
+def test_a_bad_record_file_is_refused_naming_it_and_the_instance_goes_on(playback, tmp_path):
+    """A missing file and one with a word where a number belongs are
+    refused by fmi2SetString with the file, its line and column; the
+    instance keeps its record, takes a good one, runs, and Reset brings the
+    embedded record back."""
+    from fmu_helpers import Opened as Logged
+    path, t, columns = a_users_trial(tmp_path)
+    damaged = tmp_path / "damaged.csv"
+    text = path.read_text().splitlines()
+    text[5] = text[5].replace(text[5].split(",")[3], "n/a", 1)
+    damaged.write_text("\n".join(text) + "\n")
+    unit = Logged(str(playback))
+    record = unit.md.modelVariables[unit.vr["record"]]
+    assert (record.type, record.causality, record.variability, record.start) == \
+           ("String", "parameter", "fixed", "trial.csv")
+    try:
+        unit.fmu.setupExperiment(startTime=float(t[0]))
+        unit.fmu.enterInitializationMode()
+        for bad, reason in [(tmp_path / "missing.csv", f"{tmp_path / 'missing.csv'}"),
+                            (damaged, f"{damaged}:6:4: column omega1: not a number: \"n/a\"")]:
+            with pytest.raises(FMICallException):
+                unit.fmu.setString([unit.vr["record"]], [str(bad)])
+            message = unit.last_message()
+            assert message.startswith("fmi2SetString: record = ") and reason in message, message
+            assert 'The record stays "trial.csv"' in message
+            assert unit.fmu.getString([unit.vr["record"]]) == [b"trial.csv"]
+        unit.fmu.setString([unit.vr["record"]], [str(path)])
+        assert unit.get("theta1") == [columns["theta1"][0]]
+        unit.fmu.exitInitializationMode()
+        unit.fmu.doStep(float(t[0]), float(t[40] - t[0]))
+        assert unit.get("F2") != [0.0]
+        unit.fmu.reset()
+        winter = read_csv(RECORD)
+        unit.fmu.setupExperiment(startTime=0.0)
+        unit.fmu.enterInitializationMode()
+        assert unit.fmu.getString([unit.vr["record"]]) == [b"trial.csv"]
+        unit.fmu.exitInitializationMode()
+        assert unit.get("theta1") == [winter["theta1"][0]]
+    finally:
+        unit.close()

@@ -156,6 +156,16 @@ pub trait Model: Clone + Sized + 'static {
     fn set_integer(&mut self, _ctx: &Context, vrs: &[u32], _values: &[i32]) -> CallResult {
         refuse_type::<Self>(vrs, ValueType::Integer, Access::Set)
     }
+    /// The String variables of `vrs` into `values` (the layer keeps the
+    /// text for the importer until the instance's next get of Strings).
+    fn get_string(&mut self, _ctx: &Context, vrs: &[u32], _values: &mut [String]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::String, Access::Get)
+    }
+    /// Sets the String variables of `vrs` (checked by the layer against the
+    /// table as every set is; UTF-8, as FMI's strings are).
+    fn set_string(&mut self, _ctx: &Context, vrs: &[u32], _values: &[&str]) -> CallResult {
+        refuse_type::<Self>(vrs, ValueType::String, Access::Set)
+    }
     /// ∂unknowns/∂knowns · `seeds` into `out` (asked only when
     /// [`Capabilities::provides_directional_derivative`]).
     fn directional_derivative(

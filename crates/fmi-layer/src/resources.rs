@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 /// The folder a resource URI names, or None when it is not a `file` URI.
-pub(crate) fn resource_path(uri: &str) -> Option<PathBuf> {
+pub fn resource_path(uri: &str) -> Option<PathBuf> {
     // Schemes are case-insensitive (RFC 3986 section 3.1): `File:` too.
     let rest = uri
         .get(..5)

@@ -61,6 +61,8 @@ pub enum Storage {
     Parameter(usize),
     /// Index into the choice parameters ([`VariableTable::choices`] order).
     Choice(usize),
+    /// Index into the string parameters (a file to read, say).
+    String(usize),
 }
 
 /// A real variable's attributes.
@@ -159,6 +161,10 @@ pub enum Kind {
         type_index: usize,
         start: i32,
     },
+    /// A String parameter (fmi2GetString/fmi2SetString) and its start.
+    String {
+        start: &'static str,
+    },
 }
 
 /// One scalar variable of a model.
@@ -177,7 +183,7 @@ impl Variable {
     pub fn real(&self) -> Option<&RealAttributes> {
         match &self.kind {
             Kind::Real(r) => Some(r),
-            Kind::Choice { .. } => None,
+            Kind::Choice { .. } | Kind::String { .. } => None,
         }
     }
 
@@ -186,6 +192,7 @@ impl Variable {
         match self.kind {
             Kind::Real(_) => ValueType::Real,
             Kind::Choice { .. } => ValueType::Integer,
+            Kind::String { .. } => ValueType::String,
         }
     }
 }
@@ -333,7 +340,7 @@ impl VariableTable {
     pub fn choice_type(&self, v: &Variable) -> Option<&'static ChoiceType> {
         match v.kind {
             Kind::Choice { type_index, .. } => self.choices.get(type_index),
-            Kind::Real(_) => None,
+            Kind::Real(_) | Kind::String { .. } => None,
         }
     }
 

@@ -60,6 +60,8 @@ pub struct Record {
     /// One column per played signal ([`variables::SIGNALS`] order).
     pub columns: Vec<Vec<f64>>,
     curvature: Vec<Vec<f64>>,
+    /// A hash of every sample: what a saved state names the record by.
+    fingerprint: u64,
 }
 
 /// Value, first and second time derivative.
@@ -101,7 +103,14 @@ impl Record {
                     .join(", ")
             ));
         }
-        Self::new(time, columns).map_err(|e| format!("{}: {e}", path.display()))
+        let file = path.display();
+        if time.len() < 2 {
+            return Err(format!(
+                "{file}: {} samples: a record needs at least 2",
+                time.len()
+            ));
+        }
+        Self::checked(time, columns, |row| format!("{file}:{}", table.lines[row]))
     }
 
     /// A record of samples: time strictly increasing, every value finite.
@@ -109,21 +118,36 @@ impl Record {
         if time.len() < 2 {
             return Err(format!("{} samples: a record needs at least 2", time.len()));
         }
-        if let Some(t) = time.iter().find(|t| !t.is_finite()) {
-            return Err(format!("time {t}: every time must be finite"));
+        Self::checked(time, columns, |row| format!("row {}", row + 1))
+    }
+
+    /// [`Record::new`] of at least 2 samples, a refusal naming the sample by
+    /// `place` (a file's line, or a row).
+    fn checked(
+        time: Vec<f64>,
+        columns: Vec<Vec<f64>>,
+        place: impl Fn(usize) -> String,
+    ) -> Result<Self, String> {
+        if let Some(i) = time.iter().position(|t| !t.is_finite()) {
+            return Err(format!(
+                "{}: time {}: every time must be finite",
+                place(i),
+                time[i]
+            ));
         }
         if let Some(i) = (1..time.len()).find(|&i| time[i] <= time[i - 1]) {
             return Err(format!(
-                "time {} s after {} s (row {}): the times must increase",
+                "{}: time {} s after {} s: the times must increase",
+                place(i),
                 time[i],
-                time[i - 1],
-                i + 1
+                time[i - 1]
             ));
         }
         for (c, column) in columns.iter().enumerate() {
             if let Some(i) = column.iter().position(|v| !v.is_finite()) {
                 return Err(format!(
-                    "{} is {} at time {} s: every value must be finite",
+                    "{}: {} is {} at time {} s: every value must be finite",
+                    place(i),
                     variables::SIGNALS.get(c).map_or("a column", |s| s.name),
                     column[i],
                     time[i]
@@ -131,11 +155,23 @@ impl Record {
             }
         }
         let curvature = columns.iter().map(|y| natural_spline(&time, y)).collect();
+        let fingerprint = fnv1a(
+            time.iter()
+                .chain(columns.iter().flatten())
+                .flat_map(|v| v.to_bits().to_le_bytes()),
+        );
         Ok(Record {
             time,
             columns,
             curvature,
+            fingerprint,
         })
+    }
+
+    /// A 64-bit FNV-1a hash of every time and value: equal records have
+    /// equal fingerprints, and another record almost surely not.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
     }
 
     pub fn start(&self) -> f64 {
@@ -195,6 +231,15 @@ impl Record {
             }
         }
     }
+}
+
+/// FNV-1a, 64 bits: a record's fingerprint needs no cryptographic hash (a
+/// saved state's integrity is its checksum's), only one that changes with
+/// any sample.
+fn fnv1a(bytes: impl Iterator<Item = u8>) -> u64 {
+    bytes.fold(0xcbf2_9ce4_8422_2325, |hash, b| {
+        (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// The second derivatives of the natural cubic spline through (t, y): the

@@ -58,6 +58,13 @@ pub(crate) const INTERPOLATION_CODES: [(&str, &str); 3] = [
     ("cubic", "a natural cubic spline through every sample"),
 ];
 
+/// The value reference of the `record` parameter (a String), appended
+/// after `interpolation` so that no earlier value reference moves.
+pub(crate) const RECORD_VR: u32 = INTERPOLATION_VR + 1;
+
+/// What the `record` parameter says of itself in the model description.
+const RECORD_DESCRIPTION: &str = "The record played: a CSV with a time column and any of the played signals' columns (as knee inputs and knee analyze write it), by its path (absolute, or relative to the FMU's resources folder) or a file URI; read when set, played at its own times. The start, trial.csv, is the record embedded in the FMU";
+
 /// The start code of `interpolation`: linear.
 pub(crate) const INTERPOLATION_START: i32 = 2;
 
@@ -121,7 +128,7 @@ const fn knee_input_index(i: usize) -> usize {
 }
 
 /// GaitPlayback's variables; the value reference is the index.
-pub static VARIABLES: [Variable; 13] = [
+pub static VARIABLES: [Variable; 14] = [
     played(
         THETA1,
         "Played from the record: Absolute thigh angle from the downward vertical, positive with the knee ahead of the hip",
@@ -181,6 +188,14 @@ pub static VARIABLES: [Variable; 13] = [
         },
         storage: Storage::Choice(0),
     },
+    Variable {
+        name: "record",
+        description: RECORD_DESCRIPTION,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::String { start: RECORD_FILE },
+        storage: Storage::String(0),
+    },
 ];
 
 /// The table as the FMI layer reads it.
@@ -192,7 +207,7 @@ pub const TABLE: VariableTable = VariableTable {
 /// The model identifier.
 pub const MODEL_IDENTIFIER: &str = "GaitPlayback";
 
-/// The record file in the FMU's resources folder.
+/// The record file in the FMU's resources folder: the start of `record`.
 pub const RECORD_FILE: &str = "trial.csv";
 
 impl Signal {
@@ -232,6 +247,7 @@ pub fn guid() -> &'static str {
         text += &format!(
             "{INTERPOLATION_VR} interpolation {INTERPOLATION_CODES:?} {INTERPOLATION_START}\n"
         );
+        text += &format!("{RECORD_VR} record {RECORD_FILE:?} {RECORD_DESCRIPTION}\n");
         let namespace = uuid::Uuid::from_u128(0x1b7e_52c0_83a4_4f61_9d2e_6c0a_f4b8_3e57);
         let id = format!("{{{}}}", uuid::Uuid::new_v5(&namespace, text.as_bytes()));
         id.as_bytes()

@@ -37,7 +37,7 @@ const fn real_access(table: &[Variable; VARIABLE_COUNT]) -> [RealAccess; VARIABL
                 Storage::Input(k) => (RealAccess::INPUT, k),
                 Storage::Parameter(k) => (RealAccess::PARAMETER, k),
                 Storage::Output(k) => (RealAccess::OUTPUT, k),
-                Storage::Choice(k) => (RealAccess::NOT_REAL, k),
+                Storage::Choice(k) | Storage::String(k) => (RealAccess::NOT_REAL, k),
                 Storage::State(_) => panic!("the knee has no continuous states"),
             };
             out[i] = RealAccess {

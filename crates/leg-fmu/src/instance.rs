@@ -149,7 +149,7 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
             Storage::Output(i) => self.outputs[i],
             Storage::State(i) => self.states[i],
             Storage::Parameter(i) => self.parameters[i],
-            Storage::Choice(_) => unreachable!("the layer checks the type"),
+            Storage::Choice(_) | Storage::String(_) => unreachable!("the layer checks the type"),
         }
     }
 

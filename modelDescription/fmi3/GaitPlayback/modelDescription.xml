@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="GaitPlayback" instantiationToken="{e4cf9798-00d4-5c2a-9629-90943197dcc6}" description="A recorded gait trial (resources/trial.csv) played as the TransfemoralKnee inputs of the same names: thigh and shank angles, their rates and accelerations, hip accelerations, ground reaction force and its point" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="GaitPlayback" instantiationToken="{6fe47c10-0ff4-5599-8817-e6b4cbee18e7}" description="A recorded gait trial (resources/trial.csv, or the CSV the record parameter names) played as the TransfemoralKnee inputs of the same names: thigh and shank angles, their rates and accelerations, hip accelerations, ground reaction force and its point" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="GaitPlayback" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="2" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -50,6 +50,9 @@
     <Float64 name="cop_dx" valueReference="10" description="Played from the record: Horizontal distance from the knee joint centre to where the ground reaction force acts (+ forward), used when grf_point = inputs" causality="output" variability="continuous" unit="m"/>
     <Float64 name="cop_dy" valueReference="11" description="Played from the record: Vertical distance from the knee joint centre to where the ground reaction force acts (+ up; negative below the knee), used when grf_point = inputs" causality="output" variability="continuous" unit="m"/>
     <Int32 name="interpolation" valueReference="12" description="How the outputs are made between the record&apos;s samples. Codes: 1 = hold: the last sample&apos;s value until the next sample (zero-order hold); 2 = linear: the straight line between the two samples around the time; 3 = cubic: a natural cubic spline through every sample" causality="parameter" variability="fixed" initial="exact" min="1" max="3" start="2"/>
+    <String name="record" valueReference="13" description="The record played: a CSV with a time column and any of the played signals&apos; columns (as knee inputs and knee analyze write it), by its path (absolute, or relative to the FMU&apos;s resources folder) or a file URI; read when set, played at its own times. The start, trial.csv, is the record embedded in the FMU" causality="parameter" variability="fixed" initial="exact">
+      <Start value="trial.csv"/>
+    </String>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="0" dependencies=""/>

@@ -2,8 +2,9 @@
 //! model that checks its own calls (`Model::CHECKS_ACCESS`, the knee's
 //! compile-time tables) is called straight away; for any other the layer
 //! checks value references, types and the phase against its variable table
-//! first. Boolean and String variables no model here has: the layer refuses
-//! them in one place. Outputs are computed before a read that asks for one
+//! first. Boolean variables no model here has: the layer refuses them in
+//! one place. Strings the layer keeps for the importer (it owns the memory
+//! of what it returns). Outputs are computed before a read that asks for one
 //! when anything they depend on changed.
 
 use super::{CallResult, Failure, FmiVersion, Function, Instance, ModelState, Status};
@@ -92,6 +93,47 @@ impl<M: Model> Instance<M> {
         let status = self
             .model
             .set_integer(ctx, vrs, values)
+            .map_err(|e| e.in_call(f))?;
+        if !vrs.is_empty() {
+            self.outputs_changed();
+        }
+        Ok(status)
+    }
+
+    /// fmi2GetString: each value's text kept by the instance until the next
+    /// get of Strings, `values` pointing at it.
+    pub fn get_string(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [*const std::ffi::c_char],
+    ) -> CallResult {
+        let f = Function::GetString;
+        self.checked(f, vrs, ValueType::String, Access::Get)?;
+        let mut text = vec![String::new(); vrs.len()];
+        let ctx = &self.ctx;
+        let status = self
+            .model
+            .get_string(ctx, vrs, &mut text)
+            .map_err(|e| e.in_call(f).as_returned_by(f, ctx.interface))?;
+        // A C string ends at its first NUL: one inside the text would cut
+        // it short without a word, so it becomes a space (as in messages).
+        self.strings = text
+            .into_iter()
+            .map(|t| std::ffi::CString::new(t.replace('\0', " ")).expect("no NUL left"))
+            .collect();
+        for (value, kept) in values.iter_mut().zip(&self.strings) {
+            *value = kept.as_ptr();
+        }
+        Ok(status)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> CallResult {
+        let f = Function::SetString;
+        self.checked(f, vrs, ValueType::String, Access::Set)?;
+        let ctx = &self.ctx;
+        let status = self
+            .model
+            .set_string(ctx, vrs, values)
             .map_err(|e| e.in_call(f))?;
         if !vrs.is_empty() {
             self.outputs_changed();

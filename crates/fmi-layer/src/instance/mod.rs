@@ -83,6 +83,10 @@ pub struct Instance<M: Model> {
     stop_time: Option<f64>,
     /// Status of the last fmi2DoStep.
     last_step: Status,
+    /// The text of the last get of Strings, which the importer reads through
+    /// the pointers it was given until its next call (FMI 2.0 section
+    /// 2.1.7: the FMU owns a returned string's memory).
+    strings: Vec<std::ffi::CString>,
     model: M,
 }
 
@@ -204,6 +208,7 @@ impl<M: Model> Instance<M> {
                 time: 0.0,
             },
             outputs_current: false,
+            strings: Vec::new(),
             stop_time: None,
             last_step: Status::Ok,
             model,
