@@ -143,4 +143,24 @@ fn the_controller_refuses_forged_parameters_and_phases() {
     let mut forged = own;
     forged.time_in_phase = -5.0;
     assert_refused!(model, forged, Phase::Running, "time_in_phase = -5.0");
+    // The phase-based mode's estimate and its held torque.
+    type Forge = fn(&mut <KneeController as Model>::Payload);
+    let forgeries: [(Forge, &str); 8] = [
+        (|p| p.mode = 7, "mode = 7"),
+        (|p| p.stride_fraction = 1.5, "stride fraction 1.5"),
+        (|p| p.stride_frequency = 40.0, "stride frequency 40.0"),
+        (|p| p.gait_phase_index = 4, "gait phase index 4"),
+        (|p| p.walking = 2, "walking = 2"),
+        (|p| p.loaded = 3, "loaded = 3"),
+        (
+            |p| p.since_heel_strike = -0.5,
+            "time since heel strike -0.5",
+        ),
+        (|p| p.torque = 1e4, "torque 10000.0 N.m beyond torque_limit"),
+    ];
+    for (forge, words) in forgeries {
+        let mut forged = own;
+        forge(&mut forged);
+        assert_refused!(model, forged, Phase::Running, words);
+    }
 }

@@ -181,3 +181,22 @@ fn bad_files_name_file_line_and_column() {
         Err(GaitError::Io { .. })
     ));
 }
+
+/// The phase-based controller's normal stride is this project's own
+/// processing of Winter's table (frames 25 to 93, as `knee inputs` writes
+/// them), to the last bit: the constants cannot drift from the data.
+#[test]
+fn the_controllers_normal_stride_is_winters_processed_table() {
+    use transfemoral_knee::model::gait_phase::{
+        STRIDE_INTERVAL, STRIDE_SAMPLES, WINTER_KNEE, WINTER_THIGH, WINTER_THIGH_VELOCITY,
+    };
+    let study =
+        transfemoral_knee::study::Study::winter(transfemoral_knee::Params::default()).unwrap();
+    let k = &study.kinematics;
+    let rows = 24..24 + STRIDE_SAMPLES;
+    assert_eq!(&k.theta1[rows.clone()], &WINTER_THIGH[..]);
+    assert_eq!(&k.omega1[rows.clone()], &WINTER_THIGH_VELOCITY[..]);
+    let knee: Vec<f64> = rows.clone().map(|i| k.theta1[i] - k.theta2[i]).collect();
+    assert_eq!(knee, WINTER_KNEE);
+    assert!((k.time[1] - k.time[0] - STRIDE_INTERVAL).abs() < 1e-12);
+}

@@ -29,7 +29,7 @@ fn specifics() -> ModelSpecifics {
     let unknown = Unknown::new;
     let parameters = of_causality(&TABLE, Causality::Parameter);
     ModelSpecifics {
-        description: "A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee's motion and the time in the phase",
+        description: "A controller of a powered prosthetic knee. Phase-based (the default): a gait phase measured from the thigh's angle and velocity (an IMU on the socket) and restarted at heel strike by the load, Winter's normal knee over that phase tracked by an impedance, sampled every sample_period. Finite-state (the hand-calibrated baseline): four gait phases, each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee's motion and the time in the phase",
         default_experiment: vec![
             ("startTime", "0".into()),
             ("stopTime", fmt_real(1.0)),
@@ -40,12 +40,15 @@ fn specifics() -> ModelSpecifics {
             unknown(vr::KNEE_TORQUE, law.clone()),
             unknown(vr::PHASE, Vec::new()),
             unknown(vr::TIME_IN_PHASE, Vec::new()),
+            // Sampled at steps: no direct dependency.
+            unknown(vr::GAIT_PHASE, Vec::new()),
         ],
         derivatives: Vec::new(),
         initial_unknowns: vec![
             unknown(vr::KNEE_TORQUE, [law, parameters].concat()),
             unknown(vr::PHASE, Vec::new()),
             unknown(vr::TIME_IN_PHASE, Vec::new()),
+            unknown(vr::GAIT_PHASE, Vec::new()),
         ],
     }
 }

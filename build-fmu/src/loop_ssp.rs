@@ -32,8 +32,12 @@ const THIGH: [(&str, &str); 7] = [
 /// A connector of the system: (component, connector).
 type End = (&'static str, &'static str);
 
-/// The loop's connections, start → end.
-const LOOP: [(End, End); 4] = [
+/// The loop's connections, start → end: the thigh's angle and velocity
+/// (an IMU on the socket) and the load to the controller, the plant's knee
+/// to the controller, its torque to the plant.
+const LOOP: [(End, End); 6] = [
+    (("playback", "theta1"), ("controller", "thigh_angle")),
+    (("playback", "omega1"), ("controller", "thigh_velocity")),
     (("playback", "F2"), ("controller", "load")),
     (("leg", "knee_angle"), ("controller", "knee_angle")),
     (("leg", "knee_velocity"), ("controller", "knee_velocity")),
@@ -204,6 +208,8 @@ pub fn ssd(variant: Variant) -> String {
     ]);
     component(&mut w, "leg", "TransfemoralLeg.fmu", &leg, Some(leg_set));
     let controller = [
+        ("thigh_angle", "input", "rad"),
+        ("thigh_velocity", "input", "rad/s"),
         ("knee_angle", "input", "rad"),
         ("knee_velocity", "input", "rad/s"),
         ("load", "input", "N"),

@@ -1,7 +1,10 @@
-"""KneeController.fmu, the finite-state impedance controller, in FMPy: its
-law and limit by hand, its phases through a gait-like sequence of inputs,
-refusals, FMU states, and the loop closed around TransfemoralLeg.fmu on
-Winter's thigh motion (the knee angle tracked, the phases in gait order)."""
+"""KneeController.fmu in FMPy. The finite-state mode (the hand-calibrated
+baseline): its law and limit by hand, its phases through a gait-like
+sequence of inputs, refusals, FMU states, and the loop closed around
+TransfemoralLeg.fmu on Winter's thigh motion. The phase-based mode (the
+default): its sampling and hold, standing, FMU states in the middle of a
+stride. test_controller_trials.py walks both on every trial the project
+has."""
 
 import numpy as np
 import pytest
@@ -12,6 +15,7 @@ from fmu_helpers import Opened
 
 # Early stance's defaults (k, b, θ), restated: the law test fails if they move.
 EARLY_STANCE = (120.0, 3.0, 0.25)
+FINITE_STATE = {"mode": 2}
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +36,7 @@ def phase(f):
 
 def test_the_law_and_its_limit(controller, opened):
     assert validate_fmu(str(controller)) == []
-    opened.init()
+    opened.init(integers=FINITE_STATE)
     k, b, equilibrium = EARLY_STANCE
     opened.set(knee_angle=0.4, knee_velocity=-1.5)
     assert opened.get("knee_torque")[0] == pytest.approx(k * (0.4 - equilibrium) + b * -1.5, abs=1e-12)
@@ -45,7 +49,7 @@ def test_the_phases_follow_the_gait_cues(opened):
     """Heel strike → the stance flexion peaks → toe-off → the swing flexion
     peaks → heel strike, each after min_phase_time; a cue inside the
     debounce time waits."""
-    opened.init(parameters={"swing_load": 50.0, "stance_load": 100.0})
+    opened.init(parameters={"swing_load": 50.0, "stance_load": 100.0}, integers=FINITE_STATE)
     t, h = 0.0, 0.01
 
     def step(n=1, **inputs):
@@ -82,7 +86,7 @@ def test_bad_values_are_refused_and_the_instance_stays_usable(opened):
 
 
 def test_an_fmu_state_repeats_the_phases(opened):
-    opened.init()
+    opened.init(integers=FINITE_STATE)
     opened.set(knee_angle=0.2, knee_velocity=-1.0)
     for k in range(3):
         opened.fmu.doStep(k * 0.02, 0.02)
@@ -96,7 +100,7 @@ def test_an_fmu_state_repeats_the_phases(opened):
     opened.fmu.freeFMUstate(saved)
 
 
-def closed_loop(leg, controller, w, h=0.001, start=24, end=93):
+def closed_loop(leg, controller, w, h=0.001, start=24, end=93, mode=2):
     """Winter's thigh (cubic splines of the record, with α1's derivative)
     drives the plant; at each communication point the controller reads the
     plant's knee angle and velocity, steps, and its torque drives the
@@ -108,14 +112,15 @@ def closed_loop(leg, controller, w, h=0.001, start=24, end=93):
     try:
         plant.init(start=t[start], parameters=dict(theta1=w["theta1"][start], theta2_start=w["theta2"][start],
                                                    omega2_start=w["omega2"][start], beta2=0.0))
-        ctl.init(start=t[start])
+        ctl.init(start=t[start], integers={"mode": mode})
         rows = []
         for j in range(int(round((t[end] - t[start]) / h))):
             now = t[start] + j * h
             plant.set(**{c: float(s(now)) for c, s in splines.items()})
             plant.fmu.setRealInputDerivatives([plant.vr["alpha1"]], [1], [float(splines["alpha1"](now, 1))])
             angle, velocity = plant.get("knee_angle", "knee_velocity")
-            ctl.set(knee_angle=angle, knee_velocity=velocity, load=0.0)
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=0.0,
+                    thigh_angle=float(splines["theta1"](now)), thigh_velocity=float(splines["omega1"](now)))
             ctl.fmu.doStep(now, h)
             plant.set(knee_torque=ctl.get("knee_torque")[0])
             plant.fmu.doStep(now, h)
@@ -126,7 +131,7 @@ def closed_loop(leg, controller, w, h=0.001, start=24, end=93):
         ctl.close()
 
 
-def test_the_defaults_walk_winters_stride_in_a_closed_loop(fmu, controller, winter_kinematics):
+def test_the_finite_state_defaults_walk_winters_stride_in_a_closed_loop(fmu, controller, winter_kinematics):
     """Heel strike (frame 25) to the next (frame 94) on Winter's thigh: the
     phases in gait order, toe-off within 20 ms of the record's (the knee
     flexing through 0.3 rad at 0.88 s), and the knee angle's RMSE against
@@ -142,3 +147,58 @@ def test_the_defaults_walk_winters_stride_in_a_closed_loop(fmu, controller, wint
     recorded = np.interp(rows[:, 0], w["time"], w["theta1"] - w["theta2"])
     rmse = np.degrees(np.sqrt(np.mean((rows[:, 1] - recorded) ** 2)))
     assert rmse <= 5.0, rmse
+
+
+def test_the_phase_based_mode_samples_and_holds(opened):
+    """The default mode samples every sample_period at a step's start and
+    holds its torque: setting the knee's inputs between samples leaves the
+    torque as it was; the first step's sample starts the estimate (in
+    mid-stance by the thigh's reading here); a still thigh is standing,
+    the knee pulled to 0.05 rad."""
+    opened.init(parameters={"sample_period": 0.002})
+    assert opened.fmu.getInteger([opened.vr["mode"]]) == [1]
+    assert opened.get("knee_torque") == [0.0], "no sample before the first step"
+    # Winter's thigh at mid-stance: extending through its centre.
+    opened.set(thigh_angle=0.08, thigh_velocity=-2.0, knee_angle=0.2, knee_velocity=0.0)
+    opened.fmu.doStep(0.0, 0.001)
+    held = opened.get("knee_torque")[0]
+    assert held != 0.0
+    assert 0.2 < opened.get("gait_phase")[0] / (2 * np.pi) < 0.45
+    assert phase(opened) == 2
+    opened.set(knee_angle=0.6)
+    assert opened.get("knee_torque")[0] == held, "held between samples"
+    opened.fmu.doStep(0.001, 0.001)
+    assert opened.get("knee_torque")[0] == held, "no sample due 1 ms after the last"
+    opened.fmu.doStep(0.002, 0.001)
+    assert opened.get("knee_torque")[0] != held
+    opened.set(thigh_angle=0.05, thigh_velocity=0.0, knee_angle=0.05)
+    opened.fmu.doStep(0.003, 0.001)
+    opened.fmu.doStep(0.004, 0.001)
+    assert opened.get("knee_torque")[0] == 0.0, "standing: the knee held at 0.05 rad"
+
+
+def test_a_phase_based_state_repeats_the_stride(fmu, controller, winter_kinematics):
+    """An FMU state saved in the middle of a stride, serialized and read
+    back, repeats the phase-based torques bit for bit."""
+    _, w = winter_kinematics
+    f = Opened(controller)
+    try:
+        t = w["time"]
+        f.init(start=t[24])
+
+        def run(rows):
+            out = []
+            for k in rows:
+                f.set(thigh_angle=w["theta1"][k], thigh_velocity=w["omega1"][k],
+                      knee_angle=w["theta1"][k] - w["theta2"][k], knee_velocity=w["omega1"][k] - w["omega2"][k])
+                f.fmu.doStep(t[k], t[k + 1] - t[k])
+                out.append((*f.get("knee_torque", "gait_phase"), phase(f)))
+            return out
+        run(range(24, 50))
+        bytes_ = f.fmu.serializeFMUstate(f.fmu.getFMUstate())
+        first = run(range(50, 90))
+        f.fmu.setFMUstate(f.fmu.deSerializeFMUstate(bytes_))
+        assert run(range(50, 90)) == first
+        assert len({p for *_, p in first}) == 3, "through late stance, early and late swing"
+    finally:
+        f.close()

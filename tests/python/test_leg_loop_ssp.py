@@ -123,7 +123,8 @@ def reference_loop(directory, values, steps, clock=None, exchange_in_initializat
         if exchange_in_initialization:
             leg.set(**dict(zip(THIGH, play.get(*THIGH))))
             angle, velocity = leg.get("knee_angle", "knee_velocity")
-            ctl.set(knee_angle=angle, knee_velocity=velocity, load=play.get("F2")[0])
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=play.get("F2")[0],
+                    thigh_angle=play.get("theta1")[0], thigh_velocity=play.get("omega1")[0])
             leg.set(knee_torque=ctl.get("knee_torque")[0])
         for unit in units.values():
             unit.fmu.exitInitializationMode()
@@ -136,7 +137,8 @@ def reference_loop(directory, values, steps, clock=None, exchange_in_initializat
         for k in range(steps):
             end = clock(k + 1) if clock else time + STEP
             leg.set(**thigh, knee_torque=torque)
-            ctl.set(knee_angle=angle, knee_velocity=velocity, load=thigh["F2"])
+            ctl.set(knee_angle=angle, knee_velocity=velocity, load=thigh["F2"],
+                    thigh_angle=thigh["theta1"], thigh_velocity=thigh["omega1"])
             for unit in (play, leg, ctl):
                 unit.fmu.doStep(time, end - time if clock else STEP)
             thigh = dict(zip(THIGH, play.get(*THIGH)))

@@ -19,7 +19,9 @@ pub mod input {
     pub const KNEE_ANGLE: usize = 0;
     pub const KNEE_VELOCITY: usize = 1;
     pub(crate) const LOAD: usize = 2;
-    pub const COUNT: usize = 3;
+    pub const THIGH_ANGLE: usize = 3;
+    pub const THIGH_VELOCITY: usize = 4;
+    pub const COUNT: usize = 5;
 }
 
 /// Value references of the outputs.
@@ -27,6 +29,9 @@ pub mod vr {
     pub const KNEE_TORQUE: u32 = 3;
     pub const PHASE: u32 = 4;
     pub const TIME_IN_PHASE: u32 = 5;
+    pub const INITIAL_PHASE: u32 = 24;
+    pub const MODE: u32 = 27;
+    pub const GAIT_PHASE: u32 = 31;
 }
 
 /// Real parameter indices: stiffness, damping and equilibrium per phase
@@ -39,11 +44,40 @@ pub mod parameter {
     pub(crate) const SWING_FLEXION: usize = 15;
     pub(crate) const HEEL_STRIKE_FLEXION: usize = 16;
     pub(crate) const TORQUE_LIMIT: usize = 17;
-    pub const COUNT: usize = 18;
+    pub(crate) const PHASE_STIFFNESS: usize = 18;
+    pub(crate) const PHASE_DAMPING: usize = 19;
+    pub(crate) const SAMPLE_PERIOD: usize = 20;
+    pub(crate) const BODY_MASS: usize = 21;
+    pub(crate) const STANCE_LOAD_FRACTION: usize = 22;
+    pub(crate) const SWING_LOAD_FRACTION: usize = 23;
+    pub const COUNT: usize = 24;
 }
 
-/// The phase output's code list.
-pub static CHOICES: [ChoiceType; 1] = [ChoiceType {
+/// The codes of `mode`.
+pub mod mode {
+    pub const PHASE_BASED: i32 = 1;
+    pub const FINITE_STATE: i32 = 2;
+}
+
+/// The code lists: the phase output's, the mode's.
+pub static CHOICES: [ChoiceType; 2] = [PHASES, MODES];
+
+const MODES: ChoiceType = ChoiceType {
+    name: "Mode",
+    description: "How the controller follows the gait",
+    items: &[
+        (
+            "phase_based",
+            "a continuous gait phase measured from the thigh (thigh_angle, thigh_velocity), Winter's normal knee over that phase tracked by an impedance (phase_stiffness, phase_damping), sampled every sample_period",
+        ),
+        (
+            "finite_state",
+            "the hand-calibrated baseline: four phases switched on the knee's and the load's cues, each an impedance about its own equilibrium",
+        ),
+    ],
+};
+
+const PHASES: ChoiceType = ChoiceType {
     name: "Phase",
     description: "The phase of the gait cycle the controller is in",
     items: &[
@@ -64,7 +98,7 @@ pub static CHOICES: [ChoiceType; 1] = [ChoiceType {
             "until heel strike (the load rises above stance_load, or the knee, extended to heel_strike_flexion, flexes again)",
         ),
     ],
-}];
+};
 
 const fn real(
     name: &'static str,
@@ -135,7 +169,7 @@ const fn parameter(
 }
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 25;
+pub const VARIABLE_COUNT: usize = 35;
 
 /// Stiffness, damping and equilibrium of a phase's impedance.
 const fn impedance(
@@ -319,6 +353,80 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         },
         storage: Storage::Choice(0),
     },
+    input(
+        "thigh_angle",
+        "Thigh angle from the vertical, positive in flexion (the plant's theta1; an IMU on the socket), for the phase-based mode",
+        "rad",
+        input::THIGH_ANGLE,
+    ),
+    input(
+        "thigh_velocity",
+        "Thigh angular velocity (the plant's omega1; the IMU's gyroscope), for the phase-based mode",
+        "rad/s",
+        input::THIGH_VELOCITY,
+    ),
+    Variable {
+        name: "mode",
+        description: "How the controller follows the gait",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Choice {
+            type_index: 1,
+            start: mode::PHASE_BASED,
+        },
+        storage: Storage::Choice(1),
+    },
+    parameter(
+        "phase_stiffness",
+        "Phase-based mode: stiffness of the impedance about the normal knee at the gait phase, knee_torque = phase_stiffness * (knee_angle - reference) + phase_damping * (knee_velocity - reference rate)",
+        "N.m/rad",
+        (0.0, 5000.0, 500.0),
+        parameter::PHASE_STIFFNESS,
+    ),
+    parameter(
+        "phase_damping",
+        "Phase-based mode: damping of the impedance about the normal knee",
+        "N.m.s/rad",
+        (0.0, 100.0, 8.0),
+        parameter::PHASE_DAMPING,
+    ),
+    parameter(
+        "sample_period",
+        "Phase-based mode: the controller's sampling period; the torque is held between samples (a step longer than this samples once, at its start)",
+        "s",
+        (1e-5, 0.1, 0.001),
+        parameter::SAMPLE_PERIOD,
+    ),
+    real(
+        "gait_phase",
+        "Phase-based mode: the gait phase measured from the thigh, 0 to 2*pi over a stride from heel strike (2*pi times the fraction of the stride)",
+        Causality::Output,
+        "rad",
+        (None, None),
+        None,
+        Storage::Output(3),
+    ),
+    parameter(
+        "body_mass",
+        "Phase-based mode: the wearer's body mass, which the load thresholds are fractions of the weight of",
+        "kg",
+        (1.0, 500.0, 75.0),
+        parameter::BODY_MASS,
+    ),
+    parameter(
+        "stance_load_fraction",
+        "Phase-based mode: heel strike where the load rises above this fraction of body weight (the stride restarts there)",
+        "1",
+        (0.0, 2.0, 0.1),
+        parameter::STANCE_LOAD_FRACTION,
+    ),
+    parameter(
+        "swing_load_fraction",
+        "Phase-based mode: the foot unloaded where the load falls below this fraction of body weight",
+        "1",
+        (0.0, 2.0, 0.05),
+        parameter::SWING_LOAD_FRACTION,
+    ),
 ];
 
 /// The parameter defaults.

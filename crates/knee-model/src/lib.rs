@@ -364,6 +364,7 @@ fn invalid(name: &'static str, value: f64, reason: &'static str) -> ModelError {
 
 mod coefficients;
 mod forward;
+pub mod gait_phase;
 mod jacobian;
 pub mod plant;
 mod signals;

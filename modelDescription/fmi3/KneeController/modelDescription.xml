@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="KneeController" instantiationToken="{d02fb135-77b5-5b83-bf96-c93e964f4de7}" description="A finite-state impedance controller of a powered prosthetic knee: four gait phases (early and late stance, early and late swing), each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="KneeController" instantiationToken="{5763fa10-267a-5cb8-8735-9a44c4d24a7b}" description="A controller of a powered prosthetic knee. Phase-based (the default): a gait phase measured from the thigh&apos;s angle and velocity (an IMU on the socket) and restarted at heel strike by the load, Winter&apos;s normal knee over that phase tracked by an impedance, sampled every sample_period. Finite-state (the hand-calibrated baseline): four gait phases, each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="KneeController" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -19,11 +19,17 @@
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -61,13 +67,25 @@
     <Float64 name="heel_strike_flexion" valueReference="22" description="Heel strike without a load signal: late swing ends when the knee, extended to below this, flexes again" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" max="1.0" start="0.15"/>
     <Float64 name="torque_limit" valueReference="23" description="The actuator&apos;s torque limit" causality="parameter" variability="fixed" initial="exact" unit="N.m" min="0.0" max="1000.0" start="150.0"/>
     <Int32 name="initial_phase" valueReference="24" description="The phase the run starts in (a record that starts in swing starts in early or late swing). Codes: 1 = early_stance: from heel strike until the stance flexion peaks (the knee extends again); 2 = late_stance: until toe-off (the load falls below swing_load, or the knee flexes past swing_flexion); 3 = early_swing: until the swing flexion peaks (the knee extends again); 4 = late_swing: until heel strike (the load rises above stance_load, or the knee, extended to heel_strike_flexion, flexes again)" causality="parameter" variability="fixed" initial="exact" min="1" max="4" start="1"/>
+    <Float64 name="thigh_angle" valueReference="25" description="Thigh angle from the vertical, positive in flexion (the plant&apos;s theta1; an IMU on the socket), for the phase-based mode" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0.0"/>
+    <Float64 name="thigh_velocity" valueReference="26" description="Thigh angular velocity (the plant&apos;s omega1; the IMU&apos;s gyroscope), for the phase-based mode" causality="input" variability="continuous" unit="rad/s" displayUnit="deg/s" start="0.0"/>
+    <Int32 name="mode" valueReference="27" description="How the controller follows the gait. Codes: 1 = phase_based: a continuous gait phase measured from the thigh (thigh_angle, thigh_velocity), Winter&apos;s normal knee over that phase tracked by an impedance (phase_stiffness, phase_damping), sampled every sample_period; 2 = finite_state: the hand-calibrated baseline: four phases switched on the knee&apos;s and the load&apos;s cues, each an impedance about its own equilibrium" causality="parameter" variability="fixed" initial="exact" min="1" max="2" start="1"/>
+    <Float64 name="phase_stiffness" valueReference="28" description="Phase-based mode: stiffness of the impedance about the normal knee at the gait phase, knee_torque = phase_stiffness * (knee_angle - reference) + phase_damping * (knee_velocity - reference rate)" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" min="0.0" max="5000.0" start="500.0"/>
+    <Float64 name="phase_damping" valueReference="29" description="Phase-based mode: damping of the impedance about the normal knee" causality="parameter" variability="fixed" initial="exact" unit="N.m.s/rad" min="0.0" max="100.0" start="8.0"/>
+    <Float64 name="sample_period" valueReference="30" description="Phase-based mode: the controller&apos;s sampling period; the torque is held between samples (a step longer than this samples once, at its start)" causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-5" max="0.1" start="0.001"/>
+    <Float64 name="gait_phase" valueReference="31" description="Phase-based mode: the gait phase measured from the thigh, 0 to 2*pi over a stride from heel strike (2*pi times the fraction of the stride)" causality="output" variability="continuous" unit="rad" displayUnit="deg"/>
+    <Float64 name="body_mass" valueReference="32" description="Phase-based mode: the wearer&apos;s body mass, which the load thresholds are fractions of the weight of" causality="parameter" variability="fixed" initial="exact" unit="kg" min="1.0" max="500.0" start="75.0"/>
+    <Float64 name="stance_load_fraction" valueReference="33" description="Phase-based mode: heel strike where the load rises above this fraction of body weight (the stride restarts there)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="2.0" start="0.1"/>
+    <Float64 name="swing_load_fraction" valueReference="34" description="Phase-based mode: the foot unloaded where the load falls below this fraction of body weight" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="2.0" start="0.05"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="0 1"/>
     <Output valueReference="4" dependencies=""/>
     <Output valueReference="5" dependencies=""/>
-    <InitialUnknown valueReference="3" dependencies="0 1 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24"/>
+    <Output valueReference="31" dependencies=""/>
+    <InitialUnknown valueReference="3" dependencies="0 1 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 27 28 29 30 32 33 34"/>
     <InitialUnknown valueReference="4" dependencies=""/>
     <InitialUnknown valueReference="5" dependencies=""/>
+    <InitialUnknown valueReference="31" dependencies=""/>
   </ModelStructure>
 </fmiModelDescription>
