@@ -327,43 +327,69 @@ fn package_ssp(root: &Path, fmu: &Path, playback: &Path) -> Result<()> {
 }
 
 /// The closed loop: the playback, the plant and the controller, the
-/// plant's and the controller's parameter sets.
+/// plant's and the controller's parameter sets. `TransfemoralLegLoop.ssp`
+/// holds both systems (the passive knee as a variant SSD beside the
+/// default); `TransfemoralLegLoopPassive.ssp` holds the passive knee as its
+/// default system, for masters that run only an archive's
+/// SystemStructure.ssd (Ecos, OMSimulator, FMPy).
 fn package_loop_ssp(root: &Path, playback: &Path, leg: &Path, controller: &Path) -> Result<()> {
+    use build_fmu::loop_ssp::Variant;
     let read = |p: &str| std::fs::read(root.join(p)).with_context(|| format!("cannot read {p}"));
-    let ssp = playback.with_file_name("TransfemoralLegLoop.ssp");
+    let fmus = |entries: &mut Vec<Entry>| -> Result<()> {
+        for (name, fmu) in [
+            ("GaitPlayback", playback),
+            ("TransfemoralLeg", leg),
+            ("KneeController", controller),
+        ] {
+            entries.push(Entry {
+                path: format!("resources/{name}.fmu"),
+                contents: std::fs::read(fmu)?,
+                executable: false,
+            });
+        }
+        Ok(())
+    };
+    let sets = |entries: &mut Vec<Entry>, variants: &[Variant]| -> Result<()> {
+        for file in variants.iter().flat_map(|v| v.set_files()) {
+            entries.push(Entry {
+                path: format!("resources/{file}"),
+                contents: read(&format!("modelDescription/ssp-loop/resources/{file}"))?,
+                executable: false,
+            });
+        }
+        Ok(())
+    };
+    let ssd = |variant: Variant| read(&format!("modelDescription/ssp-loop/{}", variant.ssd_file()));
+
+    let both = playback.with_file_name("TransfemoralLegLoop.ssp");
     let mut entries = vec![];
-    for variant in build_fmu::loop_ssp::Variant::ALL {
-        let file = variant.ssd_file();
+    for variant in Variant::ALL {
         entries.push(Entry {
-            path: file.into(),
-            contents: read(&format!("modelDescription/ssp-loop/{file}"))?,
+            path: variant.ssd_file().into(),
+            contents: ssd(variant)?,
             executable: false,
         });
     }
-    entries.extend([Entry {
-        path: "resources/GaitPlayback.fmu".into(),
-        contents: std::fs::read(playback)?,
-        executable: false,
-    }]);
-    for (name, fmu) in [("TransfemoralLeg", leg), ("KneeController", controller)] {
-        entries.push(Entry {
-            path: format!("resources/{name}.fmu"),
-            contents: std::fs::read(fmu)?,
-            executable: false,
-        });
-    }
-    let sets = build_fmu::loop_ssp::Variant::ALL.map(|v| v.set_files());
-    for file in sets.into_iter().flatten() {
-        entries.push(Entry {
-            path: format!("resources/{file}"),
-            contents: read(&format!("modelDescription/ssp-loop/resources/{file}"))?,
-            executable: false,
-        });
-    }
-    write_fmu(&ssp, &entries)?;
+    fmus(&mut entries)?;
+    sets(&mut entries, &Variant::ALL)?;
+    write_fmu(&both, &entries)?;
     println!(
-        "built     {} (SSP 1.0: GaitPlayback -> TransfemoralLeg <-> KneeController)",
-        ssp.display()
+        "built     {} (SSP 1.0: GaitPlayback -> TransfemoralLeg <-> KneeController; the passive knee as a variant)",
+        both.display()
+    );
+
+    let passive = playback.with_file_name("TransfemoralLegLoopPassive.ssp");
+    let mut entries = vec![Entry {
+        path: "SystemStructure.ssd".into(),
+        contents: ssd(Variant::Passive)?,
+        executable: false,
+    }];
+    fmus(&mut entries)?;
+    sets(&mut entries, &[Variant::Passive])?;
+    write_fmu(&passive, &entries)?;
+    println!(
+        "built     {} (SSP 1.0: the same loop with the passive knee as its system)",
+        passive.display()
     );
     Ok(())
 }

@@ -238,3 +238,75 @@ def test_ecos_runs_the_loop_as_the_reference_loop(loop, variant):
         sim.free()
     ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
     np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def passive_package(fmu, tmp_path_factory):
+    path = fmu.parent / "TransfemoralLegLoopPassive.ssp"
+    directory = tmp_path_factory.mktemp("passive")
+    with zipfile.ZipFile(path) as z:
+        z.extractall(directory)
+    return path, directory
+
+
+def test_the_passive_knee_is_its_own_package_too(loop, passive_package):
+    """TransfemoralLegLoopPassive.ssp: the passive variant as the default
+    system of a package of its own (masters such as Ecos and OMSimulator
+    run only an archive's SystemStructure.ssd), the same SSD and sets as
+    the variant, valid against the schemas."""
+    _, directory = loop
+    path, passive = passive_package
+    assert (passive / "SystemStructure.ssd").read_bytes() == (directory / "PassiveKnee.ssd").read_bytes()
+    with zipfile.ZipFile(path) as z:
+        names = sorted(z.namelist())
+    assert names == ["SystemStructure.ssd", "resources/GaitPlayback.fmu", "resources/KneeController.fmu",
+                     "resources/TransfemoralLeg.fmu", "resources/controller-passive.ssv", "resources/leg-passive.ssv"]
+    for name in names[1:]:
+        assert (passive / name).read_bytes() == (directory / name).read_bytes(), name
+    schema("SystemStructureDescription.xsd").assertValid(etree.parse(str(passive / "SystemStructure.ssd")))
+
+
+def test_libcosim_and_ecos_run_the_passive_package_as_shipped(loop, passive_package):
+    """libcosim applies the passive package's bindings from its default
+    SSD; Ecos opens the package by its path (the values through its API, as
+    it takes them): both equal the reference loop of the passive knee, and
+    its torque is zero throughout."""
+    from ecospy.EcosSimulation import EcosSimulation
+    from ecospy.lib import EcosLib
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    _, directory = loop
+    path, passive = passive_package
+    values = bound_values(directory, "passive")
+    steps = int(round(STOP / STEP))
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(passive), step_size=1_000_000)
+    leg = ex.slave_index_from_instance_name("leg")
+    vr_leg = {v.name.decode(): v.reference for v in ex.slave_variables(leg)}
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    got = []
+    for _ in range(steps):
+        ex.step()
+        got.append(observer.last_real_values(leg, [vr_leg["theta2"]])[0])
+    ref = reference_loop(directory, values, steps, clock=lambda k: k * 1_000_000 / 1e9,
+                         exchange_in_initialization=True)
+    np.testing.assert_allclose(got, ref[:, 0], rtol=0, atol=1e-9)
+    assert np.all(ref[:, 2] == 0.0)
+    EcosLib.set_log_level("warn")
+    sim = EcosSimulation(step_size=STEP, ssp_path=str(path))
+    try:
+        for key, value in values.items():
+            element, variable = key.split(".")
+            (sim.set_integer if isinstance(value, int) else sim.set_real)(f"{element}::{variable}", value)
+        assert sim.init()
+        theta2 = []
+        for _ in range(steps):
+            sim.step()
+            theta2.append(sim.get_real("leg::theta2"))
+    finally:
+        sim.terminate()
+        sim.free()
+    ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
+    np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
