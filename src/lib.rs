@@ -31,6 +31,7 @@
 
 pub mod analysis;
 pub mod c3d;
+pub mod closed_loop;
 pub mod forceplate;
 pub mod gait;
 pub mod lab;

@@ -141,11 +141,19 @@ pub(crate) struct AnalyzeArgs {
     end: Option<f64>,
     #[command(flatten)]
     params: ParamArgs,
+    /// Also close the loop around the trial (loop.csv, loop.json): its
+    /// record moves the leg as a plant with the subject's segments and the
+    /// record's force, KneeController's phase-based defaults (only the body
+    /// mass set) drive its knee, beside the finite-state mode and a passive
+    /// knee (beta2 = 1.5 N.m.s/rad), the same models as the FMUs.
+    #[arg(long = "loop")]
+    closed_loop: bool,
     /// Output folder.
     #[arg(short, long)]
     output: PathBuf,
 }
 
+mod closed_loop;
 mod report;
 
 impl AnalyzeArgs {
@@ -206,6 +214,10 @@ impl AnalyzeArgs {
     pub(crate) fn run(self) -> Result<()> {
         let analysis = lab::analyze(&self.request())
             .map_err(|e| anyhow::Error::msg(e.worded(&crate::wording::Flags)))?;
-        self.report(&analysis)
+        self.report(&analysis)?;
+        if self.closed_loop {
+            closed_loop::write(&self.output, &analysis)?;
+        }
+        Ok(())
     }
 }

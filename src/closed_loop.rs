@@ -1,0 +1,289 @@
+//! The prosthesis in the loop, natively: a trial's record moves the thigh
+//! of the leg as a plant (TransfemoralLeg's model), the knee controller
+//! (KneeController's) closes the loop around the plant's knee, or the knee
+//! is passive. The models are the FMUs' own, stepped through the FMI
+//! layer's instances in Rust (no FFI, no importer): a run here equals the
+//! same loop over the FMUs in any master that exchanges as it does
+//! (`tests/python/test_closed_loop.py` holds it bit for bit against FMPy).
+//!
+//! The exchange at each communication point t_k = start + k h
+//! (Gauss–Seidel): the record at the playback's time, t_(k−1) + h as an
+//! FMU's time runs (GaitPlayback's natural cubic spline, the one its
+//! `interpolation` = 3 plays) and α1's time derivative to the plant; the plant's knee angle and velocity, the thigh's angle and
+//! velocity and the load (F2, where the record has force) to the
+//! controller, which steps; its torque to the plant, which steps.
+
+use crate::Params;
+use crate::controller_fmu::KneeController;
+use crate::fmi::instance::{Instance, InterfaceType};
+use crate::fmi::model::Model;
+use crate::fmi::status::Failure;
+use crate::fmi::variables::Kind;
+use crate::leg_fmu::Leg;
+use crate::model::gait_phase::NormalGait;
+use crate::playback::variables::SIGNALS;
+use crate::playback::{Interpolation, Record};
+
+/// What the loop runs on: the record, the window, the subject.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopTrial<'a> {
+    pub record: &'a Record,
+    /// The window, s: from a heel strike to a later one.
+    pub start: f64,
+    pub end: f64,
+    /// The subject's segments (the plant's m1 … L2), None for the plant's
+    /// defaults.
+    pub params: Option<&'a Params>,
+    /// The body mass the controller's load thresholds are fractions of
+    /// the weight of, kg (None: the controller's default).
+    pub body_mass: Option<f64>,
+    /// Whether the record's force drives the plant (grf_point = 2) and is
+    /// the controller's load.
+    pub force: bool,
+}
+
+/// The knee in the loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoopKnee {
+    /// KneeController in a mode (1: phase-based, 2: finite-state) with its
+    /// defaults, no damper on the plant.
+    Controlled { mode: i32 },
+    /// No actuator: a damper β2 (N·m·s/rad) on the plant, no torque.
+    Passive { beta2: f64 },
+}
+
+/// One communication point's results, after the step that ends there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopRow {
+    pub time: f64,
+    pub knee_angle: f64,
+    pub knee_torque: f64,
+    /// The controller's phase code (1–4) and gait phase (rad).
+    pub phase: i32,
+    pub gait_phase: f64,
+}
+
+/// Why a loop could not run: the call and the model's own words.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the closed loop: {0}")]
+pub struct LoopError(String);
+
+impl From<Failure> for LoopError {
+    fn from(f: Failure) -> Self {
+        LoopError(f.message)
+    }
+}
+
+/// The column of a played signal in a record.
+fn column(name: &str) -> usize {
+    SIGNALS
+        .iter()
+        .position(|s| s.name == name)
+        .expect("a played signal")
+}
+
+/// Sets a variable of `M` by name (a Real, or an Integer code).
+fn set<M: Model>(instance: &mut Instance<M>, name: &str, value: f64) -> Result<(), LoopError> {
+    let table = M::VARIABLES;
+    let v = table
+        .by_name(name)
+        .ok_or_else(|| LoopError(format!("no variable {name}")))?;
+    let vr = table.value_reference(v);
+    match v.kind {
+        Kind::Choice { .. } => instance.set_integer(&[vr], &[value as i32])?,
+        _ => instance.set_real(&[vr], &[value])?,
+    };
+    Ok(())
+}
+
+fn get<M: Model>(instance: &mut Instance<M>, names: &[&str]) -> Result<Vec<f64>, LoopError> {
+    let table = M::VARIABLES;
+    let vrs: Vec<u32> = names
+        .iter()
+        .map(|n| table.value_reference(table.by_name(n).expect("a variable of the table")))
+        .collect();
+    let mut values = vec![0.0; vrs.len()];
+    instance.get_real(&vrs, &mut values)?;
+    Ok(values)
+}
+
+/// The loop over the window at communication step `step` (s).
+pub fn run(trial: &LoopTrial, knee: LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
+    let record = trial.record;
+    let at = |name: &str, t: f64| record.at(column(name), t, Interpolation::Cubic);
+    let quiet = || Box::new(|_, _: &str, _: &str| {});
+    let mut plant: Instance<Leg> =
+        Instance::new("leg", InterfaceType::CoSimulation, false, quiet());
+    let mut controller: Instance<KneeController> =
+        Instance::new("controller", InterfaceType::CoSimulation, false, quiet());
+    let start = trial.start;
+    plant.setup_experiment(None, start, None)?;
+    controller.setup_experiment(None, start, None)?;
+    // The plant starts at the record's thigh and shank; a prosthesis
+    // cannot hyperextend, so a recorded knee below 0 starts on its stop.
+    let theta1 = at("theta1", start)[0];
+    let knee0 = (theta1 - at("theta2", start)[0]).max(0.0);
+    let beta2 = match knee {
+        LoopKnee::Controlled { .. } => 0.0,
+        LoopKnee::Passive { beta2 } => beta2,
+    };
+    let mut plant_values = vec![
+        ("theta1", theta1),
+        ("theta2_start", theta1 - knee0),
+        ("omega2_start", at("omega2", start)[0]),
+        ("beta2", beta2),
+    ];
+    if let Some(p) = trial.params {
+        plant_values.extend([
+            ("m1", p.m1),
+            ("r1", p.r1),
+            ("I1", p.i1),
+            ("L1", p.l1),
+            ("m2", p.m2),
+            ("r2", p.r2),
+            ("I2", p.i2),
+            ("L2", p.l2),
+        ]);
+    }
+    if trial.force {
+        plant_values.push(("grf_point", 2.0));
+    }
+    for (name, value) in plant_values {
+        set(&mut plant, name, value)?;
+    }
+    if let LoopKnee::Controlled { mode } = knee {
+        set(&mut controller, "mode", f64::from(mode))?;
+    }
+    if let Some(mass) = trial.body_mass {
+        set(&mut controller, "body_mass", mass)?;
+    }
+    plant.enter_initialization_mode()?;
+    controller.enter_initialization_mode()?;
+    plant.exit_initialization_mode()?;
+    controller.exit_initialization_mode()?;
+
+    let mut thigh_signals = vec!["theta1", "omega1", "alpha1", "hip_ax", "hip_ay"];
+    if trial.force {
+        thigh_signals.extend(["F1", "F2", "cop_dx", "cop_dy"]);
+    }
+    let alpha1 = Leg::VARIABLES.value_reference(Leg::VARIABLES.by_name("alpha1").expect("alpha1"));
+    let phase_vr = KneeController::VARIABLES
+        .value_reference(KneeController::VARIABLES.by_name("phase").expect("phase"));
+    let steps = ((trial.end - start) / step).round() as usize;
+    let mut rows = Vec::with_capacity(steps);
+    // The record is played at the playback's time, which runs as an FMU's
+    // does: the communication point before plus the step (in the last bits
+    // not start + k h, the master's point).
+    let mut played = start;
+    for k in 0..steps {
+        let now = start + k as f64 * step;
+        for name in &thigh_signals {
+            set(&mut plant, name, at(name, played)[0])?;
+        }
+        plant.set_real_input_derivatives(&[alpha1], &[1], &[at("alpha1", played)[1]])?;
+        let knee_now = get(&mut plant, &["knee_angle", "knee_velocity"])?;
+        let load = if trial.force {
+            at("F2", played)[0]
+        } else {
+            0.0
+        };
+        for (name, value) in [
+            ("knee_angle", knee_now[0]),
+            ("knee_velocity", knee_now[1]),
+            ("load", load),
+            ("thigh_angle", at("theta1", played)[0]),
+            ("thigh_velocity", at("omega1", played)[0]),
+        ] {
+            set(&mut controller, name, value)?;
+        }
+        controller.do_step(now, step)?;
+        let torque = match knee {
+            LoopKnee::Controlled { .. } => get(&mut controller, &["knee_torque"])?[0],
+            LoopKnee::Passive { .. } => 0.0,
+        };
+        set(&mut plant, "knee_torque", torque)?;
+        plant.do_step(now, step)?;
+        played = now + step;
+        let mut phase = [0];
+        controller.get_integer(&[phase_vr], &mut phase)?;
+        rows.push(LoopRow {
+            time: now + step,
+            knee_angle: get(&mut plant, &["knee_angle"])?[0],
+            knee_torque: torque,
+            phase: phase[0],
+            gait_phase: get(&mut controller, &["gait_phase"])?[0],
+        });
+    }
+    Ok(rows)
+}
+
+/// A loop's knee angle against the record's over a window: RMSE, the
+/// largest difference and where (as a fraction of the window), rad.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Score {
+    pub rmse: f64,
+    pub largest: f64,
+    pub largest_at: f64,
+}
+
+/// The record's knee angle θ1 − θ2 at t (linear between its samples).
+pub fn recorded_knee(record: &Record, t: f64) -> f64 {
+    record.at(column("theta1"), t, Interpolation::Linear)[0]
+        - record.at(column("theta2"), t, Interpolation::Linear)[0]
+}
+
+/// The rows' knee angle against the record's, over [from, to].
+pub fn score(record: &Record, rows: &[LoopRow], from: f64, to: f64) -> Score {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    let (mut largest, mut largest_at) = (0.0f64, 0.0);
+    for r in rows.iter().filter(|r| r.time >= from && r.time <= to) {
+        let e = r.knee_angle - recorded_knee(record, r.time);
+        sum += e * e;
+        n += 1;
+        if e.abs() > largest {
+            largest = e.abs();
+            largest_at = (r.time - from) / (to - from);
+        }
+    }
+    Score {
+        rmse: (sum / n.max(1) as f64).sqrt(),
+        largest,
+        largest_at,
+    }
+}
+
+/// The normal-gait floor of a stride [heel strike, next heel strike]:
+/// Winter's normal knee over the stride, shifted by at most ±10 % of it to
+/// fit the record's knee best, sampled every `step`; its RMSE, rad. No
+/// controller that tracks a normal curve without knowing the patient comes
+/// closer.
+pub fn normal_floor(record: &Record, from: f64, to: f64, step: f64) -> f64 {
+    let normal = NormalGait::winter();
+    let n = ((to - from) / step).round() as usize;
+    (0..=80)
+        .map(|i| {
+            let shift = -0.1 + 0.2 * i as f64 / 80.0;
+            let sum: f64 = (0..=n)
+                .map(|k| {
+                    let t = from + k as f64 * step;
+                    let s = ((t - from) / (to - from) + shift).rem_euclid(1.0);
+                    (normal.knee_at(s).0 - recorded_knee(record, t)).powi(2)
+                })
+                .sum();
+            (sum / (n + 1) as f64).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The phase changes of the rows in a window, in order: the phases the
+/// controller went through.
+pub fn phases(rows: &[LoopRow], from: f64, to: f64) -> Vec<i32> {
+    let mut out: Vec<i32> = Vec::new();
+    for r in rows.iter().filter(|r| r.time >= from && r.time <= to) {
+        if out.last() != Some(&r.phase) {
+            out.push(r.phase);
+        }
+    }
+    out
+}
