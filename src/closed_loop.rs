@@ -43,11 +43,14 @@ pub struct LoopTrial<'a> {
 }
 
 /// The knee in the loop.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum LoopKnee {
     /// KneeController in a mode (1: phase-based, 2: finite-state) with its
-    /// defaults, no damper on the plant.
-    Controlled { mode: i32 },
+    /// defaults but for `parameters` (by name), no damper on the plant.
+    Controlled {
+        mode: i32,
+        parameters: Vec<(&'static str, f64)>,
+    },
     /// No actuator: a damper β2 (N·m·s/rad) on the plant, no torque.
     Passive { beta2: f64 },
 }
@@ -108,7 +111,7 @@ fn get<M: Model>(instance: &mut Instance<M>, names: &[&str]) -> Result<Vec<f64>,
 }
 
 /// The loop over the window at communication step `step` (s).
-pub fn run(trial: &LoopTrial, knee: LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
+pub fn run(trial: &LoopTrial, knee: &LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
     let record = trial.record;
     let at = |name: &str, t: f64| record.at(column(name), t, Interpolation::Cubic);
     let quiet = || Box::new(|_, _: &str, _: &str| {});
@@ -125,7 +128,7 @@ pub fn run(trial: &LoopTrial, knee: LoopKnee, step: f64) -> Result<Vec<LoopRow>,
     let knee0 = (theta1 - at("theta2", start)[0]).max(0.0);
     let beta2 = match knee {
         LoopKnee::Controlled { .. } => 0.0,
-        LoopKnee::Passive { beta2 } => beta2,
+        LoopKnee::Passive { beta2 } => *beta2,
     };
     let mut plant_values = vec![
         ("theta1", theta1),
@@ -151,8 +154,11 @@ pub fn run(trial: &LoopTrial, knee: LoopKnee, step: f64) -> Result<Vec<LoopRow>,
     for (name, value) in plant_values {
         set(&mut plant, name, value)?;
     }
-    if let LoopKnee::Controlled { mode } = knee {
-        set(&mut controller, "mode", f64::from(mode))?;
+    if let LoopKnee::Controlled { mode, parameters } = knee {
+        set(&mut controller, "mode", f64::from(*mode))?;
+        for &(name, value) in parameters {
+            set(&mut controller, name, value)?;
+        }
     }
     if let Some(mass) = trial.body_mass {
         set(&mut controller, "body_mass", mass)?;
@@ -286,4 +292,184 @@ pub fn phases(rows: &[LoopRow], from: f64, to: f64) -> Vec<i32> {
         }
     }
     out
+}
+
+/// The controller parameters tuning fits, with their bounds: the
+/// impedance's stiffness and damping, and the reference knee's scale and
+/// shift along the stride (the patient's knee against the normal one).
+pub const TUNED: [(&str, f64, f64); 4] = [
+    ("phase_stiffness", 50.0, 3000.0),
+    ("phase_damping", 0.5, 60.0),
+    ("reference_scale", 0.5, 1.5),
+    ("reference_shift", -0.2, 0.2),
+];
+
+/// The start of the tuning: the controller's defaults.
+const TUNED_START: [f64; 4] = [500.0, 8.0, 1.0, 0.0];
+
+/// A tuning's result.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Tuning {
+    /// The fitted parameters, by name.
+    pub parameters: Vec<(&'static str, f64)>,
+    /// The objective at the start and at the fit: the mean over the trials
+    /// of the knee angle's RMSE over their fitted strides, rad.
+    pub start_rmse: f64,
+    pub rmse: f64,
+    pub evaluations: usize,
+}
+
+/// A trial and the window tuning fits it on (heel strike to a later one).
+#[derive(Debug, Clone, Copy)]
+pub struct FitWindow<'a> {
+    pub trial: LoopTrial<'a>,
+    pub from: f64,
+    pub to: f64,
+}
+
+/// Fits [`TUNED`] to the knee of every window's trial through the loop
+/// (the phase-based mode at communication step `step`): Nelder–Mead on
+/// the mean RMSE, in coordinates scaled to the bounds (each from 0 to 1,
+/// clamped), from the defaults, an initial simplex of a tenth of each
+/// range, at most `max_evaluations` loops per trial; no randomness, so one
+/// input gives one result. The trials of an evaluation run on threads.
+pub fn tune(windows: &[FitWindow], step: f64, max_evaluations: usize) -> Result<Tuning, LoopError> {
+    let to_value = |x: &[f64; 4]| -> Vec<(&'static str, f64)> {
+        TUNED
+            .iter()
+            .zip(x)
+            .map(|(&(name, lo, hi), &u)| (name, lo + u.clamp(0.0, 1.0) * (hi - lo)))
+            .collect()
+    };
+    let objective = |x: &[f64; 4]| -> Result<f64, LoopError> {
+        let knee = LoopKnee::Controlled {
+            mode: 1,
+            parameters: to_value(x),
+        };
+        let scores: Vec<Result<f64, LoopError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = windows
+                .iter()
+                .map(|w| {
+                    let knee = &knee;
+                    scope.spawn(move || {
+                        let trial = LoopTrial {
+                            end: w.to,
+                            ..w.trial
+                        };
+                        let rows = run(&trial, knee, step)?;
+                        Ok(score(w.trial.record, &rows, w.from, w.to).rmse)
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a loop does not panic"))
+                .collect()
+        });
+        let mut sum = 0.0;
+        for s in scores {
+            sum += s?;
+        }
+        Ok(sum / windows.len().max(1) as f64)
+    };
+    let start: [f64; 4] = std::array::from_fn(|i| {
+        let (_, lo, hi) = TUNED[i];
+        (TUNED_START[i] - lo) / (hi - lo)
+    });
+    let start_rmse = objective(&start)?;
+    let (best, rmse, evaluations) = nelder_mead(start, start_rmse, objective, max_evaluations)?;
+    Ok(Tuning {
+        parameters: to_value(&best),
+        start_rmse,
+        rmse,
+        evaluations,
+    })
+}
+
+/// Nelder–Mead (reflection 1, expansion 2, contraction ½, shrink ½) from
+/// `start` (its value `f0`) with a simplex of 0.1 along each axis, until
+/// the values span less than 1e-7 or `max` evaluations. Written here: a
+/// four-parameter fit needs no optimisation crate, and this one stops on
+/// the loop's own errors.
+fn nelder_mead<const N: usize>(
+    start: [f64; N],
+    f0: f64,
+    mut f: impl FnMut(&[f64; N]) -> Result<f64, LoopError>,
+    max: usize,
+) -> Result<([f64; N], f64, usize), LoopError> {
+    let mut simplex: Vec<([f64; N], f64)> = vec![(start, f0)];
+    for i in 0..N {
+        let mut x = start;
+        x[i] = if x[i] + 0.1 <= 1.0 {
+            x[i] + 0.1
+        } else {
+            x[i] - 0.1
+        };
+        simplex.push((x, f(&x)?));
+    }
+    let mut evaluations = N + 1;
+    let along = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
+        std::array::from_fn(|i| (a[i] + t * (b[i] - a[i])).clamp(0.0, 1.0))
+    };
+    while evaluations < max {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if simplex[N].1 - simplex[0].1 < 1e-7 {
+            break;
+        }
+        let centroid: [f64; N] =
+            std::array::from_fn(|i| simplex[..N].iter().map(|p| p.0[i]).sum::<f64>() / N as f64);
+        let worst = simplex[N];
+        let reflected = along(&centroid, &worst.0, -1.0);
+        let fr = f(&reflected)?;
+        evaluations += 1;
+        if fr < simplex[0].1 {
+            let expanded = along(&centroid, &worst.0, -2.0);
+            let fe = f(&expanded)?;
+            evaluations += 1;
+            simplex[N] = if fe < fr {
+                (expanded, fe)
+            } else {
+                (reflected, fr)
+            };
+        } else if fr < simplex[N - 1].1 {
+            simplex[N] = (reflected, fr);
+        } else {
+            let contracted = along(&centroid, &worst.0, 0.5);
+            let fc = f(&contracted)?;
+            evaluations += 1;
+            if fc < worst.1 {
+                simplex[N] = (contracted, fc);
+            } else {
+                let best = simplex[0].0;
+                for p in simplex.iter_mut().skip(1) {
+                    p.0 = along(&best, &p.0, 0.5);
+                    p.1 = f(&p.0)?;
+                    evaluations += 1;
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Ok((simplex[0].0, simplex[0].1, evaluations))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Nelder–Mead finds a quadratic's minimum inside the box.
+    #[test]
+    fn nelder_mead_finds_a_quadratics_minimum() {
+        let target = [0.3, 0.7];
+        let f = |x: &[f64; 2]| -> Result<f64, LoopError> {
+            Ok((x[0] - target[0]).powi(2) + 4.0 * (x[1] - target[1]).powi(2))
+        };
+        let start = [0.5, 0.5];
+        let (x, value, n) = nelder_mead(start, f(&start).unwrap(), f, 400).unwrap();
+        assert!(
+            (x[0] - 0.3).abs() < 1e-3 && (x[1] - 0.7).abs() < 1e-3,
+            "{x:?} after {n}"
+        );
+        assert!(value < 1e-6);
+    }
 }

@@ -21,7 +21,7 @@ SEGMENTS = ["m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2"]
 STEP = 1e-3
 
 
-def fmu_loop(folder, summary, start, end, passive=False):
+def fmu_loop(folder, summary, start, end, passive=False, controller=None):
     playback, leg, ctl = (Opened(folder / f"{m}.fmu") for m in ["GaitPlayback", "TransfemoralLeg", "KneeController"])
     try:
         playback.fmu.setupExperiment(startTime=start)
@@ -35,7 +35,8 @@ def fmu_loop(folder, summary, start, end, passive=False):
                                               omega2_start=omega2, beta2=1.5 if passive else 0.0,
                                               **{k: p[k] for k in SEGMENTS}),
                  integers={"grf_point": 2})
-        ctl.init(start=start, parameters={"body_mass": summary["body_mass"]}, integers={"mode": 2 if passive else 1})
+        ctl.init(start=start, parameters={"body_mass": summary["body_mass"], **(controller or {})},
+                 integers={"mode": 2 if passive else 1})
         rows = []
         for k in range(int(round((end - start) / STEP))):
             now = start + k * STEP
@@ -102,3 +103,36 @@ def test_a_trial_without_a_complete_stride_says_what_to_pass(knee, tmp_path):
     assert "--loop needs a complete stride (heel strike to the next) and the trial from 0.000 to 1.200 s has none" \
         in result.stderr, result.stderr
     assert "--start, --end" in result.stderr
+
+
+def test_tuning_fits_the_phase_based_mode_and_writes_a_parameter_set(knee, fmu, tmp_path):
+    """--tune fits stiffness, damping and the reference's scale and shift
+    on the trial (subject01 has one complete stride: the error is the
+    fit's own, said so); the parameter set it writes is valid SSP, and
+    KneeController.fmu given it in FMPy's loop walks the stride with the
+    RMSE the report states."""
+    from fmpy.ssp.ssd import read_ssv
+    from lxml import etree
+    from test_ssp import schema
+    out = tmp_path / "tuned"
+    text = run(knee, "analyze", "--markers", SUB / "derived" / "joint_centres.trc", "--grf",
+               SUB / "subject01_walk1_grf.mot", "--external-loads", SUB / "subject01_walk1_grf.xml",
+               "--osim", SUB / "subject01_simbody.osim", "-o", out, "--loop", "--tune").stdout
+    assert "tuned on 1 stride(s)" in text and "the same stride: the trial has one" in text, text
+    report = json.loads((out / "loop.json").read_text())
+    tuned = report["tuned"]
+    defaults = {r["knee"]: r for r in report["runs"]}["phase-based"]
+    assert tuned["rmse_fitted_deg"] < defaults["rmse_deg"] - 2.0, (tuned, defaults)
+    assert tuned["fit"]["rmse"] <= tuned["fit"]["start_rmse"]
+    assert tuned["judged"] == tuned["fitted"] == report["strides"]
+    ssv = out / "controller-tuned.ssv"
+    schema("SystemStructureParameterValues.xsd").assertValid(etree.parse(str(ssv)))
+    values = {p.name: float(p.value) for p in read_ssv(str(ssv)).parameters}
+    assert values == {**dict(tuned["fit"]["parameters"]), "body_mass": report["body_mass"]}
+    summary = json.loads((out / "summary.json").read_text())
+    summary["record"] = out / "inputs.csv"
+    (start, end), = report["strides"]
+    rows = fmu_loop(fmu.parent, summary, start, end, controller=values)
+    recorded = read_csv(out / "loop.csv")["recorded_knee"]
+    rmse = np.degrees(np.sqrt(np.mean((rows[:, 1] - recorded) ** 2)))
+    assert abs(rmse - tuned["rmse_fitted_deg"]) < 1e-9, (rmse, tuned["rmse_fitted_deg"])

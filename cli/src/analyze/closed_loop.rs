@@ -5,7 +5,8 @@ use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::path::Path;
 use transfemoral_knee::closed_loop::{
-    LoopKnee, LoopRow, LoopTrial, Score, normal_floor, phases, recorded_knee, run, score,
+    FitWindow, LoopKnee, LoopRow, LoopTrial, Score, Tuning, normal_floor, phases, recorded_knee,
+    run, score, tune,
 };
 use transfemoral_knee::lab::Analysis;
 use transfemoral_knee::playback::Record;
@@ -14,6 +15,8 @@ use transfemoral_knee::playback::Record;
 const STEP: f64 = 1e-3;
 /// The passive knee's damper, N·m·s/rad.
 const PASSIVE_BETA2: f64 = 1.5;
+/// The most loops a tuning runs.
+const TUNING_EVALUATIONS: usize = 200;
 
 /// One knee's run, scored.
 #[derive(Serialize)]
@@ -43,11 +46,32 @@ struct Report {
     /// best shift within ±10 % (degrees): the floor of an untuned tracker.
     normal_floor_deg: Vec<f64>,
     runs: Vec<Run>,
+    /// With --tune: the fit and its errors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tuned: Option<Tuned>,
+}
+
+/// The phase-based mode fitted to the trial (--tune).
+#[derive(Serialize)]
+struct Tuned {
+    /// What was fitted and how.
+    method: &'static str,
+    /// The strides fitted on, and those it is judged on (the others; the
+    /// fitted one where the trial has one stride only: then the error is
+    /// the fit's own, not a prediction).
+    fitted: Vec<(f64, f64)>,
+    judged: Vec<(f64, f64)>,
+    fit: Tuning,
+    /// The knee angle's RMSE on the fitted and on the judged strides, deg.
+    rmse_fitted_deg: f64,
+    rmse_judged_deg: f64,
+    largest_judged_deg: f64,
+    parameter_set: String,
 }
 
 /// Runs the loop on the analysis's inputs.csv (read as GaitPlayback reads
 /// its record) and writes loop.csv and loop.json into `out`.
-pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
+pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()> {
     let strides: Vec<(f64, f64)> = analysis
         .trial
         .strides
@@ -78,9 +102,13 @@ pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
         strides.clone()
     };
     let (from, to) = (scored[0].0, scored[scored.len() - 1].1);
+    let defaults = |mode| LoopKnee::Controlled {
+        mode,
+        parameters: Vec::new(),
+    };
     let knees = [
-        ("phase-based", LoopKnee::Controlled { mode: 1 }),
-        ("finite-state", LoopKnee::Controlled { mode: 2 }),
+        ("phase-based", defaults(1)),
+        ("finite-state", defaults(2)),
         (
             "passive",
             LoopKnee::Passive {
@@ -91,7 +119,7 @@ pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
     let mut runs = Vec::new();
     let mut results: Vec<Vec<LoopRow>> = Vec::new();
     for (name, knee) in knees {
-        let rows = run(&trial, knee, STEP)?;
+        let rows = run(&trial, &knee, STEP)?;
         let Score {
             rmse,
             largest,
@@ -140,6 +168,11 @@ pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
         )?;
     }
     w.flush()?;
+    let tuned = if tuning {
+        Some(tuned(out, &trial, &strides)?)
+    } else {
+        None
+    };
     let report = Report {
         record: inputs.display().to_string(),
         step: STEP,
@@ -152,6 +185,7 @@ pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
         strides,
         scored,
         runs,
+        tuned,
     };
     let json = out.join("loop.json");
     std::fs::write(&json, serde_json::to_string_pretty(&report)? + "\n")
@@ -166,7 +200,89 @@ pub(super) fn write(out: &Path, analysis: &Analysis) -> Result<()> {
             report.normal_floor_deg.iter().copied().fold(0.0, f64::max)
         );
     }
+    if let Some(t) = &report.tuned {
+        println!(
+            "loop, phase-based knee tuned on {} stride(s): RMSE {:.2} deg on them, {:.2} deg on {} ({})",
+            t.fitted.len(),
+            t.rmse_fitted_deg,
+            t.rmse_judged_deg,
+            if t.judged == t.fitted {
+                "the same stride: the trial has one".to_owned()
+            } else {
+                format!("the other {}", t.judged.len())
+            },
+            t.fit
+                .parameters
+                .iter()
+                .map(|(n, v)| format!("{n} = {v:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        println!("wrote {}", t.parameter_set);
+    }
     println!("wrote {}", path.display());
     println!("wrote {}", json.display());
     Ok(())
+}
+
+/// Fits the phase-based mode on the first stride (all but the last where
+/// the trial has more than two: the first ones), judges it on the others,
+/// and writes the fit as an SSP parameter set for the controller.
+fn tuned(out: &Path, trial: &LoopTrial, strides: &[(f64, f64)]) -> Result<Tuned> {
+    let split = match strides.len() {
+        1 => 1,
+        n => (n / 2).max(1),
+    };
+    let fitted = strides[..split].to_vec();
+    let judged = if strides.len() == 1 {
+        fitted.clone()
+    } else {
+        strides[split..].to_vec()
+    };
+    let window = FitWindow {
+        trial: *trial,
+        from: fitted[0].0,
+        to: fitted[fitted.len() - 1].1,
+    };
+    let fit = tune(&[window], STEP, TUNING_EVALUATIONS)?;
+    let knee = LoopKnee::Controlled {
+        mode: 1,
+        parameters: fit.parameters.clone(),
+    };
+    let rows = run(trial, &knee, STEP)?;
+    let fitted_score = score(trial.record, &rows, window.from, window.to);
+    let judged_score = score(trial.record, &rows, judged[0].0, judged[judged.len() - 1].1);
+    let path = out.join("controller-tuned.ssv");
+    let mut values: Vec<(&str, f64)> = fit.parameters.clone();
+    if let Some(mass) = trial.body_mass {
+        values.push(("body_mass", mass));
+    }
+    std::fs::write(&path, parameter_set(&values))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(Tuned {
+        method: "Nelder-Mead on the knee angle's RMSE over the fitted strides, the phase-based mode in the loop at 1 ms, phase_stiffness in [50, 3000] N.m/rad, phase_damping in [0.5, 60] N.m.s/rad, reference_scale in [0.5, 1.5], reference_shift in [-0.2, 0.2] of a stride, from the defaults, at most 200 loops; deterministic (no random seed)",
+        fitted,
+        judged,
+        rmse_fitted_deg: fitted_score.rmse.to_degrees(),
+        rmse_judged_deg: judged_score.rmse.to_degrees(),
+        largest_judged_deg: judged_score.largest.to_degrees(),
+        fit,
+        parameter_set: path.display().to_string(),
+    })
+}
+
+/// An SSP 1.0 parameter set (.ssv) of Real values for KneeController, as
+/// TransfemoralLegLoop.ssp's controller.ssv is bound: the names are the
+/// controller's variables (ASCII), the values written to round-trip.
+fn parameter_set(values: &[(&str, f64)]) -> String {
+    let mut xml = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"controller-tuned\" description=\"KneeController's phase-based mode fitted to a trial by knee analyze --loop --tune\">\n  <ssv:Parameters>\n",
+    );
+    for (name, value) in values {
+        xml += &format!(
+            "    <ssv:Parameter name=\"{name}\">\n      <ssv:Real value=\"{value:?}\"/>\n    </ssv:Parameter>\n"
+        );
+    }
+    xml += "  </ssv:Parameters>\n</ssv:ParameterSet>\n";
+    xml
 }

@@ -148,6 +148,12 @@ pub(crate) struct AnalyzeArgs {
     /// knee (beta2 = 1.5 N.m.s/rad), the same models as the FMUs.
     #[arg(long = "loop")]
     closed_loop: bool,
+    /// With --loop: fit the phase-based mode to the trial (stiffness,
+    /// damping, the reference knee's scale and shift) on its first
+    /// stride(s), judge it on the others, and write the fit as
+    /// controller-tuned.ssv (an SSP parameter set of KneeController).
+    #[arg(long, requires = "closed_loop")]
+    tune: bool,
     /// Output folder.
     #[arg(short, long)]
     output: PathBuf,
@@ -216,7 +222,7 @@ impl AnalyzeArgs {
             .map_err(|e| anyhow::Error::msg(e.worded(&crate::wording::Flags)))?;
         self.report(&analysis)?;
         if self.closed_loop {
-            closed_loop::write(&self.output, &analysis)?;
+            closed_loop::write(&self.output, &analysis, self.tune)?;
         }
         Ok(())
     }

@@ -127,6 +127,8 @@ impl KneeController {
             stiffness: p[parameter::PHASE_STIFFNESS],
             damping: p[parameter::PHASE_DAMPING],
             torque_limit: p[parameter::TORQUE_LIMIT],
+            reference_scale: p[parameter::REFERENCE_SCALE],
+            reference_shift: p[parameter::REFERENCE_SHIFT],
             ..PhaseGains::default()
         }
     }

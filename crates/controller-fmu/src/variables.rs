@@ -50,7 +50,9 @@ pub mod parameter {
     pub(crate) const BODY_MASS: usize = 21;
     pub(crate) const STANCE_LOAD_FRACTION: usize = 22;
     pub(crate) const SWING_LOAD_FRACTION: usize = 23;
-    pub const COUNT: usize = 24;
+    pub(crate) const REFERENCE_SCALE: usize = 24;
+    pub(crate) const REFERENCE_SHIFT: usize = 25;
+    pub const COUNT: usize = 26;
 }
 
 /// The codes of `mode`.
@@ -169,7 +171,7 @@ const fn parameter(
 }
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 35;
+pub const VARIABLE_COUNT: usize = 37;
 
 /// Stiffness, damping and equilibrium of a phase's impedance.
 const fn impedance(
@@ -426,6 +428,20 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         "1",
         (0.0, 2.0, 0.05),
         parameter::SWING_LOAD_FRACTION,
+    ),
+    parameter(
+        "reference_scale",
+        "Phase-based mode: the reference knee is Winter's normal knee times this (1: as it is; a patient's fit from knee analyze --loop --tune)",
+        "1",
+        (0.5, 1.5, 1.0),
+        parameter::REFERENCE_SCALE,
+    ),
+    parameter(
+        "reference_shift",
+        "Phase-based mode: the reference knee is read this fraction of a stride later (0: as it is; a patient's fit)",
+        "1",
+        (-0.2, 0.2, 0.0),
+        parameter::REFERENCE_SHIFT,
     ),
 ];
 

@@ -28,7 +28,9 @@
 //! knee_torque = k (knee_angle − θ_ref(s)) + b (knee_velocity − θ_ref'(s) f),  limited to ±limit,
 //! ```
 //!
-//! positive in extension. A thigh that moves too little for a stride (the
+//! positive in extension; the reference may be fitted to a patient, scaled
+//! and shifted along the stride ([`PhaseGains::reference_scale`],
+//! [`PhaseGains::reference_shift`]). A thigh that moves too little for a stride (the
 //! portrait's radius below [`PhaseGains::standing_radius`]) is standing:
 //! the knee is held at [`PhaseGains::standing_flexion`] and the estimate
 //! waits, to lock on again where walking resumes.
@@ -467,6 +469,11 @@ pub struct PhaseGains {
     pub standing_radius: f64,
     /// The knee angle held while standing (rad).
     pub standing_flexion: f64,
+    /// The patient's knee against the normal one: the reference is the
+    /// normal knee times `reference_scale`, read `reference_shift` of a
+    /// stride later (1 and 0: Winter's as it is; what tuning fits).
+    pub reference_scale: f64,
+    pub reference_shift: f64,
 }
 
 impl Default for PhaseGains {
@@ -479,6 +486,8 @@ impl Default for PhaseGains {
             frequency_time_constant: 1.0,
             standing_radius: 0.4,
             standing_flexion: 0.05,
+            reference_scale: 1.0,
+            reference_shift: 0.0,
         }
     }
 }
@@ -682,7 +691,8 @@ impl PhaseController {
         let g = &self.gains;
         let e = &self.estimate;
         let law = if e.walking {
-            let (reference, slope) = self.gait.knee_at(e.fraction);
+            let (normal, normal_slope) = self.gait.knee_at(e.fraction + g.reference_shift);
+            let (reference, slope) = (g.reference_scale * normal, g.reference_scale * normal_slope);
             g.stiffness * (knee_angle - reference)
                 + g.damping * (knee_velocity - slope * e.frequency)
         } else {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="KneeController" instantiationToken="{5763fa10-267a-5cb8-8735-9a44c4d24a7b}" description="A controller of a powered prosthetic knee. Phase-based (the default): a gait phase measured from the thigh&apos;s angle and velocity (an IMU on the socket) and restarted at heel strike by the load, Winter&apos;s normal knee over that phase tracked by an impedance, sampled every sample_period. Finite-state (the hand-calibrated baseline): four gait phases, each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="KneeController" instantiationToken="{4b33eed4-1e79-5be8-9f8c-b7a0aa698218}" description="A controller of a powered prosthetic knee. Phase-based (the default): a gait phase measured from the thigh&apos;s angle and velocity (an IMU on the socket) and restarted at heel strike by the load, Winter&apos;s normal knee over that phase tracked by an impedance, sampled every sample_period. Finite-state (the hand-calibrated baseline): four gait phases, each an impedance (stiffness, damping, equilibrium flexion) on the knee angle and velocity, with transitions on the load, the knee&apos;s motion and the time in the phase" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="KneeController" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -77,13 +77,15 @@
     <Float64 name="body_mass" valueReference="32" description="Phase-based mode: the wearer&apos;s body mass, which the load thresholds are fractions of the weight of" causality="parameter" variability="fixed" initial="exact" unit="kg" min="1.0" max="500.0" start="75.0"/>
     <Float64 name="stance_load_fraction" valueReference="33" description="Phase-based mode: heel strike where the load rises above this fraction of body weight (the stride restarts there)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="2.0" start="0.1"/>
     <Float64 name="swing_load_fraction" valueReference="34" description="Phase-based mode: the foot unloaded where the load falls below this fraction of body weight" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="2.0" start="0.05"/>
+    <Float64 name="reference_scale" valueReference="35" description="Phase-based mode: the reference knee is Winter&apos;s normal knee times this (1: as it is; a patient&apos;s fit from knee analyze --loop --tune)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.5" max="1.5" start="1.0"/>
+    <Float64 name="reference_shift" valueReference="36" description="Phase-based mode: the reference knee is read this fraction of a stride later (0: as it is; a patient&apos;s fit)" causality="parameter" variability="fixed" initial="exact" unit="1" min="-0.2" max="0.2" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="0 1"/>
     <Output valueReference="4" dependencies=""/>
     <Output valueReference="5" dependencies=""/>
     <Output valueReference="31" dependencies=""/>
-    <InitialUnknown valueReference="3" dependencies="0 1 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 27 28 29 30 32 33 34"/>
+    <InitialUnknown valueReference="3" dependencies="0 1 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 27 28 29 30 32 33 34 35 36"/>
     <InitialUnknown valueReference="4" dependencies=""/>
     <InitialUnknown valueReference="5" dependencies=""/>
     <InitialUnknown valueReference="31" dependencies=""/>
