@@ -14,6 +14,7 @@
 #![forbid(unsafe_code)]
 
 mod analyze;
+mod closed_loop;
 mod error;
 mod evaluate;
 mod params;
@@ -36,5 +37,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(swing::simulate_swing, m)?)?;
     m.add_function(wrap_pyfunction!(analyze::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::batch_floor_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::tune_loop, m)?)?;
     Ok(())
 }

@@ -38,6 +38,7 @@ __all__ = [
     "read_trc",
     "simulate_swing",
     "Swing",
+    "tune_controller",
 ]
 
 #: The model's inputs, in the library's order (beta2, F1, F2, cop_dx and
@@ -432,3 +433,86 @@ def analyze(markers: PathLike, *, grf: Optional[PathLike] = None, external_loads
     result = _native.analyze(os.fspath(markers), options)
     summary_json = result.pop("summary_json")
     return Analysis(summary=json.loads(summary_json), **result)
+
+
+#: The plant's segment parameters a `knee analyze` summary gives.
+_SEGMENTS = ("m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2")
+
+
+def _loop_trial(folder: PathLike) -> Dict[str, Any]:
+    """A `knee analyze` output folder as the loop takes it: its inputs.csv
+    as the record, its subject's segments, body mass and force, its
+    complete strides split as `knee analyze --loop --tune` splits them
+    (the first half fitted, the rest judged; one stride: both)."""
+    folder = os.fspath(folder)
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    strikes = [t for kind, t in summary["events"] if kind == "heel strike"]
+    strides = list(zip(strikes, strikes[1:]))
+    if not strides:
+        raise KneeError(f"{folder}: the trial has no complete stride (heel strike to the next): "
+                        "analyze a longer trial or window")
+    split = max(len(strides) // 2, 1)
+    fitted = strides[:split]
+    judged = strides[split:] or fitted
+    p = summary["parameters"]
+    with open(os.path.join(folder, "inputs.csv")) as f:
+        header = f.readline().strip().split(",")
+    return {
+        "folder": folder,
+        "record": os.path.join(folder, "inputs.csv"),
+        "start": strides[0][0],
+        "fitted": (fitted[0][0], fitted[-1][1]),
+        "judged": (judged[0][0], judged[-1][1]),
+        "params": Params(**{k: float(p[k]) for k in _SEGMENTS}),
+        "body_mass": summary.get("body_mass"),
+        "force": "F2" in header,
+    }
+
+
+def _tune(folders: List[str], max_evaluations: int) -> Dict[str, Any]:
+    trials = [_loop_trial(f) for f in folders]
+    result = _native.tune_loop([{k: v for k, v in t.items() if k != "folder"} for t in trials],
+                               max_evaluations=max_evaluations)
+    for t, scores in zip(trials, result["trials"]):
+        scores.update(folder=t["folder"], fitted=t["fitted"], judged=t["judged"],
+                      judged_is_fitted=t["fitted"] == t["judged"])
+    return result
+
+
+def tune_controller(trials: Any, *, population: bool = False, client: Any = None,
+                    max_evaluations: int = 200) -> Any:
+    """KneeController's phase-based mode fitted through the closed loop, as
+    `knee analyze --loop --tune` fits it (the same library call):
+    phase_stiffness, phase_damping, reference_scale and reference_shift, by
+    Nelder–Mead on the knee angle's RMSE from the defaults, at most
+    `max_evaluations` loops, no randomness.
+
+    trials: one `knee analyze` output folder or a list of them (each with
+    inputs.csv and summary.json; its first half of complete strides is
+    fitted, the rest judged, one stride both). population=False: one fit
+    per trial, a list of results (one dict for one folder); with `client`
+    (a `dask.distributed.Client`, or a scheduler's address) the trials are
+    fitted as Dask tasks, the same results from a laptop's LocalCluster or
+    a cluster's scheduler. population=True: one fit for all the trials
+    together (their mean RMSE), a dict.
+
+    Each result: parameters (name → value, KneeController's variables),
+    start_rmse_deg and rmse_deg (the objective before and after), the
+    evaluations, and per trial its folder, the fitted and judged windows,
+    rmse_fitted_deg, rmse_judged_deg and judged_is_fitted (the trial had
+    one stride: that error is the fit's own, not a prediction).
+    """
+    single = isinstance(trials, (str, os.PathLike))
+    folders = [os.fspath(trials)] if single else [os.fspath(t) for t in trials]
+    if population:
+        return _tune(folders, max_evaluations)
+    if client is None:
+        results = [_tune([f], max_evaluations) for f in folders]
+    else:
+        if isinstance(client, str):
+            from dask.distributed import Client
+            client = Client(client)
+        futures = client.map(_tune, [[f] for f in folders], max_evaluations=max_evaluations, pure=False)
+        results = client.gather(futures)
+    return results[0] if single else results

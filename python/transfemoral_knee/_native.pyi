@@ -1,6 +1,6 @@
 """Type stubs of the extension module (python/src/lib.rs)."""
 
-from typing import Any, Dict, Literal, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -60,3 +60,5 @@ def simulate_swing(
     torque: Optional[npt.NDArray[np.float64]] = None,
 ) -> Dict[str, Any]: ...
 def analyze(markers: str, options: Mapping[str, Any]) -> Dict[str, Any]: ...
+
+def tune_loop(trials: List[Dict[str, Any]], max_evaluations: int = 200, step: float = 0.001) -> Dict[str, Any]: ...

@@ -300,3 +300,50 @@ def test_pip_builds_the_sdist_from_source_with_the_wheels_results(package, winte
     source, wheel = np.load(tmp_path / "source.npy"), np.load(tmp_path / "wheel.npy")
     assert source.shape == wheel.shape and source.shape[1] > 100
     assert np.array_equal(source, wheel)
+
+
+def test_tune_controller_fits_as_knee_analyze_and_on_dask_workers(package, knee, tmp_path):
+    """tune_controller on `knee analyze` folders: one trial's fit equals
+    `knee analyze --loop --tune`'s to the last bit (the same library call);
+    three trials fitted as Dask tasks on a LocalCluster of 2 worker
+    processes equal the serial fits; a population fit lowers the trials'
+    mean RMSE. The speed-up of the workers is printed as a ratio, not
+    asserted (0.5 s tunings on a noisy machine)."""
+    import json
+    import time
+    from dask.distributed import Client, LocalCluster
+    sub, raj = ROOT / "data" / "opensim-subject01", ROOT / "data" / "opensim-rajagopal2016-walk"
+    analyses = {
+        "subject01": ["--markers", sub / "derived" / "joint_centres.trc", "--grf", sub / "subject01_walk1_grf.mot",
+                      "--external-loads", sub / "subject01_walk1_grf.xml", "--osim", sub / "subject01_simbody.osim"],
+        "rajagopal": ["--markers", raj / "derived" / "joint_centres.trc", "--grf", raj / "ExpData" / "grf_walk.mot",
+                      "--external-loads", raj / "ID" / "grf_walk.xml",
+                      "--osim", raj / "reference" / "subject_scaled_walk.osim"],
+        "c3d03": ["--markers", ROOT / "data" / "c3d-samples" / "sample_03_gait-pig.c3d"],
+    }
+    folders = []
+    for name, args in analyses.items():
+        run(knee, "analyze", *args, "-o", tmp_path / name, *(["--loop", "--tune"] if name == "subject01" else []))
+        folders.append(tmp_path / name)
+    one = package.tune_controller(folders[0])
+    cli = json.loads((folders[0] / "loop.json").read_text())["tuned"]
+    assert one["parameters"] == dict(cli["fit"]["parameters"])
+    assert one["trials"][0]["rmse_fitted_deg"] == cli["rmse_fitted_deg"]
+    assert one["trials"][0]["judged_is_fitted"]
+    began = time.perf_counter()
+    serial = package.tune_controller(folders)
+    serial_seconds = time.perf_counter() - began
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        client.run(sys.path.insert, 0, str(package.installed_at))
+        client.submit(package.tune_controller, folders[0], pure=False).result()  # the workers warm
+        began = time.perf_counter()
+        parallel = package.tune_controller(folders, client=client)
+        parallel_seconds = time.perf_counter() - began
+    assert parallel == serial
+    for result in serial:
+        assert result["rmse_deg"] < result["start_rmse_deg"]
+    together = package.tune_controller(folders, population=True)
+    assert len(together["trials"]) == 3 and together["rmse_deg"] < together["start_rmse_deg"]
+    print(f"3 tunings: serial {serial_seconds:.2f} s, 2 Dask workers {parallel_seconds:.2f} s, "
+          f"speed-up {serial_seconds / parallel_seconds:.2f}")
