@@ -102,72 +102,8 @@ pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()>
         strides.clone()
     };
     let (from, to) = (scored[0].0, scored[scored.len() - 1].1);
-    let defaults = |mode| LoopKnee::Controlled {
-        mode,
-        parameters: Vec::new(),
-    };
-    let knees = [
-        ("phase-based", defaults(1)),
-        ("finite-state", defaults(2)),
-        (
-            "passive",
-            LoopKnee::Passive {
-                beta2: PASSIVE_BETA2,
-            },
-        ),
-    ];
-    let mut runs = Vec::new();
-    let mut results: Vec<Vec<LoopRow>> = Vec::new();
-    for (name, knee) in knees {
-        let rows = run(&trial, &knee, STEP)?;
-        let Score {
-            rmse,
-            largest,
-            largest_at,
-        } = score(&record, &rows, from, to);
-        runs.push(Run {
-            knee: name,
-            rmse_deg: rmse.to_degrees(),
-            largest_difference_deg: largest.to_degrees(),
-            largest_at,
-            phases_per_stride: match knee {
-                LoopKnee::Controlled { .. } => {
-                    strides.iter().map(|&(a, b)| phases(&rows, a, b)).collect()
-                }
-                LoopKnee::Passive { .. } => Vec::new(),
-            },
-        });
-        results.push(rows);
-    }
-    let path = out.join("loop.csv");
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
-    w.write_record([
-        "time",
-        "recorded_knee",
-        "knee_phase_based",
-        "torque_phase_based",
-        "phase",
-        "gait_phase",
-        "knee_finite_state",
-        "knee_passive",
-    ])?;
-    for (i, r) in results[0].iter().enumerate() {
-        w.write_record(
-            [
-                r.time,
-                recorded_knee(&record, r.time),
-                r.knee_angle,
-                r.knee_torque,
-                f64::from(r.phase),
-                r.gait_phase,
-                results[1][i].knee_angle,
-                results[2][i].knee_angle,
-            ]
-            .map(|v| format!("{v:?}")),
-        )?;
-    }
-    w.flush()?;
+    let (runs, results) = three_knees(&trial, &strides, (from, to))?;
+    write_rows(out, &record, &results)?;
     let tuned = if tuning {
         Some(tuned(out, &trial, &strides)?)
     } else {
@@ -220,8 +156,91 @@ pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()>
         );
         println!("wrote {}", t.parameter_set);
     }
-    println!("wrote {}", path.display());
+    println!("wrote {}", out.join("loop.csv").display());
     println!("wrote {}", json.display());
+    Ok(())
+}
+
+/// The loop with the phase-based and the finite-state modes' defaults and
+/// the passive knee, each scored over [from, to].
+fn three_knees(
+    trial: &LoopTrial,
+    strides: &[(f64, f64)],
+    (from, to): (f64, f64),
+) -> Result<(Vec<Run>, Vec<Vec<LoopRow>>)> {
+    let record = trial.record;
+    let defaults = |mode| LoopKnee::Controlled {
+        mode,
+        parameters: Vec::new(),
+    };
+    let knees = [
+        ("phase-based", defaults(1)),
+        ("finite-state", defaults(2)),
+        (
+            "passive",
+            LoopKnee::Passive {
+                beta2: PASSIVE_BETA2,
+            },
+        ),
+    ];
+    let mut runs = Vec::new();
+    let mut results: Vec<Vec<LoopRow>> = Vec::new();
+    for (name, knee) in knees {
+        let rows = run(trial, &knee, STEP)?;
+        let Score {
+            rmse,
+            largest,
+            largest_at,
+        } = score(record, &rows, from, to);
+        runs.push(Run {
+            knee: name,
+            rmse_deg: rmse.to_degrees(),
+            largest_difference_deg: largest.to_degrees(),
+            largest_at,
+            phases_per_stride: match knee {
+                LoopKnee::Controlled { .. } => {
+                    strides.iter().map(|&(a, b)| phases(&rows, a, b)).collect()
+                }
+                LoopKnee::Passive { .. } => Vec::new(),
+            },
+        });
+        results.push(rows);
+    }
+    Ok((runs, results))
+}
+
+/// loop.csv: per communication point the recorded knee, each run's knee,
+/// the phase-based torque, phase and gait phase.
+fn write_rows(out: &Path, record: &Record, results: &[Vec<LoopRow>]) -> Result<()> {
+    let path = out.join("loop.csv");
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    w.write_record([
+        "time",
+        "recorded_knee",
+        "knee_phase_based",
+        "torque_phase_based",
+        "phase",
+        "gait_phase",
+        "knee_finite_state",
+        "knee_passive",
+    ])?;
+    for (i, r) in results[0].iter().enumerate() {
+        w.write_record(
+            [
+                r.time,
+                recorded_knee(record, r.time),
+                r.knee_angle,
+                r.knee_torque,
+                f64::from(r.phase),
+                r.gait_phase,
+                results[1][i].knee_angle,
+                results[2][i].knee_angle,
+            ]
+            .map(|v| format!("{v:?}")),
+        )?;
+    }
+    w.flush()?;
     Ok(())
 }
 

@@ -368,6 +368,7 @@ pub mod gait_phase;
 mod jacobian;
 pub mod plant;
 mod signals;
+mod winter_stride;
 
 pub use coefficients::Coefficients;
 pub use forward::{Drive, KneeJoint, KneeMode, LegState, ShankPartials, leg_partial};
