@@ -376,3 +376,66 @@ fn plates_can_be_low_passed_and_the_centre_of_pressure_follows_the_threshold() {
         assert_eq!(c[0].is_finite(), f[2].abs() >= 200.0);
     }
 }
+
+/// A sample at exactly (0, 0, 0) with a residual of 0 is a gap (older
+/// writers mark gaps so), counted apart from the file's invalid samples;
+/// one at the origin with another residual is a point like any other.
+#[test]
+fn a_sample_at_the_origin_with_residual_zero_is_a_gap_and_counted() {
+    // Frame 0, point 0 moved to the origin: in the float file its word is
+    // 0.0 (residual 0), in the integer file 0x0102 (residual 2).
+    let mut float = small_file_in(Processor::Intel, true);
+    float[1024 + 4..1024 + 12].fill(0);
+    let c = C3dFile::parse(Path::new("small.c3d"), &float).unwrap();
+    assert!(
+        c.points[0][0].iter().all(|v| v.is_nan()),
+        "{:?}",
+        c.points[0][0]
+    );
+    use transfemoral_knee::c3d::PointGaps;
+    assert_eq!(
+        c.gaps,
+        [
+            PointGaps {
+                invalid: 1,
+                origin: 1
+            },
+            PointGaps {
+                invalid: 1,
+                origin: 0
+            }
+        ]
+    );
+    let mut integer = small_file_in(Processor::Intel, false);
+    integer[1024 + 2..1024 + 6].fill(0);
+    let c = C3dFile::parse(Path::new("small.c3d"), &integer).unwrap();
+    assert_eq!(c.points[0][0], [0.0; 3]);
+    assert_eq!(
+        c.gaps[0],
+        PointGaps {
+            invalid: 1,
+            origin: 0
+        }
+    );
+}
+
+/// A model's output stored as a point (Plug-in Gait's powers, listed in
+/// POINT:POWERS) keeps its zeros: the origin rule is for markers only.
+#[test]
+fn a_modelled_points_zero_is_a_value_not_a_gap() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/c3d-samples/sample_03_gait-pig.c3d");
+    let c = C3dFile::read(&path).unwrap();
+    let power = c
+        .point_labels
+        .iter()
+        .position(|l| l == "A22:LHipPower")
+        .unwrap();
+    assert_eq!(c.gaps[power].origin, 0);
+    let zeros = c.points.iter().filter(|row| row[power] == [0.0; 3]).count();
+    assert_eq!(zeros, 81, "its zeros are read as values");
+    assert!(
+        c.gaps.iter().all(|g| g.origin == 0),
+        "no marker of this file is at the origin"
+    );
+}

@@ -156,8 +156,11 @@ pub struct C3dFile {
     pub point_unit: String,
     /// [frame][point] = x, y, z in POINT:UNITS; NaN where the point is
     /// invalid: a negative residual word, read as a signed 16-bit word in
-    /// either format ([`residual_word_of_float`]).
+    /// either format ([`residual_word_of_float`]), or a sample at exactly
+    /// (0, 0, 0) with a residual of 0 ([`PointGaps::origin`]).
     pub points: Vec<Vec<[f64; 3]>>,
+    /// Per point, how many of its samples are gaps and why.
+    pub gaps: Vec<PointGaps>,
     /// Analog samples per second.
     pub analog_rate: f64,
     /// Analog samples per channel per 3D frame.
@@ -168,6 +171,53 @@ pub struct C3dFile {
     /// general scale.
     pub analog: Vec<Vec<f64>>,
     pub events: Vec<C3dEvent>,
+}
+
+/// The groups of POINT that list the points a model computed (angles,
+/// forces, moments, powers, scalars) rather than markers a camera saw.
+const MODELLED_POINT_GROUPS: [&str; 6] = [
+    "ANGLES",
+    "FORCES",
+    "MOMENTS",
+    "POWERS",
+    "SCALARS",
+    "REACTIONS",
+];
+
+/// Per point, whether the file lists it as a model's output: its zero is
+/// a value, not a gap.
+fn modelled_points(parameters: &Parameters, labels: &[String]) -> Vec<bool> {
+    let listed: Vec<String> = MODELLED_POINT_GROUPS
+        .iter()
+        .filter_map(|g| parameters.strings("POINT", g))
+        .flatten()
+        .map(|l| l.trim().to_owned())
+        .collect();
+    labels
+        .iter()
+        .map(|l| listed.iter().any(|m| m == l.trim()))
+        .collect()
+}
+
+/// A point's samples that are gaps, by why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PointGaps {
+    /// Marked invalid by the file: a negative residual word (the C3D
+    /// format's rule; a residual of 0 is a valid point).
+    pub invalid: usize,
+    /// At exactly (0, 0, 0) with a residual of 0, of a marker (a point the
+    /// file does not list as a model's angle, force, moment, power or
+    /// scalar, whose zero is a value): older writers mark a gap so, and a
+    /// marker at the lab's origin to the last bit is not a measurement, so
+    /// such a sample is read as a gap too (the rule this reader adds to
+    /// the format's; `knee analyze` notes their number).
+    pub origin: usize,
+}
+
+impl PointGaps {
+    pub fn total(&self) -> usize {
+        self.invalid + self.origin
+    }
 }
 
 /// The fourth word of a floating-point point sample as the 16-bit word the
@@ -240,7 +290,8 @@ impl C3dFile {
             .and_then(|u| u.first().cloned())
             .unwrap_or_else(|| "mm".into());
         let scaling = AnalogScaling::of(&parameters, layout.analog_used).map_err(&bad)?;
-        let (points, analog) = read_frames(&r, &layout, &scaling);
+        let modelled = modelled_points(&parameters, &point_labels);
+        let (points, gaps, analog) = read_frames(&r, &layout, &scaling, &modelled);
         let events = read_events(&parameters).map_err(&bad)?;
         Ok(C3dFile {
             file: path.to_owned(),
@@ -250,6 +301,7 @@ impl C3dFile {
             first_frame: layout.first_frame,
             point_labels,
             point_unit,
+            gaps,
             points,
             analog_rate: layout.analog_rate,
             analog_per_frame: layout.analog_per_frame,

@@ -254,17 +254,24 @@ impl AnalogScaling {
     }
 }
 
+/// What the data section holds: [frame][point] positions, each point's
+/// gaps, [channel][sample] analog values.
+pub(super) type Frames = (Vec<Vec<[f64; 3]>>, Vec<PointGaps>, Vec<Vec<f64>>);
+
 /// Every frame's points (NaN where the residual word marks a point
-/// invalid) and every analog channel's samples; the layout has checked that
-/// they are in the file.
+/// invalid, or at exactly the origin with a residual of 0), each point's
+/// gaps counted, and every analog channel's samples; the layout has
+/// checked that they are in the file.
 pub(super) fn read_frames(
     r: &Reader,
     layout: &Layout,
     scaling: &AnalogScaling,
-) -> (Vec<Vec<[f64; 3]>>, Vec<Vec<f64>>) {
+    modelled: &[bool],
+) -> Frames {
     let (float, width) = (layout.float, layout.width());
     let (points_used, analog_used) = (layout.points_used, layout.analog_used);
     let mut points = Vec::with_capacity(layout.frames);
+    let mut gaps = vec![PointGaps::default(); points_used];
     let mut analog = vec![Vec::with_capacity(layout.frames * layout.analog_per_frame); analog_used];
     let value = |at: usize| -> f64 {
         if float {
@@ -276,7 +283,7 @@ pub(super) fn read_frames(
     for f in 0..layout.frames {
         let base = layout.start + f * layout.frame_bytes;
         let mut row = Vec::with_capacity(points_used);
-        for p in 0..points_used {
+        for (p, gap) in gaps.iter_mut().enumerate() {
             let at = base + p * 4 * width;
             let word = if float {
                 residual_word_of_float(r.f32(at + 12).expect("checked above"))
@@ -284,10 +291,17 @@ pub(super) fn read_frames(
                 r.i16(at + 6).expect("checked above")
             };
             if word < 0 {
+                gap.invalid += 1;
+                row.push([f64::NAN; 3]);
+                continue;
+            }
+            let s = if float { 1.0 } else { layout.point_scale };
+            let xyz = [0, 1, 2].map(|k| value(at + k * width) * s);
+            if word & 0xff == 0 && xyz == [0.0; 3] && !modelled.get(p).copied().unwrap_or(false) {
+                gap.origin += 1;
                 row.push([f64::NAN; 3]);
             } else {
-                let s = if float { 1.0 } else { layout.point_scale };
-                row.push([0, 1, 2].map(|k| value(at + k * width) * s));
+                row.push(xyz);
             }
         }
         points.push(row);
@@ -306,7 +320,7 @@ pub(super) fn read_frames(
             }
         }
     }
-    (points, analog)
+    (points, gaps, analog)
 }
 
 /// The events of the EVENT group (label, context, time in seconds).

@@ -127,6 +127,40 @@ pub(super) fn load(request: &Request) -> Result<Loaded, LabError> {
 /// A C3D file's joint centres, events, subject values and, unless the
 /// request gives a force file, the force of the leg's plates (filtered
 /// here, not again in the trial).
+/// How many samples of each joint centre the file leaves as gaps, and
+/// why, when any does.
+fn gaps_note(c3d: &C3dFile, names: &[String; 3]) -> Option<String> {
+    let frames = c3d.points.len();
+    let each: Vec<String> = names
+        .iter()
+        .filter_map(|name| {
+            let gaps = c3d.gaps[c3d.point_index(name)?];
+            (gaps.total() > 0).then(|| {
+                let mut why = Vec::new();
+                if gaps.invalid > 0 {
+                    why.push(format!(
+                        "{} marked invalid by a negative residual word",
+                        gaps.invalid
+                    ));
+                }
+                if gaps.origin > 0 {
+                    why.push(format!(
+                        "{} at exactly (0, 0, 0) with a residual of 0, read as gaps (older writers mark gaps so)",
+                        gaps.origin
+                    ));
+                }
+                format!("{name} {} of {frames} ({})", gaps.total(), why.join(", "))
+            })
+        })
+        .collect();
+    (!each.is_empty()).then(|| {
+        format!(
+            "joint-centre samples the file leaves as gaps: {}; a residual of 0 is a valid point",
+            each.join("; ")
+        )
+    })
+}
+
 fn c3d_trial(
     request: &Request,
     names: &[String; 3],
@@ -154,6 +188,9 @@ fn c3d_trial(
         &c3d,
         [names[0].as_str(), names[1].as_str(), names[2].as_str()],
     )?;
+    if let Some(note) = gaps_note(&c3d, &names) {
+        notes.push(note.into());
+    }
     options.longest_window = true;
     let events = trial::c3d::events(&c3d, leg);
     if !events.is_empty() && !request.events_from_force {
