@@ -217,12 +217,20 @@ def test_ecos_runs_the_loop_as_the_reference_loop(loop, variant):
     plant's knee angle and the controller's torque after it has passed the
     new values on, so those two are of the exchanged inputs and are not
     compared row by row."""
-    from ecospy.EcosSimulation import EcosSimulation
-    from ecospy.lib import EcosLib
     path, directory = loop
-    EcosLib.set_log_level("warn")
     values = bound_values(directory, variant)
     steps = int(round(STOP / STEP))
+    theta2 = ecos_theta2(path, values, steps)
+    ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
+    np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
+
+
+def ecos_theta2(path, values, steps):
+    """Ecos on the package at `path`, the bindings' values set through its
+    API: the shank's angle after each step."""
+    from ecospy.EcosSimulation import EcosSimulation
+    from ecospy.lib import EcosLib
+    EcosLib.set_log_level("warn")
     sim = EcosSimulation(step_size=STEP, ssp_path=str(path))
     try:
         for key, value in values.items():
@@ -233,11 +241,10 @@ def test_ecos_runs_the_loop_as_the_reference_loop(loop, variant):
         for _ in range(steps):
             sim.step()
             theta2.append(sim.get_real("leg::theta2"))
+        return theta2
     finally:
         sim.terminate()
         sim.free()
-    ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
-    np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -271,8 +278,6 @@ def test_libcosim_and_ecos_run_the_passive_package_as_shipped(loop, passive_pack
     SSD; Ecos opens the package by its path (the values through its API, as
     it takes them): both equal the reference loop of the passive knee, and
     its torque is zero throughout."""
-    from ecospy.EcosSimulation import EcosSimulation
-    from ecospy.lib import EcosLib
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -294,19 +299,6 @@ def test_libcosim_and_ecos_run_the_passive_package_as_shipped(loop, passive_pack
                          exchange_in_initialization=True)
     np.testing.assert_allclose(got, ref[:, 0], rtol=0, atol=1e-9)
     assert np.all(ref[:, 2] == 0.0)
-    EcosLib.set_log_level("warn")
-    sim = EcosSimulation(step_size=STEP, ssp_path=str(path))
-    try:
-        for key, value in values.items():
-            element, variable = key.split(".")
-            (sim.set_integer if isinstance(value, int) else sim.set_real)(f"{element}::{variable}", value)
-        assert sim.init()
-        theta2 = []
-        for _ in range(steps):
-            sim.step()
-            theta2.append(sim.get_real("leg::theta2"))
-    finally:
-        sim.terminate()
-        sim.free()
+    theta2 = ecos_theta2(path, values, steps)
     ref = reference_loop(directory, values, steps, exchange_in_initialization=True)
     np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
