@@ -287,3 +287,34 @@ def test_a_bad_record_file_is_refused_naming_it_and_the_instance_goes_on(playbac
         assert unit.get("theta1") == [winter["theta1"][0]]
     finally:
         unit.close()
+
+
+def test_set_string_names_a_null_or_non_utf8_value_and_keeps_the_record(playback):
+    """fmi2SetString through its C signature: a NULL value and bytes that
+    are not UTF-8 are refused (Error) with the array element named, the
+    record kept; a NULL value array is named too; fmi2GetString hands back
+    the FMU's own text."""
+    from ctypes import POINTER, byref, c_char_p, c_size_t, c_uint
+    from fmu_helpers import Opened as Logged
+    unit = Logged(str(playback))
+    try:
+        unit.fmu.setupExperiment(startTime=0.0)
+        unit.fmu.enterInitializationMode()
+        set_string = unit.raw("fmi2SetString")
+        get_string = unit.raw("fmi2GetString")
+        vr = (c_uint * 1)(unit.vr["record"])
+        for value, words in [(None, "fmi2SetString: value[0] is NULL"),
+                             (b"/tmp/\xff\xfe.csv", "fmi2SetString: value[0] is not UTF-8")]:
+            status = set_string(unit.fmu.component, vr, c_size_t(1), (c_char_p * 1)(value))
+            assert status == 3 and unit.last_message().startswith(words), (status, unit.messages[-1:])
+        status = set_string(unit.fmu.component, vr, c_size_t(1), None)
+        assert status == 3 and "value[] is NULL" in unit.last_message(), unit.last_message()
+        out = (c_char_p * 1)()
+        assert get_string(unit.fmu.component, vr, c_size_t(1), out) == 0
+        assert out[0] == b"trial.csv"
+        # A String variable through the Real functions is refused by type.
+        status, _ = unit.status_of(unit.fmu.getReal, [unit.vr["record"]])
+        assert status == 3 and "record (value reference 13) is a String variable: use fmi2GetString" \
+            in unit.last_message(), unit.last_message()
+    finally:
+        unit.close()
