@@ -351,3 +351,35 @@ pub(crate) fn swing_chart(
         &[],
     )
 }
+
+/// The knee angle in the closed loop (`knee analyze --loop`): the trial's
+/// own beside each knee's run, over time, heel strikes marked.
+pub(crate) fn loop_chart(
+    path: &Path,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+    heel_strikes: &[f64],
+) -> Result<(), StudyError> {
+    let series: Vec<Series> = lines
+        .iter()
+        .map(|(label, points)| Series {
+            label: label.clone(),
+            points: points.clone(),
+        })
+        .collect();
+    let markers: Vec<Marker> = heel_strikes
+        .iter()
+        .map(|&x| Marker {
+            x,
+            label: "heel strike",
+        })
+        .collect();
+    chart(
+        path,
+        title,
+        "time, s",
+        "knee flexion, deg",
+        &series,
+        &markers,
+    )
+}

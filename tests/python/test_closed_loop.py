@@ -136,3 +136,25 @@ def test_tuning_fits_the_phase_based_mode_and_writes_a_parameter_set(knee, fmu, 
     recorded = read_csv(out / "loop.csv")["recorded_knee"]
     rmse = np.degrees(np.sqrt(np.mean((rows[:, 1] - recorded) ** 2)))
     assert abs(rmse - tuned["rmse_fitted_deg"]) < 1e-9, (rmse, tuned["rmse_fitted_deg"])
+
+
+RAJ = ROOT / "data" / "opensim-rajagopal2016-walk"
+FIGURES = {
+    "loop_subject01.svg": ["--markers", SUB / "derived" / "joint_centres.trc", "--grf", SUB / "subject01_walk1_grf.mot",
+                           "--external-loads", SUB / "subject01_walk1_grf.xml", "--osim", SUB / "subject01_simbody.osim"],
+    "loop_rajagopal2016.svg": ["--markers", RAJ / "derived" / "joint_centres.trc", "--grf",
+                               RAJ / "ExpData" / "grf_walk.mot", "--external-loads", RAJ / "ID" / "grf_walk.xml",
+                               "--osim", RAJ / "reference" / "subject_scaled_walk.osim", "--leg", "right"],
+    "loop_c3d_sample03.svg": ["--markers", ROOT / "data" / "c3d-samples" / "sample_03_gait-pig.c3d"],
+}
+
+
+def test_the_documents_loop_figures_are_current(knee, tmp_path):
+    """docs/controller.md's figures are what `knee analyze --loop` draws
+    today (the native loop: the project's own deterministic path)."""
+    for figure, args in FIGURES.items():
+        out = tmp_path / figure
+        run(knee, "analyze", *args, "-o", out, "--loop")
+        committed = ROOT / "docs" / "figures" / figure
+        assert committed.read_bytes() == (out / "loop.svg").read_bytes(), \
+            f"{committed} is stale: run knee analyze … --loop and copy its loop.svg there"

@@ -104,6 +104,7 @@ pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()>
     let (from, to) = (scored[0].0, scored[scored.len() - 1].1);
     let (runs, results) = three_knees(&trial, &strides, (from, to))?;
     write_rows(out, &record, &results)?;
+    write_chart(out, analysis, &record, &runs, &results, &strides)?;
     let tuned = if tuning {
         Some(tuned(out, &trial, &strides)?)
     } else {
@@ -157,6 +158,7 @@ pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()>
         println!("wrote {}", t.parameter_set);
     }
     println!("wrote {}", out.join("loop.csv").display());
+    println!("wrote {}", out.join("loop.svg").display());
     println!("wrote {}", json.display());
     Ok(())
 }
@@ -304,4 +306,46 @@ fn parameter_set(values: &[(&str, f64)]) -> String {
     }
     xml += "  </ssv:Parameters>\n</ssv:ParameterSet>\n";
     xml
+}
+
+/// loop.svg: the trial's knee and each run's, the heel strikes marked.
+fn write_chart(
+    out: &Path,
+    analysis: &Analysis,
+    record: &Record,
+    runs: &[Run],
+    results: &[Vec<LoopRow>],
+    strides: &[(f64, f64)],
+) -> Result<()> {
+    let degrees = |rows: &[LoopRow]| -> Vec<(f64, f64)> {
+        rows.iter()
+            .map(|r| (r.time, r.knee_angle.to_degrees()))
+            .collect()
+    };
+    let mut lines = vec![(
+        "the trial's knee".to_owned(),
+        results[0]
+            .iter()
+            .map(|r| (r.time, recorded_knee(record, r.time).to_degrees()))
+            .collect::<Vec<_>>(),
+    )];
+    for (run, rows) in runs.iter().zip(results) {
+        lines.push((
+            format!("{} (RMSE {:.1} deg)", run.knee, run.rmse_deg),
+            degrees(rows),
+        ));
+    }
+    let mut strikes: Vec<f64> = strides.iter().map(|s| s.0).collect();
+    strikes.extend(strides.last().map(|s| s.1));
+    let name = analysis.markers.file_name().map_or_else(
+        || analysis.markers.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    crate::figures::loop_chart(
+        &out.join("loop.svg"),
+        &format!("the {} leg of {name} in the closed loop", analysis.leg),
+        &lines,
+        &strikes,
+    )
+    .map_err(|e| anyhow::Error::msg(e.to_string()))
 }
