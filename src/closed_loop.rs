@@ -20,7 +20,7 @@ use crate::fmi::model::Model;
 use crate::fmi::status::Failure;
 use crate::fmi::variables::Kind;
 use crate::leg_fmu::Leg;
-use crate::model::gait_phase::NormalGait;
+use crate::model::gait_phase::{NormalGait, PhaseGains};
 use crate::playback::variables::SIGNALS;
 use crate::playback::{Interpolation, Record};
 
@@ -99,19 +99,26 @@ fn set<M: Model>(instance: &mut Instance<M>, name: &str, value: f64) -> Result<(
     Ok(())
 }
 
-fn get<M: Model>(instance: &mut Instance<M>, names: &[&str]) -> Result<Vec<f64>, LoopError> {
+/// The value references of variables of `M`'s table, by name.
+fn references<M: Model, const N: usize>(names: [&str; N]) -> [u32; N] {
     let table = M::VARIABLES;
-    let vrs: Vec<u32> = names
-        .iter()
-        .map(|n| table.value_reference(table.by_name(n).expect("a variable of the table")))
-        .collect();
-    let mut values = vec![0.0; vrs.len()];
-    instance.get_real(&vrs, &mut values)?;
-    Ok(values)
+    names.map(|n| table.value_reference(table.by_name(n).expect("a variable of the table")))
 }
 
+/// The signals the record plays into the plant, in the plant's names; the
+/// first five move the thigh, the last four are the ground's force.
+const PLAYED: [&str; 9] = [
+    "theta1", "omega1", "alpha1", "hip_ax", "hip_ay", "F1", "F2", "cop_dx", "cop_dy",
+];
+const THIGH: usize = 5;
+/// Where in [`PLAYED`] θ1, ω1, α1 and F2 are.
+const THETA1: usize = 0;
+const OMEGA1: usize = 1;
+const ALPHA1: usize = 2;
+const F2: usize = 6;
+
 /// The loop over the window at communication step `step` (s).
-pub fn run(trial: &LoopTrial, knee: &LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
+pub fn run(trial: &LoopTrial, knee_setup: &LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
     let record = trial.record;
     let at = |name: &str, t: f64| record.at(column(name), t, Interpolation::Cubic);
     let quiet = || Box::new(|_, _: &str, _: &str| {});
@@ -126,7 +133,7 @@ pub fn run(trial: &LoopTrial, knee: &LoopKnee, step: f64) -> Result<Vec<LoopRow>
     // cannot hyperextend, so a recorded knee below 0 starts on its stop.
     let theta1 = at("theta1", start)[0];
     let knee0 = (theta1 - at("theta2", start)[0]).max(0.0);
-    let beta2 = match knee {
+    let beta2 = match knee_setup {
         LoopKnee::Controlled { .. } => 0.0,
         LoopKnee::Passive { beta2 } => *beta2,
     };
@@ -154,7 +161,7 @@ pub fn run(trial: &LoopTrial, knee: &LoopKnee, step: f64) -> Result<Vec<LoopRow>
     for (name, value) in plant_values {
         set(&mut plant, name, value)?;
     }
-    if let LoopKnee::Controlled { mode, parameters } = knee {
+    if let LoopKnee::Controlled { mode, parameters } = knee_setup {
         set(&mut controller, "mode", f64::from(*mode))?;
         for &(name, value) in parameters {
             set(&mut controller, name, value)?;
@@ -168,56 +175,63 @@ pub fn run(trial: &LoopTrial, knee: &LoopKnee, step: f64) -> Result<Vec<LoopRow>
     plant.exit_initialization_mode()?;
     controller.exit_initialization_mode()?;
 
-    let mut thigh_signals = vec!["theta1", "omega1", "alpha1", "hip_ax", "hip_ay"];
-    if trial.force {
-        thigh_signals.extend(["F1", "F2", "cop_dx", "cop_dy"]);
-    }
-    let alpha1 = Leg::VARIABLES.value_reference(Leg::VARIABLES.by_name("alpha1").expect("alpha1"));
-    let phase_vr = KneeController::VARIABLES
-        .value_reference(KneeController::VARIABLES.by_name("phase").expect("phase"));
+    // Everything looked up by name once: the loop runs thousands of steps
+    // (and a tuning hundreds of loops).
+    let played_signals = if trial.force { PLAYED.len() } else { THIGH };
+    let columns = PLAYED.map(column);
+    let plant_inputs = references::<Leg, 9>(PLAYED);
+    let [knee_angle, knee_velocity, knee_torque_input] =
+        references::<Leg, 3>(["knee_angle", "knee_velocity", "knee_torque"]);
+    let controller_inputs = references::<KneeController, 5>([
+        "knee_angle",
+        "knee_velocity",
+        "load",
+        "thigh_angle",
+        "thigh_velocity",
+    ]);
+    let [knee_torque, gait_phase] = references::<KneeController, 2>(["knee_torque", "gait_phase"]);
+    let [phase_vr] = references::<KneeController, 1>(["phase"]);
     let steps = ((trial.end - start) / step).round() as usize;
     let mut rows = Vec::with_capacity(steps);
     // The record is played at the playback's time, which runs as an FMU's
     // does: the communication point before plus the step (in the last bits
     // not start + k h, the master's point).
     let mut played = start;
+    let (mut knee, mut one) = ([0.0; 2], [0.0]);
     for k in 0..steps {
         let now = start + k as f64 * step;
-        for name in &thigh_signals {
-            set(&mut plant, name, at(name, played)[0])?;
-        }
-        plant.set_real_input_derivatives(&[alpha1], &[1], &[at("alpha1", played)[1]])?;
-        let knee_now = get(&mut plant, &["knee_angle", "knee_velocity"])?;
-        let load = if trial.force {
-            at("F2", played)[0]
-        } else {
-            0.0
-        };
-        for (name, value) in [
-            ("knee_angle", knee_now[0]),
-            ("knee_velocity", knee_now[1]),
-            ("load", load),
-            ("thigh_angle", at("theta1", played)[0]),
-            ("thigh_velocity", at("omega1", played)[0]),
-        ] {
-            set(&mut controller, name, value)?;
-        }
+        let samples = columns.map(|c| record.at(c, played, Interpolation::Cubic));
+        let values = samples.map(|s| s[0]);
+        plant.set_real(&plant_inputs[..played_signals], &values[..played_signals])?;
+        plant.set_real_input_derivatives(&[plant_inputs[ALPHA1]], &[1], &[samples[ALPHA1][1]])?;
+        plant.get_real(&[knee_angle, knee_velocity], &mut knee)?;
+        let load = if trial.force { values[F2] } else { 0.0 };
+        controller.set_real(
+            &controller_inputs,
+            &[knee[0], knee[1], load, values[THETA1], values[OMEGA1]],
+        )?;
         controller.do_step(now, step)?;
-        let torque = match knee {
-            LoopKnee::Controlled { .. } => get(&mut controller, &["knee_torque"])?[0],
+        let torque = match knee_setup {
+            LoopKnee::Controlled { .. } => {
+                controller.get_real(&[knee_torque], &mut one)?;
+                one[0]
+            }
             LoopKnee::Passive { .. } => 0.0,
         };
-        set(&mut plant, "knee_torque", torque)?;
+        plant.set_real(&[knee_torque_input], &[torque])?;
         plant.do_step(now, step)?;
         played = now + step;
         let mut phase = [0];
         controller.get_integer(&[phase_vr], &mut phase)?;
+        plant.get_real(&[knee_angle], &mut one)?;
+        let angle = one[0];
+        controller.get_real(&[gait_phase], &mut one)?;
         rows.push(LoopRow {
             time: now + step,
-            knee_angle: get(&mut plant, &["knee_angle"])?[0],
+            knee_angle: angle,
             knee_torque: torque,
             phase: phase[0],
-            gait_phase: get(&mut controller, &["gait_phase"])?[0],
+            gait_phase: one[0],
         });
     }
     Ok(rows)
@@ -267,15 +281,20 @@ pub fn score(record: &Record, rows: &[LoopRow], from: f64, to: f64) -> Score {
 pub fn normal_floor(record: &Record, from: f64, to: f64, step: f64) -> f64 {
     let normal = NormalGait::winter();
     let n = ((to - from) / step).round() as usize;
+    // The record's knee and its stride fraction at each sample, once for
+    // all 81 shifts.
+    let samples: Vec<(f64, f64)> = (0..=n)
+        .map(|k| {
+            let t = from + k as f64 * step;
+            ((t - from) / (to - from), recorded_knee(record, t))
+        })
+        .collect();
     (0..=80)
         .map(|i| {
             let shift = -0.1 + 0.2 * i as f64 / 80.0;
-            let sum: f64 = (0..=n)
-                .map(|k| {
-                    let t = from + k as f64 * step;
-                    let s = ((t - from) / (to - from) + shift).rem_euclid(1.0);
-                    (normal.knee_at(s).0 - recorded_knee(record, t)).powi(2)
-                })
+            let sum: f64 = samples
+                .iter()
+                .map(|&(u, knee)| (normal.knee_at((u + shift).rem_euclid(1.0)).0 - knee).powi(2))
                 .sum();
             (sum / (n + 1) as f64).sqrt()
         })
@@ -304,8 +323,11 @@ pub const TUNED: [(&str, f64, f64); 4] = [
     ("reference_shift", -0.2, 0.2),
 ];
 
-/// The start of the tuning: the controller's defaults.
-const TUNED_START: [f64; 4] = [500.0, 8.0, 1.0, 0.0];
+/// The start of the tuning: the controller's defaults, in [`TUNED`]'s order.
+const TUNED_START: [f64; 4] = {
+    let d = PhaseGains::DEFAULT;
+    [d.stiffness, d.damping, d.reference_scale, d.reference_shift]
+};
 
 /// A tuning's result.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -319,12 +341,116 @@ pub struct Tuning {
     pub evaluations: usize,
 }
 
+/// The most loops a tuning runs by default.
+pub const TUNING_EVALUATIONS: usize = 200;
+
 /// A trial and the window tuning fits it on (heel strike to a later one).
 #[derive(Debug, Clone, Copy)]
 pub struct FitWindow<'a> {
     pub trial: LoopTrial<'a>,
     pub from: f64,
     pub to: f64,
+}
+
+/// The strides a tuning fits and those it judges the fit on: the first
+/// half of the complete strides fitted (the first, with two), the others
+/// judged; where there is one stride, it is both (the error is then the
+/// fit's own, not a prediction).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StrideSplit {
+    pub fitted: Vec<(f64, f64)>,
+    pub judged: Vec<(f64, f64)>,
+}
+
+impl StrideSplit {
+    /// The split of `strides` (heel strike, next heel strike), None
+    /// without one.
+    pub fn of(strides: &[(f64, f64)]) -> Option<Self> {
+        let split = (strides.len() / 2).max(1);
+        let fitted = strides.get(..split)?.to_vec();
+        let judged = match &strides[split..] {
+            [] => fitted.clone(),
+            rest => rest.to_vec(),
+        };
+        Some(StrideSplit { fitted, judged })
+    }
+
+    /// Whether the judged strides are the fitted ones (one stride).
+    pub fn judged_is_fitted(&self) -> bool {
+        self.judged == self.fitted
+    }
+
+    fn window(strides: &[(f64, f64)]) -> (f64, f64) {
+        (strides[0].0, strides[strides.len() - 1].1)
+    }
+}
+
+/// A fitted trial's scores with the fit: over its fitted and its judged
+/// strides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judged {
+    pub fitted: Score,
+    pub judged: Score,
+}
+
+/// [`tune`] over every trial's fitted strides together, then each trial
+/// run with the fit and scored over its fitted and its judged strides.
+pub fn tune_and_judge(
+    trials: &[(LoopTrial, &StrideSplit)],
+    step: f64,
+    max_evaluations: usize,
+) -> Result<(Tuning, Vec<Judged>), LoopError> {
+    let windows: Vec<FitWindow> = trials
+        .iter()
+        .map(|&(trial, split)| {
+            let (from, to) = StrideSplit::window(&split.fitted);
+            FitWindow { trial, from, to }
+        })
+        .collect();
+    let fit = tune(&windows, step, max_evaluations)?;
+    let knee = LoopKnee::Controlled {
+        mode: 1,
+        parameters: fit.parameters.clone(),
+    };
+    let mut judged = Vec::with_capacity(trials.len());
+    for &(trial, split) in trials {
+        let (fitted_from, fitted_to) = StrideSplit::window(&split.fitted);
+        let (judged_from, judged_to) = StrideSplit::window(&split.judged);
+        let trial = LoopTrial {
+            end: fitted_to.max(judged_to),
+            ..trial
+        };
+        let rows = run(&trial, &knee, step)?;
+        judged.push(Judged {
+            fitted: score(trial.record, &rows, fitted_from, fitted_to),
+            judged: score(trial.record, &rows, judged_from, judged_to),
+        });
+    }
+    Ok((fit, judged))
+}
+
+/// What [`tune`] fits and how, in words (for a report).
+pub fn tuning_method(step: f64, max_evaluations: usize) -> String {
+    let ranges: Vec<String> = TUNED
+        .iter()
+        .map(|(name, lo, hi)| {
+            let unit = KneeController::VARIABLES
+                .by_name(name)
+                .and_then(|v| v.real())
+                .map_or("", |r| r.unit);
+            let unit = if unit == "1" {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            format!("{name} in [{lo}, {hi}]{unit}")
+        })
+        .collect();
+    format!(
+        "Nelder-Mead on the knee angle's RMSE over the fitted strides, the phase-based mode in the loop at {} ms, {} (the shift in strides), from the defaults, at most {max_evaluations} loops; deterministic (no random seed)",
+        step * 1e3,
+        ranges.join(", ")
+    )
 }
 
 /// Fits [`TUNED`] to the knee of every window's trial through the loop

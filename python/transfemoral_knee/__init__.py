@@ -441,29 +441,19 @@ _SEGMENTS = ("m1", "r1", "I1", "L1", "m2", "r2", "I2", "L2")
 
 def _loop_trial(folder: PathLike) -> Dict[str, Any]:
     """A `knee analyze` output folder as the loop takes it: its inputs.csv
-    as the record, its subject's segments, body mass and force, its
-    complete strides split as `knee analyze --loop --tune` splits them
-    (the first half fitted, the rest judged; one stride: both)."""
+    as the record, its complete strides, its subject's segments, body mass
+    and force (the library splits the strides as `knee analyze --loop
+    --tune` does)."""
     folder = os.fspath(folder)
     with open(os.path.join(folder, "summary.json")) as f:
         summary = json.load(f)
-    strikes = [t for kind, t in summary["events"] if kind == "heel strike"]
-    strides = list(zip(strikes, strikes[1:]))
-    if not strides:
-        raise KneeError(f"{folder}: the trial has no complete stride (heel strike to the next): "
-                        "analyze a longer trial or window")
-    split = max(len(strides) // 2, 1)
-    fitted = strides[:split]
-    judged = strides[split:] or fitted
-    p = summary["parameters"]
-    with open(os.path.join(folder, "inputs.csv")) as f:
+    record = os.path.join(folder, "inputs.csv")
+    with open(record) as f:
         header = f.readline().strip().split(",")
+    p = summary["parameters"]
     return {
-        "folder": folder,
-        "record": os.path.join(folder, "inputs.csv"),
-        "start": strides[0][0],
-        "fitted": (fitted[0][0], fitted[-1][1]),
-        "judged": (judged[0][0], judged[-1][1]),
+        "record": record,
+        "strides": [(s["heel_strike"], s["next_heel_strike"]) for s in summary["strides"]],
         "params": Params(**{k: float(p[k]) for k in _SEGMENTS}),
         "body_mass": summary.get("body_mass"),
         "force": "F2" in header,
@@ -471,12 +461,9 @@ def _loop_trial(folder: PathLike) -> Dict[str, Any]:
 
 
 def _tune(folders: List[str], max_evaluations: int) -> Dict[str, Any]:
-    trials = [_loop_trial(f) for f in folders]
-    result = _native.tune_loop([{k: v for k, v in t.items() if k != "folder"} for t in trials],
-                               max_evaluations=max_evaluations)
-    for t, scores in zip(trials, result["trials"]):
-        scores.update(folder=t["folder"], fitted=t["fitted"], judged=t["judged"],
-                      judged_is_fitted=t["fitted"] == t["judged"])
+    result = _native.tune_loop([_loop_trial(f) for f in folders], max_evaluations=max_evaluations)
+    for folder, scores in zip(folders, result["trials"]):
+        scores["folder"] = folder
     return result
 
 

@@ -5,8 +5,8 @@ use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::path::Path;
 use transfemoral_knee::closed_loop::{
-    FitWindow, LoopKnee, LoopRow, LoopTrial, Score, Tuning, normal_floor, phases, recorded_knee,
-    run, score, tune,
+    Judged, LoopKnee, LoopRow, LoopTrial, Score, StrideSplit, TUNING_EVALUATIONS, Tuning,
+    normal_floor, phases, recorded_knee, run, score, tune_and_judge, tuning_method,
 };
 use transfemoral_knee::lab::Analysis;
 use transfemoral_knee::playback::Record;
@@ -15,8 +15,6 @@ use transfemoral_knee::playback::Record;
 const STEP: f64 = 1e-3;
 /// The passive knee's damper, N·m·s/rad.
 const PASSIVE_BETA2: f64 = 1.5;
-/// The most loops a tuning runs.
-const TUNING_EVALUATIONS: usize = 200;
 
 /// One knee's run, scored.
 #[derive(Serialize)]
@@ -55,7 +53,7 @@ struct Report {
 #[derive(Serialize)]
 struct Tuned {
     /// What was fitted and how.
-    method: &'static str,
+    method: String,
     /// The strides fitted on, and those it is judged on (the others; the
     /// fitted one where the trial has one stride only: then the error is
     /// the fit's own, not a prediction).
@@ -250,29 +248,8 @@ fn write_rows(out: &Path, record: &Record, results: &[Vec<LoopRow>]) -> Result<(
 /// the trial has more than two: the first ones), judges it on the others,
 /// and writes the fit as an SSP parameter set for the controller.
 fn tuned(out: &Path, trial: &LoopTrial, strides: &[(f64, f64)]) -> Result<Tuned> {
-    let split = match strides.len() {
-        1 => 1,
-        n => (n / 2).max(1),
-    };
-    let fitted = strides[..split].to_vec();
-    let judged = if strides.len() == 1 {
-        fitted.clone()
-    } else {
-        strides[split..].to_vec()
-    };
-    let window = FitWindow {
-        trial: *trial,
-        from: fitted[0].0,
-        to: fitted[fitted.len() - 1].1,
-    };
-    let fit = tune(&[window], STEP, TUNING_EVALUATIONS)?;
-    let knee = LoopKnee::Controlled {
-        mode: 1,
-        parameters: fit.parameters.clone(),
-    };
-    let rows = run(trial, &knee, STEP)?;
-    let fitted_score = score(trial.record, &rows, window.from, window.to);
-    let judged_score = score(trial.record, &rows, judged[0].0, judged[judged.len() - 1].1);
+    let split = StrideSplit::of(strides).expect("the loop has checked there is a stride");
+    let (fit, judged) = tune_and_judge(&[(*trial, &split)], STEP, TUNING_EVALUATIONS)?;
     let path = out.join("controller-tuned.ssv");
     let mut values: Vec<(&str, f64)> = fit.parameters.clone();
     if let Some(mass) = trial.body_mass {
@@ -280,13 +257,14 @@ fn tuned(out: &Path, trial: &LoopTrial, strides: &[(f64, f64)]) -> Result<Tuned>
     }
     std::fs::write(&path, parameter_set(&values))
         .with_context(|| format!("cannot write {}", path.display()))?;
+    let Judged { fitted, judged } = judged[0];
     Ok(Tuned {
-        method: "Nelder-Mead on the knee angle's RMSE over the fitted strides, the phase-based mode in the loop at 1 ms, phase_stiffness in [50, 3000] N.m/rad, phase_damping in [0.5, 60] N.m.s/rad, reference_scale in [0.5, 1.5], reference_shift in [-0.2, 0.2] of a stride, from the defaults, at most 200 loops; deterministic (no random seed)",
-        fitted,
-        judged,
-        rmse_fitted_deg: fitted_score.rmse.to_degrees(),
-        rmse_judged_deg: judged_score.rmse.to_degrees(),
-        largest_judged_deg: judged_score.largest.to_degrees(),
+        method: tuning_method(STEP, TUNING_EVALUATIONS),
+        fitted: split.fitted,
+        judged: split.judged,
+        rmse_fitted_deg: fitted.rmse.to_degrees(),
+        rmse_judged_deg: judged.rmse.to_degrees(),
+        largest_judged_deg: judged.largest.to_degrees(),
         fit,
         parameter_set: path.display().to_string(),
     })

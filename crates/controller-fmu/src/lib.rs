@@ -58,6 +58,19 @@ impl Phase {
     }
 }
 
+/// The phase-based law's gains from the parameters (fixed after
+/// initialization: set once, at its end or when a state is read back).
+fn gains_of(p: &[f64; parameter::COUNT]) -> PhaseGains {
+    PhaseGains {
+        stiffness: p[parameter::PHASE_STIFFNESS],
+        damping: p[parameter::PHASE_DAMPING],
+        torque_limit: p[parameter::TORQUE_LIMIT],
+        reference_scale: p[parameter::REFERENCE_SCALE],
+        reference_shift: p[parameter::REFERENCE_SHIFT],
+        ..PhaseGains::DEFAULT
+    }
+}
+
 /// Standard gravity (m/s²), which turns the body mass into its weight.
 const STANDARD_GRAVITY: f64 = 9.80665;
 
@@ -103,7 +116,7 @@ impl Default for KneeController {
             mode: mode::PHASE_BASED,
             time_in_phase: 0.0,
             torque: 0.0,
-            phased: PhaseController::new(PhaseGains::default()),
+            phased: PhaseController::new(PhaseGains::DEFAULT),
             last_sample: None,
         }
     }
@@ -120,19 +133,6 @@ impl KneeController {
         self.mode == mode::PHASE_BASED
     }
 
-    /// The phase-based law's gains from the parameters.
-    fn gains(&self) -> PhaseGains {
-        let p = &self.parameters;
-        PhaseGains {
-            stiffness: p[parameter::PHASE_STIFFNESS],
-            damping: p[parameter::PHASE_DAMPING],
-            torque_limit: p[parameter::TORQUE_LIMIT],
-            reference_scale: p[parameter::REFERENCE_SCALE],
-            reference_shift: p[parameter::REFERENCE_SHIFT],
-            ..PhaseGains::default()
-        }
-    }
-
     /// A sample of the phase-based law at `time`, if one is due: the
     /// estimate from the thigh, the gait phase, the torque to hold.
     fn sample(&mut self, time: f64) {
@@ -144,7 +144,6 @@ impl KneeController {
             Some(last) => time - last,
             None => 0.0,
         };
-        self.phased.gains = self.gains();
         let p = &self.parameters;
         let weight = p[parameter::BODY_MASS] * STANDARD_GRAVITY;
         let load = self.inputs[input::LOAD];
@@ -310,7 +309,8 @@ impl Model for KneeController {
     fn exit_initialization(&mut self, _: &Context) -> CallResult<()> {
         self.phase = Phase::of(self.initial_phase).expect("a code checked when set");
         self.time_in_phase = 0.0;
-        self.phased = PhaseController::starting_in(self.gains(), self.phase as usize - 1);
+        self.phased =
+            PhaseController::starting_in(gains_of(&self.parameters), self.phase as usize - 1);
         self.last_sample = None;
         self.torque = 0.0;
         Ok(())
@@ -348,7 +348,6 @@ impl Model for KneeController {
             mode: self.mode,
             stride_fraction: e.fraction,
             stride_frequency: e.frequency,
-            stride_reading: e.reading,
             loaded: e.loaded.map_or(-1, i32::from),
             since_heel_strike: e.since_heel_strike.unwrap_or(-1.0),
             walking: e.walking as i32,
@@ -391,7 +390,6 @@ impl Model for KneeController {
         let estimate = PhaseEstimate {
             fraction: p.stride_fraction,
             frequency: p.stride_frequency,
-            reading: p.stride_reading,
             loaded: match p.loaded {
                 -1 => None,
                 0 | 1 => Some(p.loaded == 1),
@@ -401,9 +399,6 @@ impl Model for KneeController {
             walking: flag("walking", p.walking)?,
             gait_phase: usize::try_from(p.gait_phase_index).unwrap_or(usize::MAX),
         };
-        if let Some(why) = PhaseController::new(PhaseGains::default()).refusal(&estimate) {
-            return Err(why);
-        }
         let sampled = flag("sampled", p.sampled)?;
         if !(p.last_sample.is_finite() && p.torque.is_finite()) {
             return Err(format!(
@@ -419,10 +414,9 @@ impl Model for KneeController {
             mode: p.mode,
             time_in_phase: p.time_in_phase,
             torque: 0.0,
-            phased: PhaseController::new(PhaseGains::default()),
+            phased: PhaseController::resumed(gains_of(&p.parameters), sampled.then_some(estimate))?,
             last_sample: sampled.then_some(p.last_sample),
         };
-        restored.phased = PhaseController::resumed(restored.gains(), sampled.then_some(estimate));
         restored.torque = if restored.phase_based() {
             // The held torque is the last sample's (within the limit a run
             // keeps it to).
@@ -454,7 +448,6 @@ pub struct ControllerPayload {
     /// walking, the gait phase's index.
     pub stride_fraction: f64,
     pub stride_frequency: f64,
-    pub stride_reading: f64,
     /// -1: no load seen yet, 0: unloaded, 1: loaded.
     pub loaded: i32,
     /// The time since the load's last heel strike, -1 before the first.
@@ -486,7 +479,6 @@ impl Payload for ControllerPayload {
         io.i32("mode", 0, &mut self.mode);
         io.f64("stride_fraction", 0, &mut self.stride_fraction);
         io.f64("stride_frequency", 0, &mut self.stride_frequency);
-        io.f64("stride_reading", 0, &mut self.stride_reading);
         io.i32("loaded", 0, &mut self.loaded);
         io.f64("since_heel_strike", 0, &mut self.since_heel_strike);
         io.i32("walking", 0, &mut self.walking);

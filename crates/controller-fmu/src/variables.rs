@@ -5,6 +5,9 @@ use fmi_layer::variables::{
     Causality, ChoiceType, Kind, RealAttributes, Storage, Variability, Variable, VariableTable,
 };
 
+/// The phase-based law's defaults: the start of its parameters.
+const PHASE: knee_model::gait_phase::PhaseGains = knee_model::gait_phase::PhaseGains::DEFAULT;
+
 /// The model identifier of the FMU.
 pub const MODEL_IDENTIFIER: &str = "KneeController";
 
@@ -382,14 +385,14 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         "phase_stiffness",
         "Phase-based mode: stiffness of the impedance about the normal knee at the gait phase, knee_torque = phase_stiffness * (knee_angle - reference) + phase_damping * (knee_velocity - reference rate)",
         "N.m/rad",
-        (0.0, 5000.0, 500.0),
+        (0.0, 5000.0, PHASE.stiffness),
         parameter::PHASE_STIFFNESS,
     ),
     parameter(
         "phase_damping",
         "Phase-based mode: damping of the impedance about the normal knee",
         "N.m.s/rad",
-        (0.0, 100.0, 8.0),
+        (0.0, 100.0, PHASE.damping),
         parameter::PHASE_DAMPING,
     ),
     parameter(
@@ -433,14 +436,14 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         "reference_scale",
         "Phase-based mode: the reference knee is Winter's normal knee times this (1: as it is; a patient's fit from knee analyze --loop --tune)",
         "1",
-        (0.5, 1.5, 1.0),
+        (0.5, 1.5, PHASE.reference_scale),
         parameter::REFERENCE_SCALE,
     ),
     parameter(
         "reference_shift",
         "Phase-based mode: the reference knee is read this fraction of a stride later (0: as it is; a patient's fit)",
         "1",
-        (-0.2, 0.2, 0.0),
+        (-0.2, 0.2, PHASE.reference_shift),
         parameter::REFERENCE_SHIFT,
     ),
 ];

@@ -17,9 +17,11 @@
 //! estimate runs on at the stride frequency f and is pulled towards the
 //! portrait's reading only as far as the portrait is informative at that
 //! point of Winter's stride (a phase-locked loop whose lasting lead or lag
-//! corrects f). The velocity scale A_ω follows f (the portrait of a
-//! sinusoid θ = A cos 2πft is the unit circle with A_ω = 2πf A), so a
-//! faster or slower walk keeps a round portrait.
+//! corrects f). The portrait keeps Winter's scales: a faster or slower
+//! walk stretches it along ω1, which moves its angle but not the order of
+//! the stride's points, and the loop's frequency absorbs the rest (a scale
+//! that followed f fed the estimate back into its own reading, and walked
+//! worse).
 //!
 //! The normal knee angle over the stride is Winter's (the reference
 //! curve), tracked by an impedance with a velocity feed-forward:
@@ -63,9 +65,7 @@ pub struct NormalGait {
     pub thigh_centre: f64,
     pub thigh_amplitude: f64,
     pub velocity_centre: f64,
-    /// A_ω / (2π f A_θ): the stride's velocity range against a sinusoid's
-    /// at its stride frequency.
-    pub velocity_shape: f64,
+    pub velocity_amplitude: f64,
     /// The stride frequency, 1 / the period (strides per second).
     pub frequency: f64,
     /// The portrait angles of the stride's samples, increasing, and the
@@ -86,14 +86,18 @@ pub struct NormalGait {
 const TOE_OFF_FLEXION: f64 = 0.3;
 
 impl NormalGait {
-    /// Winter's stride (his Table A1, frames 25 to 93).
-    pub fn winter() -> Self {
-        Self::of_stride(
-            &WINTER_THIGH,
-            &WINTER_THIGH_VELOCITY,
-            &WINTER_KNEE,
-            STRIDE_INTERVAL,
-        )
+    /// Winter's stride (his Table A1, frames 25 to 93), made once: every
+    /// controller shares it.
+    pub fn winter() -> &'static Self {
+        static WINTER: std::sync::OnceLock<NormalGait> = std::sync::OnceLock::new();
+        WINTER.get_or_init(|| {
+            Self::of_stride(
+                &WINTER_THIGH,
+                &WINTER_THIGH_VELOCITY,
+                &WINTER_KNEE,
+                STRIDE_INTERVAL,
+            )
+        })
     }
 
     /// Normal gait from one stride sampled every `dt` from heel strike.
@@ -111,13 +115,12 @@ impl NormalGait {
         };
         let (thigh_centre, thigh_amplitude) = range(thigh);
         let (velocity_centre, velocity_amplitude) = range(velocity);
-        let frequency = 1.0 / (n as f64 * dt);
         let mut gait = NormalGait {
             thigh_centre,
             thigh_amplitude,
             velocity_centre,
-            velocity_shape: velocity_amplitude / (TAU * frequency * thigh_amplitude),
-            frequency,
+            velocity_amplitude,
+            frequency: 1.0 / (n as f64 * dt),
             angle: [0.0; STRIDE_SAMPLES],
             fraction: [0.0; STRIDE_SAMPLES],
             weight: [0.0; STRIDE_SAMPLES],
@@ -125,10 +128,10 @@ impl NormalGait {
             events: [0.0; 4],
         };
         let angles: [f64; STRIDE_SAMPLES] =
-            std::array::from_fn(|i| gait.angle_of(thigh[i], velocity[i], frequency));
+            std::array::from_fn(|i| gait.angle_of(thigh[i], velocity[i]));
         // How far the portrait turns at each sample (half the turns to its
-        // neighbours) against the mean 2π/n: below 0.3 of it the reading
-        // is left out, above 0.7 fully used.
+        // neighbours) against the mean 2π/n: below 0.1 of it the reading
+        // is left out, above 0.4 fully used.
         let advance = |i: usize| {
             let a = (angles[(i + 1) % n] - angles[i]).rem_euclid(TAU);
             if a > std::f64::consts::PI { a - TAU } else { a }
@@ -170,18 +173,17 @@ impl NormalGait {
         gait
     }
 
-    /// The portrait of (θ1, ω1) at the stride frequency `frequency`: its
-    /// point, normalised.
-    fn portrait(&self, thigh: f64, velocity: f64, frequency: f64) -> (f64, f64) {
-        let velocity_amplitude = self.velocity_shape * TAU * frequency * self.thigh_amplitude;
+    /// The portrait's point of (θ1, ω1), normalised by the stride's
+    /// centres and half-ranges.
+    fn portrait(&self, thigh: f64, velocity: f64) -> (f64, f64) {
         (
             (thigh - self.thigh_centre) / self.thigh_amplitude,
-            -(velocity - self.velocity_centre) / velocity_amplitude,
+            -(velocity - self.velocity_centre) / self.velocity_amplitude,
         )
     }
 
-    fn angle_of(&self, thigh: f64, velocity: f64, frequency: f64) -> f64 {
-        let (x, y) = self.portrait(thigh, velocity, frequency);
+    fn angle_of(&self, thigh: f64, velocity: f64) -> f64 {
+        let (x, y) = self.portrait(thigh, velocity);
         y.atan2(x).rem_euclid(TAU)
     }
 
@@ -256,19 +258,24 @@ pub struct PhaseGains {
     pub reference_shift: f64,
 }
 
+impl PhaseGains {
+    /// The defaults, which KneeController's parameters start at.
+    pub const DEFAULT: PhaseGains = PhaseGains {
+        stiffness: 500.0,
+        damping: 8.0,
+        torque_limit: 150.0,
+        phase_time_constant: 0.1,
+        frequency_time_constant: 1.0,
+        standing_radius: 0.4,
+        standing_flexion: 0.05,
+        reference_scale: 1.0,
+        reference_shift: 0.0,
+    };
+}
+
 impl Default for PhaseGains {
     fn default() -> Self {
-        PhaseGains {
-            stiffness: 500.0,
-            damping: 8.0,
-            torque_limit: 150.0,
-            phase_time_constant: 0.1,
-            frequency_time_constant: 1.0,
-            standing_radius: 0.4,
-            standing_flexion: 0.05,
-            reference_scale: 1.0,
-            reference_shift: 0.0,
-        }
+        Self::DEFAULT
     }
 }
 
@@ -279,8 +286,6 @@ pub struct PhaseEstimate {
     pub fraction: f64,
     /// The stride frequency (strides per second).
     pub frequency: f64,
-    /// The portrait's last reading of the fraction.
-    pub reading: f64,
     /// Whether the foot bore weight at the last sample (None: no load).
     pub loaded: Option<bool>,
     /// The time since the last heel strike the load showed, if any.
@@ -296,7 +301,7 @@ pub struct PhaseEstimate {
 /// sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseController {
-    pub gait: NormalGait,
+    pub gait: &'static NormalGait,
     pub gains: PhaseGains,
     pub estimate: PhaseEstimate,
     /// Whether a sample has been taken.
@@ -310,7 +315,6 @@ impl PhaseController {
         let estimate = PhaseEstimate {
             fraction: 0.0,
             frequency: gait.frequency,
-            reading: 0.0,
             loaded: None,
             since_heel_strike: None,
             walking: false,
@@ -334,14 +338,18 @@ impl PhaseController {
     }
 
     /// A controller resumed at an estimate (a saved state read back): the
-    /// one its last sample left, None before any sample.
-    pub fn resumed(gains: PhaseGains, estimate: Option<PhaseEstimate>) -> Self {
+    /// one its last sample left, None before any sample; or why no run
+    /// could have left that estimate.
+    pub fn resumed(gains: PhaseGains, estimate: Option<PhaseEstimate>) -> Result<Self, String> {
         let mut c = Self::new(gains);
         if let Some(e) = estimate {
+            if let Some(why) = c.refusal(&e) {
+                return Err(why);
+            }
             c.estimate = e;
             c.sampled = true;
         }
-        c
+        Ok(c)
     }
 
     /// The stride frequencies the estimate keeps to: half and twice the
@@ -353,12 +361,9 @@ impl PhaseController {
     /// Why `e` is not an estimate a run could leave, if it is not: a
     /// fraction in [0, 1), a frequency in the range the estimate keeps to,
     /// a gait phase 0 to 3.
-    pub fn refusal(&self, e: &PhaseEstimate) -> Option<String> {
-        if !((0.0..1.0).contains(&e.fraction) && (0.0..1.0).contains(&e.reading)) {
-            return Some(format!(
-                "stride fraction {:?}, reading {:?}: in [0, 1)",
-                e.fraction, e.reading
-            ));
+    fn refusal(&self, e: &PhaseEstimate) -> Option<String> {
+        if !(0.0..1.0).contains(&e.fraction) {
+            return Some(format!("stride fraction {:?}: in [0, 1)", e.fraction));
         }
         let (lo, hi) = self.frequency_range();
         if !(lo..=hi).contains(&e.frequency) {
@@ -401,7 +406,7 @@ impl PhaseController {
         }
         let heel_strike = loaded == Some(true) && e.loaded == Some(false);
         e.loaded = loaded;
-        let (x, y) = g.portrait(thigh, thigh_velocity, g.frequency);
+        let (x, y) = g.portrait(thigh, thigh_velocity);
         let walking = x.hypot(y) > self.gains.standing_radius;
         if !walking {
             e.walking = false;
@@ -459,7 +464,6 @@ impl PhaseController {
                 e.gait_phase = at;
             }
         }
-        e.reading = reading;
         e.walking = true;
         self.sampled = true;
         *e
@@ -571,7 +575,7 @@ mod tests {
     fn the_map_and_the_reference_are_winters_stride() {
         let g = NormalGait::winter();
         for i in 0..STRIDE_SAMPLES {
-            let angle = g.angle_of(WINTER_THIGH[i], WINTER_THIGH_VELOCITY[i], g.frequency);
+            let angle = g.angle_of(WINTER_THIGH[i], WINTER_THIGH_VELOCITY[i]);
             let (s, _) = g.reading(angle);
             let expected = i as f64 / STRIDE_SAMPLES as f64;
             assert!(
