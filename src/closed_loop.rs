@@ -117,10 +117,33 @@ const OMEGA1: usize = 1;
 const ALPHA1: usize = 2;
 const F2: usize = 6;
 
+/// The plant's start at a time of the record: the thigh's angle, the
+/// shank's angle and velocity (the record's, played as the loop plays it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantStart {
+    pub theta1: f64,
+    pub theta2: f64,
+    pub omega2: f64,
+}
+
+impl PlantStart {
+    /// The start at `t`: the record's thigh and shank; a prosthesis cannot
+    /// hyperextend, so a recorded knee below 0 starts on its stop.
+    pub fn of(record: &Record, t: f64) -> Self {
+        let at = |name: &str| record.at(column(name), t, Interpolation::Cubic)[0];
+        let theta1 = at("theta1");
+        let knee = (theta1 - at("theta2")).max(0.0);
+        PlantStart {
+            theta1,
+            theta2: theta1 - knee,
+            omega2: at("omega2"),
+        }
+    }
+}
+
 /// The loop over the window at communication step `step` (s).
 pub fn run(trial: &LoopTrial, knee_setup: &LoopKnee, step: f64) -> Result<Vec<LoopRow>, LoopError> {
     let record = trial.record;
-    let at = |name: &str, t: f64| record.at(column(name), t, Interpolation::Cubic);
     let quiet = || Box::new(|_, _: &str, _: &str| {});
     let mut plant: Instance<Leg> =
         Instance::new("leg", InterfaceType::CoSimulation, false, quiet());
@@ -129,18 +152,19 @@ pub fn run(trial: &LoopTrial, knee_setup: &LoopKnee, step: f64) -> Result<Vec<Lo
     let start = trial.start;
     plant.setup_experiment(None, start, None)?;
     controller.setup_experiment(None, start, None)?;
-    // The plant starts at the record's thigh and shank; a prosthesis
-    // cannot hyperextend, so a recorded knee below 0 starts on its stop.
-    let theta1 = at("theta1", start)[0];
-    let knee0 = (theta1 - at("theta2", start)[0]).max(0.0);
+    let PlantStart {
+        theta1,
+        theta2,
+        omega2,
+    } = PlantStart::of(record, start);
     let beta2 = match knee_setup {
         LoopKnee::Controlled { .. } => 0.0,
         LoopKnee::Passive { beta2 } => *beta2,
     };
     let mut plant_values = vec![
         ("theta1", theta1),
-        ("theta2_start", theta1 - knee0),
-        ("omega2_start", at("omega2", start)[0]),
+        ("theta2_start", theta2),
+        ("omega2_start", omega2),
         ("beta2", beta2),
     ];
     if let Some(p) = trial.params {

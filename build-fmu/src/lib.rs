@@ -25,6 +25,7 @@ pub mod playback;
 pub mod registry;
 pub mod ssp;
 pub mod toolchain;
+pub mod trial_loop;
 
 use std::path::{Path, PathBuf};
 

@@ -2,9 +2,12 @@
 //! (GaitPlayback) moves the thigh of the leg as a plant (TransfemoralLeg);
 //! the knee controller (KneeController) reads the plant's knee angle and
 //! velocity and the load, and its torque command drives the plant's knee.
-//! Parameter sets: the plant's initial shank state from the record's first
-//! row, the controller's initial phase (Winter's record starts in swing);
-//! a variant with the passive knee (the swing study's damper, no torque).
+//! The ground's force and its point drive the plant (grf_point = 2; Winter's
+//! record has none, a trial's record has it). Parameter sets: the plant's
+//! initial shank state from the record's first row, the controller's
+//! initial phase (Winter's record starts in swing); a variant with the
+//! passive knee (the swing study's damper, no torque). The same writer
+//! packages a user's trial (`knee analyze --loop-package`, [`crate::trial_loop`]).
 
 use crate::model_description::{W, close, empty, fmt_real, open, s};
 use crate::ssp::{
@@ -18,8 +21,9 @@ pub const LOOP_STEP: f64 = 1e-3;
 /// The record's length, s (Winter's 106 frames at 0.0143 s).
 pub const LOOP_STOP: f64 = 1.5;
 
-/// The playback's outputs that move the plant.
-const THIGH: [(&str, &str); 7] = [
+/// The playback's outputs that move the plant: the thigh, the ground's
+/// force and its point.
+const THIGH: [(&str, &str); 9] = [
     ("theta1", "rad"),
     ("omega1", "rad/s"),
     ("alpha1", "rad/s2"),
@@ -27,6 +31,8 @@ const THIGH: [(&str, &str); 7] = [
     ("hip_ay", "m/s2"),
     ("F1", "N"),
     ("F2", "N"),
+    ("cop_dx", "m"),
+    ("cop_dy", "m"),
 ];
 
 /// A connector of the system: (component, connector).
@@ -45,6 +51,7 @@ const LOOP: [(End, End); 6] = [
 ];
 
 /// A parameter set of one component: (name, value, unit; None: Integer).
+#[derive(Debug, Clone, PartialEq)]
 pub struct ComponentSet {
     pub file: &'static str,
     pub description: String,
@@ -126,7 +133,7 @@ pub fn parameter_sets(
             ComponentSet {
                 file: leg,
                 description: "The plant: the shank's angle and velocity at the record's first row, no damper (the controller is the knee)".into(),
-                values: [&start[..], &[("beta2", 0.0, Some("N.m.s/rad"))]].concat(),
+                values: [&start[..], &[("beta2", 0.0, Some("N.m.s/rad")), GRF_AT_COP]].concat(),
             },
             ComponentSet {
                 file: controller,
@@ -145,6 +152,7 @@ pub fn parameter_sets(
                     &[
                         ("beta2", passive_beta2, Some("N.m.s/rad")),
                         ("friction_model", f64::from(relative), None),
+                        GRF_AT_COP,
                     ],
                 ]
                 .concat(),
@@ -157,6 +165,10 @@ pub fn parameter_sets(
         ],
     }
 }
+
+/// The plant's binding that applies the ground's force at its centre of
+/// pressure (the playback's cop_dx, cop_dy): the code of `grf_point`.
+pub const GRF_AT_COP: (&str, f64, Option<&str>) = ("grf_point", 2.0, None);
 
 /// One component's .ssv file (the writer of both system models).
 pub fn ssv(set: &ComponentSet) -> String {
@@ -171,8 +183,14 @@ pub fn ssv(set: &ComponentSet) -> String {
     parameter_set(set.file.trim_end_matches(".ssv"), &set.description, &values)
 }
 
-/// The loop's SSD of a variant.
+/// The loop's SSD of a variant, as shipped: Winter's record, its length.
 pub fn ssd(variant: Variant) -> String {
+    system(variant, LOOP_STOP, None)
+}
+
+/// The loop's SSD of a variant over [0, `stop`] s, with a parameter set
+/// bound to the playback where `playback_set` names one.
+pub fn system(variant: Variant, stop: f64, playback_set: Option<&str>) -> String {
     let [leg_set, controller_set] = variant.set_files();
     let mut w: W = Writer::new_with_indent(Vec::new(), b' ', 2);
     open_system(
@@ -196,7 +214,13 @@ pub fn ssd(variant: Variant) -> String {
     let mut playback: Vec<(&str, &str, &str)> =
         THIGH.iter().map(|(n, u)| (*n, "output", *u)).collect();
     playback.dedup();
-    component(&mut w, "playback", "GaitPlayback.fmu", &playback, None);
+    component(
+        &mut w,
+        "playback",
+        "GaitPlayback.fmu",
+        &playback,
+        playback_set,
+    );
     let mut leg: Vec<(&str, &str, &str)> = THIGH.iter().map(|(n, u)| (*n, "input", *u)).collect();
     leg.extend([
         ("knee_torque", "input", "N.m"),
@@ -241,12 +265,12 @@ pub fn ssd(variant: Variant) -> String {
     close(&mut w, "ssd:Connections");
     oms_fixed_step_master(&mut w, LOOP_STEP);
     close(&mut w, "ssd:System");
-    let units = ["rad", "rad/s", "rad/s2", "m/s2", "N", "N.m", "W"];
+    let units = ["rad", "rad/s", "rad/s2", "m/s2", "N", "m", "N.m", "W"];
     write_units(&mut w, "ssd:Units", &units);
     empty(
         &mut w,
         "ssd:DefaultExperiment",
-        &[("startTime", s("0")), ("stopTime", fmt_real(LOOP_STOP))],
+        &[("startTime", s("0")), ("stopTime", fmt_real(stop))],
     );
     close(&mut w, "ssd:SystemStructureDescription");
     finish(w)

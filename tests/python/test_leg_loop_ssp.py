@@ -19,7 +19,7 @@ from fmu_helpers import Opened
 from test_ssp import schema
 
 STEP, STOP = 1e-3, 1.5
-THIGH = ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay", "F1", "F2"]
+THIGH = ["theta1", "omega1", "alpha1", "hip_ax", "hip_ay", "F1", "F2", "cop_dx", "cop_dy"]
 # The package's two systems: each SSD and the parameter sets it binds to
 # the plant and the controller.
 VARIANTS = {

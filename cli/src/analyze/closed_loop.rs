@@ -14,7 +14,7 @@ use transfemoral_knee::playback::Record;
 /// The loop's communication step, s (a controller's rate).
 const STEP: f64 = 1e-3;
 /// The passive knee's damper, N·m·s/rad.
-const PASSIVE_BETA2: f64 = 1.5;
+pub(super) const PASSIVE_BETA2: f64 = 1.5;
 
 /// One knee's run, scored.
 #[derive(Serialize)]
@@ -67,25 +67,46 @@ struct Tuned {
     parameter_set: String,
 }
 
-/// Runs the loop on the analysis's inputs.csv (read as GaitPlayback reads
-/// its record) and writes loop.csv and loop.json into `out`.
-pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()> {
+/// The trial's complete strides (heel strike, next heel strike), or the
+/// error that says how to get one.
+pub(super) fn strides(analysis: &Analysis) -> Result<Vec<(f64, f64)>> {
     let strides: Vec<(f64, f64)> = analysis
         .trial
         .strides
         .iter()
         .map(|s| (s.heel_strike, s.next_heel_strike))
         .collect();
-    let (Some(first), Some(last)) = (strides.first(), strides.last()) else {
+    if strides.is_empty() {
         let time = &analysis.trial.kinematics.time;
         bail!(
             "--loop needs a complete stride (heel strike to the next) and the trial from {:.3} to {:.3} s has none: pass a longer window (--start, --end) or trial, or take the events from the force (--events-from-force)",
             time[0],
             time[time.len() - 1]
         );
-    };
-    let inputs = out.join("inputs.csv");
-    let record = Record::read(&inputs).map_err(anyhow::Error::msg)?;
+    }
+    Ok(strides)
+}
+
+/// Runs the loop on the analysis's inputs.csv (read as GaitPlayback reads
+/// its record) and writes loop.csv and loop.json into `out`.
+pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()> {
+    let strides = strides(analysis)?;
+    write_report(out, &out.join("inputs.csv"), &strides, analysis, tuning)
+}
+
+/// The loop's report (loop.csv, loop.svg, loop.json and, with `tuning`,
+/// controller-tuned.ssv) in `out`, over `strides` of the record at
+/// `inputs`.
+pub(super) fn write_report(
+    out: &Path,
+    inputs: &Path,
+    strides: &[(f64, f64)],
+    analysis: &Analysis,
+    tuning: bool,
+) -> Result<()> {
+    let strides = strides.to_vec();
+    let (first, last) = (strides[0], strides[strides.len() - 1]);
+    let record = Record::read(inputs).map_err(anyhow::Error::msg)?;
     let trial = LoopTrial {
         record: &record,
         start: first.0,

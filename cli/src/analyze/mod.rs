@@ -154,12 +154,28 @@ pub(crate) struct AnalyzeArgs {
     /// controller-tuned.ssv (an SSP parameter set of KneeController).
     #[arg(long, requires = "closed_loop")]
     tune: bool,
+    /// With --loop: also package the loop for a master in
+    /// OUTPUT/loop-package: the record (loop-record.csv, the trial's
+    /// inputs with the time 0 at its first heel strike), GaitPlayback.fmu
+    /// with it embedded, TransfemoralLeg.fmu and KneeController.fmu,
+    /// TransfemoralLegLoop.ssp with the trial's parameter sets bound (the
+    /// plant's start, the subject's segments, the force at the CoP, the
+    /// body mass; the passive knee as a variant), and the same loop's
+    /// report run natively on that record.
+    #[arg(long, requires = "closed_loop")]
+    loop_package: bool,
+    /// The folder of the FMUs --loop-package packages: build-fmu's FMI 2.0
+    /// output (default: target/fmu beside this program, where `cargo run
+    /// --release -p build-fmu` writes them).
+    #[arg(long, requires = "loop_package")]
+    fmus: Option<PathBuf>,
     /// Output folder.
     #[arg(short, long)]
     output: PathBuf,
 }
 
 mod closed_loop;
+mod loop_package;
 mod report;
 
 impl AnalyzeArgs {
@@ -223,6 +239,12 @@ impl AnalyzeArgs {
         self.report(&analysis)?;
         if self.closed_loop {
             closed_loop::write(&self.output, &analysis, self.tune)?;
+        }
+        if self.loop_package {
+            let fmus = self.fmus.clone().or_else(loop_package::default_fmus).ok_or_else(|| {
+                anyhow::anyhow!("--loop-package cannot tell where this program's FMUs are: name their folder with --fmus")
+            })?;
+            loop_package::write(&self.output, &analysis, &fmus, self.tune)?;
         }
         Ok(())
     }
