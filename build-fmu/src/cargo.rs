@@ -10,14 +10,16 @@ use std::process::Command;
 pub const FMU_PROFILE: &str = "fmu-release";
 
 /// The command that builds the shared library of the FMU crate `fmu` for
-/// `platform` with its `linker` ([`toolchain::ensure_platform_toolchain`]).
-pub fn library_command(
-    root: &Path,
-    platform: &Platform,
-    fmu: &FmuCrate,
-    linker: &ReadyLinker,
-) -> Command {
-    let target = platform.target;
+/// the Rust `target` of a platform with its `linker`
+/// ([`toolchain::ensure_platform_toolchain`]).
+pub fn library_command(root: &Path, target: &str, fmu: &FmuCrate, linker: &ReadyLinker) -> Command {
+    let variable = |what: &str| {
+        format!(
+            "CARGO_TARGET_{}_{what}",
+            target.to_uppercase().replace('-', "_")
+        )
+    };
+    let mut link_args: Vec<String> = Vec::new();
     let mut cmd = match linker {
         ReadyLinker::Zig { tools, glibc } => {
             let mut cmd = Command::new(tools.cargo_zigbuild());
@@ -31,12 +33,6 @@ pub fn library_command(
         ReadyLinker::Gcc(cross) => {
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut cmd = Command::new(cargo);
-            let variable = |what: &str| {
-                format!(
-                    "CARGO_TARGET_{}_{what}",
-                    cross.target.to_uppercase().replace('-', "_")
-                )
-            };
             cmd.arg("rustc")
                 .args(["--target", target])
                 .env(variable("LINKER"), cross.linker);
@@ -51,12 +47,46 @@ pub fn library_command(
             }
             cmd
         }
+        ReadyLinker::Lld {
+            rust_lld,
+            sdk,
+            macos,
+        } => {
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let mut cmd = Command::new(cargo);
+            let stubs = sdk.join("usr/lib");
+            cmd.arg("rustc")
+                .args(["--target", target])
+                .env(variable("LINKER"), rust_lld)
+                .env(
+                    variable("RUSTFLAGS"),
+                    format!(
+                        "-C linker-flavor=ld64.lld -C link-arg=-L{} -C link-arg=-dead_strip_dylibs",
+                        stubs.display()
+                    ),
+                )
+                .env("SDKROOT", sdk)
+                .env("MACOSX_DEPLOYMENT_TARGET", macos);
+            // The install name a loader records: the library by its name
+            // under @rpath (not the build machine's path).
+            link_args.extend([
+                "-install_name".into(),
+                format!("@rpath/{}.dylib", fmu.model_identifier),
+            ]);
+            cmd
+        }
     };
     // Only the cdylib (not an rlib beside it): then LTO can make every
     // Rust function internal to the library and inline it into the exports.
     cmd.args(["--profile", FMU_PROFILE, "--lib", "-p", fmu.package])
         .args(["--crate-type", "cdylib"])
         .current_dir(root);
+    if !link_args.is_empty() {
+        cmd.arg("--");
+        for a in link_args {
+            cmd.args(["-C", &format!("link-arg={a}")]);
+        }
+    }
     cmd
 }
 
@@ -67,19 +97,20 @@ pub fn build_host_library(root: &Path) -> Result<PathBuf, String> {
     let linker =
         toolchain::ensure_platform_toolchain(&mut toolchain::Host, platform, &target_dir(root))?;
     let knee = &crate::registry::fmu(transfemoral_knee::variables::MODEL_IDENTIFIER).library;
-    let status = library_command(root, platform, knee, &linker)
+    let status = library_command(root, platform.target, knee, &linker)
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
         return Err("cargo build of the shared library failed".into());
     }
-    Ok(library_path(root, platform, knee))
+    Ok(library_path(root, platform, platform.target, knee))
 }
 
-/// Where [`library_command`] writes the library of `fmu` for `platform`.
-pub fn library_path(root: &Path, platform: &Platform, fmu: &FmuCrate) -> PathBuf {
+/// Where [`library_command`] writes the library of `fmu` for a Rust
+/// `target` of `platform`.
+pub fn library_path(root: &Path, platform: &Platform, target: &str, fmu: &FmuCrate) -> PathBuf {
     target_dir(root)
-        .join(platform.target)
+        .join(target)
         .join(FMU_PROFILE)
         .join(platform.built(fmu.lib))
 }

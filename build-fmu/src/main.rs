@@ -37,36 +37,52 @@ struct Args {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Platforms to build, comma-separated: linux64 (this machine), win64
-    /// (mingw-w64) and aarch64-linux (the FMI 3 folder name; FMI 2 has none),
-    /// the cross toolchains installed here when missing and possible.
+    /// (mingw-w64), aarch64-linux (the FMI 3 folder name; FMI 2 has none)
+    /// and darwin64 (macOS, x86_64 and arm64: FMI 2.0's universal binary,
+    /// FMI 3.0's x86_64-darwin and aarch64-darwin), the cross toolchains
+    /// installed here when missing and possible.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "linux64,win64,aarch64-linux"
+        default_value = "linux64,win64,aarch64-linux,darwin64"
     )]
     platforms: Vec<String>,
 }
 
 /// Builds the shared library of the FMU crate `fmu` for a platform;
-/// returns its bytes.
+/// returns its bytes (a universal binary of its slices where it has them).
 fn build_platform(
     root: &Path,
     platform: &Platform,
     fmu: &FmuCrate,
     linker: &ReadyLinker,
 ) -> Result<Vec<u8>> {
-    let status = cargo::library_command(root, platform, fmu, linker)
-        .status()
-        .context("cannot run cargo")?;
-    if !status.success() {
-        bail!(
-            "cargo build of the {} library of {} failed",
-            platform.folder,
-            fmu.package
+    let targets = match platform.slices {
+        [] => std::slice::from_ref(&platform.target),
+        slices => slices,
+    };
+    let mut libraries = Vec::new();
+    for target in targets {
+        let status = cargo::library_command(root, target, fmu, linker)
+            .status()
+            .context("cannot run cargo")?;
+        if !status.success() {
+            bail!(
+                "cargo build of the {} library of {} ({target}) failed",
+                platform.folder,
+                fmu.package
+            );
+        }
+        let library = cargo::library_path(root, platform, target, fmu);
+        libraries.push(
+            std::fs::read(&library)
+                .with_context(|| format!("cannot read {}", library.display()))?,
         );
     }
-    let library = cargo::library_path(root, platform, fmu);
-    std::fs::read(&library).with_context(|| format!("cannot read {}", library.display()))
+    if platform.slices.is_empty() {
+        return Ok(libraries.remove(0));
+    }
+    toolchain::universal_binary(libraries).map_err(|e| anyhow::anyhow!("{}: {e}", platform.folder))
 }
 
 /// An error is its message and causes, exit code 1: without the backtrace
@@ -141,8 +157,13 @@ fn package_units(
         .map(|f| fmi2_entries(root, f))
         .collect::<Result<Vec<_>>>()?;
     let built = build_binaries(root, platforms, fmus, &mut entries)?;
-    let (binaries2, binaries3): (Vec<&str>, Vec<&str>) =
-        built.iter().map(|p| (*p, binaries_folder(p))).unzip();
+    let (binaries2, binaries3): (Vec<&str>, Vec<&str>) = built
+        .iter()
+        .map(|&p| match p {
+            "darwin64" => (p, "x86_64-darwin, aarch64-darwin"),
+            _ => (p, binaries_folder(p)),
+        })
+        .unzip();
     let mut packaged = BTreeMap::new();
     for (f, entries) in fmus.iter().zip(&entries) {
         let path = folder.join(format!("{}.fmu", f.model_identifier()));
@@ -156,7 +177,7 @@ fn package_units(
         let description = read(root, &f.description_paths()[1])?;
         write_unit(
             &path,
-            &fmi3_entries(description, entries),
+            &fmi3_entries(description, entries)?,
             f.fmi3_summary,
             &binaries3.join(", "),
         )?;
@@ -202,27 +223,41 @@ fn write_unit(path: &Path, entries: &[Entry], what: &str, binaries: &str) -> Res
 /// `fmi2_entries` (its description first): the same binaries, which export
 /// both versions' functions, under FMI 3.0's folder names, and the same
 /// resources and documentation, beside the FMI 3.0 description.
-fn fmi3_entries(description: Vec<u8>, fmi2_entries: &[Entry]) -> Vec<Entry> {
+fn fmi3_entries(description: Vec<u8>, fmi2_entries: &[Entry]) -> Result<Vec<Entry>> {
     let mut entries = vec![Entry {
         path: "modelDescription.xml".into(),
         contents: description,
         executable: false,
     }];
     for e in &fmi2_entries[1..] {
-        let path = match e.path.strip_prefix("binaries/") {
-            Some(rest) => {
-                let (platform, file) = rest.split_once('/').expect("binaries/<platform>/<file>");
-                format!("binaries/{}/{file}", binaries_folder(platform))
-            }
-            None => e.path.clone(),
+        let Some((platform, file)) = e
+            .path
+            .strip_prefix("binaries/")
+            .map(|rest| rest.split_once('/').expect("binaries/<platform>/<file>"))
+        else {
+            entries.push(Entry {
+                path: e.path.clone(),
+                contents: e.contents.clone(),
+                executable: e.executable,
+            });
+            continue;
         };
-        entries.push(Entry {
-            path,
-            contents: e.contents.clone(),
-            executable: e.executable,
-        });
+        // FMI 3.0 has a folder per macOS architecture where FMI 2.0 has
+        // one universal binary: its slices, byte for byte.
+        let binaries: Vec<(&str, Vec<u8>)> = if platform == "darwin64" {
+            toolchain::slices_of_universal(&e.contents).map_err(anyhow::Error::msg)?
+        } else {
+            vec![(binaries_folder(platform), e.contents.clone())]
+        };
+        for (folder, contents) in binaries {
+            entries.push(Entry {
+                path: format!("binaries/{folder}/{file}"),
+                contents,
+                executable: e.executable,
+            });
+        }
     }
-    entries
+    Ok(entries)
 }
 
 /// Writes the generated files that differ from the committed ones (when
@@ -255,7 +290,9 @@ fn build_binaries(
     let mut built = Vec::new();
     for name in platforms {
         let Some(platform) = toolchain::platform(name) else {
-            bail!("unknown platform {name:?}: the platforms are linux64, win64 and aarch64-linux");
+            bail!(
+                "unknown platform {name:?}: the platforms are linux64, win64, aarch64-linux and darwin64"
+            );
         };
         let linker = match toolchain::ensure_platform_toolchain(
             &mut Host,

@@ -12,6 +12,16 @@
 //! cross-links aarch64 the same way; rustc still compiles every instruction,
 //! so the results stay bit-identical. The Windows DLL keeps mingw-w64 from
 //! Debian's packages, which links against system DLLs only.
+//!
+//! The macOS binaries (x86_64 and arm64, one universal file for FMI 2.0's
+//! darwin64) are linked by LLVM's Mach-O linker, rustup's own `rust-lld`
+//! as ld64.lld, against the link stubs (.tbd) of macOS's libSystem that
+//! zig carries; no SDK is needed for a library that calls the system's C
+//! library only. Not zig's own Mach-O linker: it ignores the exported-symbol
+//! list rustc passes, so the dylib exported every Rust symbol (1972 where
+//! the Linux library exports the FMI functions only); ld64.lld honours it,
+//! and signs the arm64 slice ad hoc as macOS requires. They are built and
+//! inspected here (tests/python/test_macos.py), not run: no Mac is here.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -24,6 +34,9 @@ pub struct Platform {
     pub folder: &'static str,
     /// The Rust target.
     pub target: &'static str,
+    /// For a universal binary: the Rust targets of its slices (built one
+    /// by one and joined), else empty.
+    pub slices: &'static [&'static str],
     pub linker: Linker,
     /// A shared library's file name is `{prefix}{name}{extension}`.
     pub library_prefix: &'static str,
@@ -62,6 +75,9 @@ pub enum Linker {
     Zig { glibc: &'static str },
     /// A C cross linker from a Debian package.
     Gcc(CrossToolchain),
+    /// rustup's rust-lld as ld64.lld against zig's libSystem stubs, for
+    /// this oldest macOS.
+    Lld { macos: &'static str },
 }
 
 /// A C linker for a Rust target.
@@ -76,7 +92,11 @@ pub struct CrossToolchain {
 /// The oldest glibc the Linux binaries load on: manylinux2014's.
 pub const OLDEST_GLIBC: &str = "2.17";
 
-pub const PLATFORMS: [Platform; 3] = [
+/// The oldest macOS the macOS binaries load on: the first with Apple
+/// silicon, the arm64 Rust target's floor.
+pub const OLDEST_MACOS: &str = "11.0";
+
+pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "linux64",
         target: "x86_64-unknown-linux-gnu",
@@ -85,6 +105,7 @@ pub const PLATFORMS: [Platform; 3] = [
         },
         library_prefix: "lib",
         library_extension: ".so",
+        slices: &[],
     },
     Platform {
         folder: "win64",
@@ -96,6 +117,7 @@ pub const PLATFORMS: [Platform; 3] = [
         }),
         library_prefix: "",
         library_extension: ".dll",
+        slices: &[],
     },
     Platform {
         folder: "aarch64-linux",
@@ -105,6 +127,19 @@ pub const PLATFORMS: [Platform; 3] = [
         },
         library_prefix: "lib",
         library_extension: ".so",
+        slices: &[],
+    },
+    // FMI 2.0 names one folder for macOS: a universal binary, as importers
+    // on both kinds of Mac look there; FMI 3.0 has a folder per slice.
+    Platform {
+        folder: "darwin64",
+        target: "x86_64-apple-darwin",
+        linker: Linker::Lld {
+            macos: OLDEST_MACOS,
+        },
+        library_prefix: "lib",
+        library_extension: ".dylib",
+        slices: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
     },
 ];
 
@@ -211,6 +246,12 @@ pub enum ReadyLinker {
     },
     /// A C cross linker on the PATH.
     Gcc(CrossToolchain),
+    /// rust-lld and a folder of macOS link stubs (`usr/lib/*.tbd`).
+    Lld {
+        rust_lld: PathBuf,
+        sdk: PathBuf,
+        macos: &'static str,
+    },
 }
 
 /// Makes a platform's toolchain available: the Rust target, and zig or the
@@ -221,6 +262,9 @@ pub fn ensure_platform_toolchain(
     target_dir: &Path,
 ) -> Result<ReadyLinker, String> {
     ensure_rust_target(system, platform.target)?;
+    for target in platform.slices {
+        ensure_rust_target(system, target)?;
+    }
     match platform.linker {
         Linker::Zig { glibc } => Ok(ReadyLinker::Zig {
             tools: ensure_zig(target_dir)?,
@@ -229,8 +273,100 @@ pub fn ensure_platform_toolchain(
         Linker::Gcc(cross) => {
             ensure_cross_toolchain(system, &cross).map(|()| ReadyLinker::Gcc(cross))
         }
+        Linker::Lld { macos } => Ok(ReadyLinker::Lld {
+            rust_lld: rust_lld()?,
+            sdk: macos_link_stubs(&ensure_zig(target_dir)?, target_dir)?,
+            macos,
+        }),
     }
 }
+
+/// One universal (fat) Mach-O file of thin libraries, each slice byte for
+/// byte (their signatures stay valid: a signature covers its slice only).
+pub fn universal_binary(libraries: Vec<Vec<u8>>) -> Result<Vec<u8>, String> {
+    let mut fat = fat_macho::FatWriter::new();
+    for library in libraries {
+        fat.add(library).map_err(|e| e.to_string())?;
+    }
+    let mut bytes = Vec::new();
+    fat.write_to(&mut bytes).map_err(|e| e.to_string())?;
+    Ok(bytes)
+}
+
+/// The slices of a universal binary under FMI 3.0's folder names.
+pub fn slices_of_universal(fat: &[u8]) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
+    let reader = fat_macho::FatReader::new(fat).map_err(|e| e.to_string())?;
+    [("x86_64", "x86_64-darwin"), ("arm64", "aarch64-darwin")]
+        .into_iter()
+        .map(|(arch, folder)| {
+            reader
+                .extract(arch)
+                .map(|slice| (folder, slice.to_vec()))
+                .ok_or_else(|| format!("the universal binary has no {arch} slice"))
+        })
+        .collect()
+}
+
+/// rustup's rust-lld of the toolchain that builds (beside its own
+/// libraries: `rustc --print sysroot`, the host's `lib/rustlib/<host>/bin`).
+fn rust_lld() -> Result<PathBuf, String> {
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let output = |args: &[&str]| -> Result<String, String> {
+        let out = Command::new(&rustc)
+            .args(args)
+            .output()
+            .map_err(|e| format!("cannot run rustc: {e}"))?;
+        Ok(String::from_utf8_lossy(&out.stdout).trim().to_owned())
+    };
+    let sysroot = output(&["--print", "sysroot"])?;
+    let host = output(&["-vV"])?
+        .lines()
+        .find_map(|l| l.strip_prefix("host: ").map(str::to_owned))
+        .ok_or("rustc -vV names no host")?;
+    let lld = Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(host)
+        .join("bin/rust-lld");
+    if lld.is_file() {
+        Ok(lld)
+    } else {
+        Err(format!(
+            "{} is not there: the macOS binaries are linked by rustup's rust-lld (a rustup toolchain has it)",
+            lld.display()
+        ))
+    }
+}
+
+/// The link stubs of the macOS libraries rustc's standard library names
+/// (-lSystem, -lc, -lm, -liconv), in `target_dir/macos-link-stubs/usr/lib`:
+/// zig's libSystem.tbd, as libc and libm too (on macOS both are libSystem),
+/// and a symbol-free stub of /usr/lib/libiconv.2.dylib (nothing calls it;
+/// `-dead_strip_dylibs` then leaves it out of the load commands).
+fn macos_link_stubs(zig: &ZigTools, target_dir: &Path) -> Result<PathBuf, String> {
+    let venv = zig.bin.parent().ok_or("the zig toolchain has no folder")?;
+    let lib = std::fs::read_dir(venv.join("lib"))
+        .map_err(|e| format!("{}: {e}", venv.display()))?
+        .filter_map(Result::ok)
+        .map(|e| {
+            e.path()
+                .join("site-packages/ziglang/lib/libc/darwin/libSystem.tbd")
+        })
+        .find(|p| p.is_file())
+        .ok_or_else(|| format!("zig under {} carries no libSystem.tbd", venv.display()))?;
+    let sdk = target_dir.join("macos-link-stubs");
+    let usr_lib = sdk.join("usr/lib");
+    std::fs::create_dir_all(&usr_lib).map_err(|e| e.to_string())?;
+    let system = std::fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+    for name in ["libSystem.tbd", "libc.tbd", "libm.tbd"] {
+        std::fs::write(usr_lib.join(name), &system).map_err(|e| e.to_string())?;
+    }
+    std::fs::write(usr_lib.join("libiconv.tbd"), ICONV_STUB).map_err(|e| e.to_string())?;
+    Ok(sdk)
+}
+
+/// A text-based stub (TAPI v4) of macOS's libiconv: its install name and
+/// versions, no symbols.
+const ICONV_STUB: &str = "--- !tapi-tbd\ntbd-version: 4\ntargets: [ x86_64-macos, arm64-macos ]\ninstall-name: '/usr/lib/libiconv.2.dylib'\ncurrent-version: 7\ncompatibility-version: 7\n...\n";
 
 /// What the toolchain set-up asks of the machine; the real one runs
 /// commands, a test one records them.

@@ -63,8 +63,13 @@ def test_the_fmi3_fmu_has_the_fmi2_variables_and_binaries(fmu, fmi3_dir, model):
     with zipfile.ZipFile(fmu.parent / f"{model}.fmu") as z2, zipfile.ZipFile(fmi3_dir / f"{model}.fmu") as z3:
         binaries2 = {n: z2.read(n) for n in z2.namelist() if n.startswith("binaries/")}
         binaries3 = {n: z3.read(n) for n in z3.namelist() if n.startswith("binaries/")}
-    renamed = {f"binaries/{FOLDERS[n.split('/')[1]]}/{n.split('/')[2]}": b for n, b in binaries2.items()}
-    assert renamed == binaries3 and len(binaries3) == 3
+    # The same binaries under FMI 3.0's names; macOS's universal binary is
+    # FMI 3.0's two folders (their bytes: test_macos.py).
+    darwin = {n for n in binaries3 if "-darwin/" in n}
+    assert sorted(darwin) == [f"binaries/aarch64-darwin/{model}.dylib", f"binaries/x86_64-darwin/{model}.dylib"]
+    renamed = {f"binaries/{FOLDERS[n.split('/')[1]]}/{n.split('/')[2]}": b for n, b in binaries2.items()
+               if "/darwin64/" not in n}
+    assert renamed == {n: b for n, b in binaries3.items() if n not in darwin} and len(binaries3) == 5
 
 
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])

@@ -49,7 +49,8 @@ def test_archive_contents(fmu):
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
     assert names == ["modelDescription.xml", "documentation/index.html", "binaries/linux64/TransfemoralKnee.so",
-                     "binaries/win64/TransfemoralKnee.dll", "binaries/aarch64-linux/TransfemoralKnee.so"]
+                     "binaries/win64/TransfemoralKnee.dll", "binaries/aarch64-linux/TransfemoralKnee.so",
+                     "binaries/darwin64/TransfemoralKnee.dylib"]
 
 
 def extracted_library(fmu, tmp_path):
