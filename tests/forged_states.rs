@@ -18,6 +18,8 @@ fn ctx(phase: Phase) -> Context {
         version: FmiVersion::Fmi2,
         phase,
         time: 0.0,
+        early_return_allowed: false,
+        event_mode_used: false,
     }
 }
 

@@ -197,8 +197,11 @@ fn interfaces<M: Model>(w: &mut W, model_identifier: &str) {
             "maxOutputDerivativeOrder",
             c.max_output_derivative_order.to_string(),
         ),
-        ("hasEventMode", flag(false)),
+        ("hasEventMode", flag(c.has_event_mode)),
     ]);
+    if c.might_return_early_from_do_step {
+        cs.push(("mightReturnEarlyFromDoStep", flag(true)));
+    }
     empty(w, "CoSimulation", &cs);
 }
 

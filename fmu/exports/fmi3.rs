@@ -27,13 +27,16 @@
 #![allow(clippy::missing_safety_doc)] // the contract above, once
 #![allow(clippy::too_many_arguments)] // the standard's signatures
 
+use super::Exported;
 use super::Instance;
 use super::boundary::*;
 use super::fmu_state::*;
 use fmi_layer::abi3::*;
 use fmi_layer::instance::{
-    CallResult, Failure, FmiVersion, Function, Instantiation, Logger, Status, in_fmi3_words,
+    CallResult, Failure, FmiVersion, Function, Instantiation, InterfaceType, Logger, Status,
+    in_fmi3_words,
 };
+use fmi_layer::model::Model;
 use libc::{c_char, size_t};
 use std::ffi::CString;
 use std::panic::catch_unwind;
@@ -99,6 +102,8 @@ unsafe fn instantiate3(
     loggingOn: fmi3Boolean,
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
+    early_return_allowed: bool,
+    event_mode_used: bool,
     refusal: Option<&str>,
 ) -> fmi3Instance {
     let outcome = catch_unwind(|| {
@@ -117,6 +122,8 @@ unsafe fn instantiate3(
             guid: token.as_deref(),
             resource_location: resources.as_deref(),
             logging_on: loggingOn,
+            early_return_allowed,
+            event_mode_used,
         };
         Instance::instantiate(&args, logger).map_or(std::ptr::null_mut(), new_component)
     });
@@ -144,6 +151,8 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
             loggingOn,
             instanceEnvironment,
             logMessage,
+            false,
+            false,
             None,
         )
     }
@@ -165,9 +174,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     logMessage: fmi3LogMessageCallback,
     intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    // An early return is the FMU's to offer (mightReturnEarlyFromDoStep is
-    // false): allowing it asks nothing, so earlyReturnAllowed is taken.
-    let refusal = if eventModeUsed {
+    // An early return is the FMU's to offer (mightReturnEarlyFromDoStep):
+    // allowing it asks nothing of a model that never returns early, so
+    // earlyReturnAllowed is taken by every model.
+    let refusal = if eventModeUsed && !<Exported as Model>::CAPABILITIES.has_event_mode {
         Some(
             "fmi3InstantiateCoSimulation: eventModeUsed = true, but this FMU has no Event Mode in Co-Simulation (hasEventMode is false in its modelDescription.xml): instantiate it with eventModeUsed = false",
         )
@@ -188,6 +198,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             loggingOn,
             instanceEnvironment,
             logMessage,
+            earlyReturnAllowed,
+            eventModeUsed,
             refusal,
         )
     }
@@ -252,11 +264,25 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    if co_simulation(instance) {
+        return call(
+            instance,
+            Function::EnterEventModeCoSimulation,
+            Instance::enter_event_mode_co_simulation,
+        );
+    }
     call(
         instance,
         Function::EnterEventMode,
         Instance::enter_event_mode,
     )
+}
+
+/// Whether `instance` is a live Co-Simulation instance (the functions
+/// that Model Exchange and Co-Simulation share by name take their
+/// interface's line of the state table).
+pub(super) fn co_simulation(instance: fmi3Instance) -> bool {
+    component(instance).is_some_and(|c| c.instance.interface() == InterfaceType::CoSimulation)
 }
 
 #[unsafe(no_mangle)]
@@ -558,11 +584,14 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
-    not_provided(
-        instance,
-        "fmi3EnterStepMode",
-        "this FMU has no Event Mode in Co-Simulation (hasEventMode is false), so it never leaves Step Mode: fmi3ExitInitializationMode enters it",
-    )
+    if !<Exported as Model>::CAPABILITIES.has_event_mode {
+        return not_provided(
+            instance,
+            "fmi3EnterStepMode",
+            "this FMU has no Event Mode in Co-Simulation (hasEventMode is false), so it never leaves Step Mode: fmi3ExitInitializationMode enters it",
+        );
+    }
+    call(instance, Function::EnterStepMode, Instance::enter_step_mode)
 }
 
 #[unsafe(no_mangle)]
@@ -605,9 +634,9 @@ pub unsafe extern "C" fn fmi3DoStep(
         let outcome = inst.do_step(currentCommunicationPoint, communicationStepSize);
         // Also after a discarded step: the instance stays at the step's
         // start, the time it reached.
-        *event = false;
+        *event = inst.event_pending();
         *terminate = false;
-        *early = false;
+        *early = inst.returned_early();
         *last = inst.time();
         outcome
     })

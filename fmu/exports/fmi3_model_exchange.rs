@@ -9,7 +9,7 @@
 
 use super::Instance;
 use super::boundary::*;
-use super::fmi3::not_provided;
+use super::fmi3::{co_simulation, not_provided};
 use fmi_layer::abi3::*;
 use fmi_layer::instance::{Array, Function, Status};
 use libc::size_t;
@@ -37,7 +37,14 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     nextEventTimeDefined: *mut fmi3Boolean,
     nextEventTime: *mut fmi3Float64,
 ) -> fmi3Status {
-    let f = Function::NewDiscreteStates;
+    // Model Exchange's, or Co-Simulation's in its Event Mode: the same
+    // flags, another line of the state table.
+    let cs = co_simulation(instance);
+    let f = if cs {
+        Function::UpdateDiscreteStatesCoSimulation
+    } else {
+        Function::NewDiscreteStates
+    };
     call(instance, f, |inst| {
         let need_update = output_ref(f, "discreteStatesNeedUpdate", discreteStatesNeedUpdate)?;
         let terminate = output_ref(f, "terminateSimulation", terminateSimulation)?;
@@ -53,7 +60,11 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
         )?;
         let time_defined = output_ref(f, "nextEventTimeDefined", nextEventTimeDefined)?;
         let time = output_ref(f, "nextEventTime", nextEventTime)?;
-        let update = inst.new_discrete_states()?;
+        let update = if cs {
+            inst.update_discrete_states_co_simulation()?
+        } else {
+            inst.new_discrete_states()?
+        };
         *need_update = update.new_discrete_states_needed;
         *terminate = update.terminate_simulation;
         *nominals = update.nominals_changed;

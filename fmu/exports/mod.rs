@@ -126,6 +126,10 @@ pub unsafe extern "C" fn fmi2Instantiate(
             guid: guid.as_deref(),
             resource_location: resource_location.as_deref(),
             logging_on: bool_arg(loggingOn),
+            // FMI 2.0 has no early return and no Event Mode in
+            // Co-Simulation.
+            early_return_allowed: false,
+            event_mode_used: false,
         };
         Instance::instantiate(&args, logger).map_or(std::ptr::null_mut(), new_component)
     });

@@ -1,6 +1,8 @@
 """The whole FMI 3.0 call-sequence matrix of TransfemoralKnee.fmu (FMI 3.0):
 every function that takes an instance, in every state its Co-Simulation and
-Model Exchange instances can reach. The expected outcome is FMI 3.0's
+Model Exchange instances can reach; and of TransfemoralLeg.fmu's
+Co-Simulation with Event Mode (eventModeUsed), whose instance also reaches
+Co-Simulation's Event Mode. The expected outcome is FMI 3.0's
 "Allowed Function Calls" of each state (sections 2.3, 3.2 and 4.2),
 restated here; an illegal call must return fmi3Error, log "illegal call
 sequence" with the function, and leave the instance's complete state (its
@@ -20,6 +22,16 @@ from test_fmi3 import Opened3
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 
 CS_STATES = ["Instantiated", "InitializationMode", "StepMode", "Terminated"]
+# Co-Simulation with eventModeUsed (section 4.2): Event Mode after
+# initialization and between steps.
+CS_EVENT_STATES = ["Instantiated", "InitializationMode", "EventMode", "StepMode", "Terminated"]
+# What Co-Simulation's Event Mode adds (4.2): entered from Step Mode, its
+# discrete states updated there, left for Step Mode.
+CS_EVENT_MODE = {
+    "fmi3EnterEventMode": {"StepMode"},
+    "fmi3UpdateDiscreteStates": {"EventMode"},
+    "fmi3EnterStepMode": {"EventMode"},
+}
 ME_STATES = ["Instantiated", "InitializationMode", "EventMode", "ContinuousTimeMode", "Terminated"]
 EVERY = set(CS_STATES + ME_STATES)
 # Super state Initialized (section 2.3): after fmi3ExitInitializationMode, before fmi3Terminate.
@@ -121,14 +133,32 @@ def knee3(fmu):
     return read_model_description(str(path)), fmpy.extract(str(path))
 
 
-class Instance3(Opened3):
-    """An FMI 3.0 instance of the knee, its calls bound here (not through
-    FMPy's wrappers, so that each argument is as this test passes it)."""
+@pytest.fixture(scope="module")
+def leg3(fmu):
+    path = fmu.parent / "fmi3" / "TransfemoralLeg.fmu"
+    return read_model_description(str(path)), fmpy.extract(str(path))
 
-    def __init__(self, knee3, kind):
-        super().__init__(None, kind="CoSimulation" if kind == "CS" else "ModelExchange", extracted=knee3)
+
+# The variables each matrix calls with: an output to get, an input to set,
+# a choice to get.
+VARIABLES = {
+    "TransfemoralKnee": {"output": "tau2", "input": "theta1", "choice": "friction_model"},
+    "TransfemoralLeg": {"output": "alpha2", "input": "knee_torque", "choice": "friction_model"},
+}
+
+
+class Instance3(Opened3):
+    """An FMI 3.0 instance, its calls bound here (not through FMPy's
+    wrappers, so that each argument is as this test passes it). Kind "CS",
+    "ME", or "CS+events" (Co-Simulation with eventModeUsed)."""
+
+    def __init__(self, extracted, kind):
+        options = {"eventModeUsed": True} if kind == "CS+events" else {}
+        super().__init__(None, kind="ModelExchange" if kind == "ME" else "CoSimulation", extracted=extracted,
+                         **options)
         self.dll = ctypes.CDLL(self.fmu.dll._name)
         self.c = self.fmu.component
+        self.names = VARIABLES[self.md.coSimulation.modelIdentifier]
 
     def bind(self, name, argtypes):
         f = getattr(self.dll, name)
@@ -156,9 +186,11 @@ def reach(o, kind, state):
     f.enterInitializationMode(startTime=0.0)
     if state == "InitializationMode":
         return
-    f.exitInitializationMode()  # Event Mode (ME) or Step Mode (CS)
+    f.exitInitializationMode()  # Event Mode (ME, CS+events) or Step Mode (CS)
     if state == "ContinuousTimeMode":
         f.enterContinuousTimeMode()
+    if kind == "CS+events" and state == "StepMode":
+        f.enterStepMode()
     if state == "Terminated":
         f.terminate()
 
@@ -173,11 +205,11 @@ def invoke_values(o, name):
         sizes, values = (c_size_t * 1)(), (c_void_p * 1)()
         return o.bind(name, [U32, c_size_t, P, P, c_size_t])(None, 0, sizes, values, 0)
     if t == "Float64":
-        vr = o.vr["tau2"] if action == "Get" else o.vr["theta1"]
+        vr = o.vr[o.names["output"]] if action == "Get" else o.vr[o.names["input"]]
         return o.bind(name, [U32, c_size_t, P, c_size_t])(vrs(vr), 1, (c_double * 1)(0.1), 1)
     if t == "Int32":
         if action == "Get":
-            return o.bind(name, [U32, c_size_t, P, c_size_t])(vrs(o.vr["friction_model"]), 1, (c_int32 * 1)(), 1)
+            return o.bind(name, [U32, c_size_t, P, c_size_t])(vrs(o.vr[o.names["choice"]]), 1, (c_int32 * 1)(), 1)
     values = (CTYPES[t] * 1)()
     return o.bind(name, [U32, c_size_t, P, c_size_t])(None, 0, values, 0)
 
@@ -226,11 +258,11 @@ def invoke(o, name):
         return status
     if name in ("fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"):
         return o.bind(name, [U32, c_size_t, U32, c_size_t, P, c_size_t, P, c_size_t])(
-            vrs(vr["tau2"]), 1, vrs(vr["theta1"]), 1, d(1.0), 1, d(0.0), 1)
+            vrs(vr[o.names["output"]]), 1, vrs(vr[o.names["input"]]), 1, d(1.0), 1, d(0.0), 1)
     if name == "fmi3GetNumberOfVariableDependencies":
-        return o.bind(name, [c_uint32, POINTER(c_size_t)])(vr["tau2"], byref(c_size_t()))
+        return o.bind(name, [c_uint32, POINTER(c_size_t)])(vr[o.names["output"]], byref(c_size_t()))
     if name == "fmi3GetVariableDependencies":
-        return o.bind(name, [c_uint32, P, P, P, P, c_size_t])(vr["tau2"], None, None, None, None, 0)
+        return o.bind(name, [c_uint32, P, P, P, P, c_size_t])(vr[o.names["output"]], None, None, None, None, 0)
     if name in ("fmi3GetClock", "fmi3SetClock"):
         return o.bind(name, [U32, c_size_t, P])(vrs(0), 1, (c_bool * 1)())
     if name in ("fmi3GetIntervalDecimal", "fmi3GetIntervalFraction", "fmi3GetShiftDecimal",
@@ -250,7 +282,8 @@ def invoke(o, name):
     if name in ("fmi3GetNumberOfContinuousStates", "fmi3GetNumberOfEventIndicators"):
         return o.bind(name, [POINTER(c_size_t)])(byref(c_size_t()))
     if name == "fmi3GetOutputDerivatives":
-        return o.bind(name, [U32, c_size_t, P, P, c_size_t])(vrs(vr["tau2"]), 1, (c_int32 * 1)(1), d(0.0), 1)
+        return o.bind(name, [U32, c_size_t, P, P, c_size_t])(vrs(vr[o.names["output"]]), 1, (c_int32 * 1)(1),
+                                                              d(0.0), 1)
     if name == "fmi3DoStep":
         return o.bind(name, [c_double, c_double, c_bool, P, P, P, P])(0.0, 0.01, True, *flags(3),
                                                                        byref(c_double()))
@@ -262,24 +295,47 @@ def invoke(o, name):
 FUNCTIONS = sorted(ALLOWED) + sorted(NOT_PROVIDED)
 CASES = [(kind, state, name) for kind, states in (("CS", CS_STATES), ("ME", ME_STATES)) for state in states
          for name in FUNCTIONS]
+EVENT_CASES = [("CS+events", state, name) for state in CS_EVENT_STATES for name in FUNCTIONS]
 
 
 @pytest.mark.parametrize("kind,state,name", CASES)
 def test_fmi3_call_sequence_matrix(knee3, kind, state, name):
-    o = Instance3(knee3, kind)
+    check_call(knee3, kind, state, name, NOT_PROVIDED)
+
+
+@pytest.mark.parametrize("kind,state,name", EVENT_CASES)
+def test_fmi3_call_sequence_matrix_of_co_simulation_with_event_mode(leg3, kind, state, name):
+    """TransfemoralLeg instantiated with eventModeUsed: FMI 3.0's table of
+    Co-Simulation with Co-Simulation's Event Mode added; it provides
+    fmi3EnterStepMode."""
+    not_provided = {k: v for k, v in NOT_PROVIDED.items() if k != "fmi3EnterStepMode"}
+    check_call(leg3, kind, state, name, not_provided)
+
+
+def check_call(extracted, kind, state, name, not_provided):
+    """`name` called in `state` of an instance of `kind`: legal calls
+    succeed, illegal ones are refused with "illegal call sequence" and
+    change nothing, what is not provided is refused with its flag."""
+    o = Instance3(extracted, kind)
     try:
         reach(o, kind, state)
         before = o.snapshot()
         logged = len(o.messages)
         status = invoke(o, name)
         message = o.messages[-1][2] if len(o.messages) > logged else ""
-        if name in NOT_PROVIDED:
+        if name in not_provided:
             assert status == ERROR and message.startswith(name + ":"), (status, message)
-            assert NOT_PROVIDED[name] in message and "illegal call sequence" not in message, message
+            assert not_provided[name] in message and "illegal call sequence" not in message, message
             assert o.snapshot() == before, "a refused call changed the instance"
             return
-        interface, states = ALLOWED[name]
-        legal = interface in (None, kind) and state in states | ALSO_ALLOWED.get(name, set())
+        interface, states = ALLOWED.get(name, ("CS", set()))
+        states = states | ALSO_ALLOWED.get(name, set())
+        if kind == "CS+events":
+            states = states | CS_EVENT_MODE.get(name, set())
+            legal = interface in (None, "CS") and state in states
+            legal = legal or state in CS_EVENT_MODE.get(name, set())
+        else:
+            legal = interface in (None, kind) and state in states
         if legal and name in REFUSED_BY_DESIGN:
             expected, reason = REFUSED_BY_DESIGN[name]
             assert status == expected and reason in message, (status, message)

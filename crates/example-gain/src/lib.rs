@@ -133,6 +133,8 @@ impl Model for ExampleGain {
         can_serialize_fmu_state: true,
         can_not_use_memory_management_functions: true,
         completed_integrator_step_not_needed: true,
+        might_return_early_from_do_step: false,
+        has_event_mode: false,
     };
 
     /// Derived from the table's own text, so that it changes with every

@@ -24,6 +24,16 @@ pub struct Context {
     /// The FMU's time: the current communication point (Co-Simulation) or
     /// the time set by the importer (Model Exchange).
     pub time: f64,
+    /// Whether a Co-Simulation step may end before its communication point
+    /// (FMI 3.0's `earlyReturnAllowed`; never in FMI 2.0 or Model
+    /// Exchange): a model that returns early reports where through
+    /// [`Model::take_early_return`].
+    pub early_return_allowed: bool,
+    /// Whether the importer uses Co-Simulation's Event Mode (FMI 3.0's
+    /// `eventModeUsed`, only where the model has one): an event inside a
+    /// step may then wait for it (an early return with
+    /// `eventHandlingNeeded`).
+    pub event_mode_used: bool,
 }
 
 impl Context {
@@ -55,6 +65,23 @@ pub struct Capabilities {
     pub can_serialize_fmu_state: bool,
     pub can_not_use_memory_management_functions: bool,
     pub completed_integrator_step_not_needed: bool,
+    /// FMI 3.0's `mightReturnEarlyFromDoStep`: a step may end at an event
+    /// inside it where the importer allows it.
+    pub might_return_early_from_do_step: bool,
+    /// FMI 3.0's `hasEventMode` (Co-Simulation): the model's events inside
+    /// a step can be handled in the importer's Event Mode
+    /// ([`Model::update_discrete_states`]).
+    pub has_event_mode: bool,
+}
+
+/// A Co-Simulation step that ended before its communication point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EarlyReturn {
+    /// The time reached, inside the step.
+    pub time: f64,
+    /// An event at that time waits for the importer's Event Mode (only
+    /// where `ctx.event_mode_used`); else the model handled it.
+    pub event_pending: bool,
 }
 
 /// What handling an event changed (fmi2NewDiscreteStates' event info, in
@@ -209,6 +236,14 @@ pub trait Model: Clone + Sized + 'static {
     fn do_step(&mut self, ctx: &Context, _h: f64, end: f64) -> CallResult {
         self.calculate_outputs(&Context { time: end, ..*ctx })?;
         Ok(Status::Ok)
+    }
+
+    /// After a step in which `ctx.early_return_allowed`: where the step
+    /// ended when the model returned before the step's end (FMI 3.0's
+    /// `lastSuccessfulTime` with `earlyReturn`), taken once; None when it
+    /// reached the end. A model that never returns early has nothing to say.
+    fn take_early_return(&mut self) -> Option<EarlyReturn> {
+        None
     }
 
     /// The continuous states into `x` (`CONTINUOUS_STATES` of them).

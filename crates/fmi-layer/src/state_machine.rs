@@ -84,13 +84,18 @@ impl ModelState {
         Self::ALL.into_iter().find(|s| *s as u32 == bits)
     }
 
-    /// Whether an instance of `interface` can be in this state (the states
-    /// of its state machine).
-    pub(crate) fn belongs_to(self, interface: InterfaceType) -> bool {
+    /// Whether an instance of `interface` and `version` can be in this
+    /// state (the states of its state machine): FMI 3.0's Co-Simulation
+    /// has an Event Mode too.
+    pub(crate) fn belongs_to(self, interface: InterfaceType, version: FmiVersion) -> bool {
         use ModelState::*;
         match self {
             Instantiated | InitializationMode | Terminated | Error | Fatal => true,
-            EventMode | ContinuousTimeMode => interface == InterfaceType::ModelExchange,
+            EventMode => {
+                interface == InterfaceType::ModelExchange
+                    || (version == FmiVersion::Fmi3 && interface == InterfaceType::CoSimulation)
+            }
+            ContinuousTimeMode => interface == InterfaceType::ModelExchange,
             StepComplete | StepFailed => interface == InterfaceType::CoSimulation,
         }
     }
@@ -353,6 +358,12 @@ functions! {
     GetIntegerStatus "fmi2GetIntegerStatus" - Some(CS), CS_RESULTS;
     GetBooleanStatus "fmi2GetBooleanStatus" - Some(CS), CS_RESULTS;
     GetStringStatus "fmi2GetStringStatus" - Some(CS), CS_RESULTS;
+    // FMI 3.0's Event Mode in Co-Simulation (section 4.2): the same C
+    // names as Model Exchange's, other states; the exports choose the line
+    // by the instance's interface.
+    EnterEventModeCoSimulation - "fmi3EnterEventMode" Some(CS), StateSet::NONE => StateSet::of(&[StepComplete]);
+    UpdateDiscreteStatesCoSimulation - "fmi3UpdateDiscreteStates" Some(CS), StateSet::NONE => EVENT;
+    EnterStepMode - "fmi3EnterStepMode" Some(CS), StateSet::NONE => EVENT;
 }
 
 /// FMI 2.0's words for what FMI 3.0 names otherwise, beside the function
@@ -488,7 +499,9 @@ mod tests {
                 );
             }
             if let (None, Some(name)) = (facts.fmi2, facts.fmi3) {
-                assert_eq!(format!("fmi3{:?}", facts.function), name);
+                // Co-Simulation's line of a name Model Exchange shares.
+                let variant = format!("fmi3{:?}", facts.function);
+                assert_eq!(variant.trim_end_matches("CoSimulation"), name);
             }
         }
     }
@@ -532,12 +545,20 @@ mod tests {
         let nominals = Function::GetNominalsOfContinuousStates;
         assert!(nominals.allowed_states(Fmi2).contains(Instantiated));
         assert!(!nominals.allowed_states(Fmi3).contains(Instantiated));
+        // Co-Simulation's Event Mode is FMI 3.0's only.
+        for f in [
+            Function::EnterEventModeCoSimulation,
+            Function::UpdateDiscreteStatesCoSimulation,
+            Function::EnterStepMode,
+        ] {
+            assert_eq!(f.allowed_states(Fmi2), StateSet::NONE);
+        }
         // Everything else is the same in both.
         let differing = FUNCTIONS
             .iter()
             .filter(|f| f.allowed != f.allowed_fmi3)
             .count();
-        assert_eq!(differing, 15);
+        assert_eq!(differing, 15 + 3);
     }
 
     #[test]
@@ -576,9 +597,9 @@ mod tests {
         for facts in &FUNCTIONS {
             if let Some(interface) = facts.interface {
                 for state in ModelState::ALL {
-                    if facts.allowed.contains(state) {
+                    if facts.allowed.contains(state) || facts.allowed_fmi3.contains(state) {
                         assert!(
-                            state.belongs_to(interface),
+                            state.belongs_to(interface, FmiVersion::Fmi3),
                             "{} in {state}",
                             facts.function.name()
                         );

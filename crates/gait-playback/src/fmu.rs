@@ -46,6 +46,8 @@ const CAPABILITIES: Capabilities = Capabilities {
     can_serialize_fmu_state: true,
     can_not_use_memory_management_functions: true,
     completed_integrator_step_not_needed: true,
+    might_return_early_from_do_step: false,
+    has_event_mode: false,
 };
 
 /// The saved-state payload: the interpolation code and the fingerprint of
@@ -279,6 +281,8 @@ mod tests {
         version: FmiVersion::Fmi2,
         phase: Phase::Instantiated,
         time: 0.0,
+        early_return_allowed: false,
+        event_mode_used: false,
     };
 
     /// A scratch folder with an embedded record (theta1 = 1, 2) and a

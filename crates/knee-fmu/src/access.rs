@@ -407,6 +407,8 @@ mod tests {
             version: fmi_layer::model::FmiVersion::Fmi2,
             phase,
             time: 0.0,
+            early_return_allowed: false,
+            event_mode_used: false,
         }
     }
 

@@ -273,6 +273,8 @@ mod tests {
             version,
             phase: Phase::Instantiated,
             time: 0.0,
+            early_return_allowed: false,
+            event_mode_used: false,
         };
         for version in [FmiVersion::Fmi2, FmiVersion::Fmi3] {
             for source in [Inputs, InputDerivatives, Differentiate] {

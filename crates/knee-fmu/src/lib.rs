@@ -48,6 +48,8 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     can_serialize_fmu_state: true,
     can_not_use_memory_management_functions: true,
     completed_integrator_step_not_needed: true,
+    might_return_early_from_do_step: false,
+    has_event_mode: false,
 };
 
 /// Everything an instance stores of the knee: copied whole into an FMU state.

@@ -155,6 +155,8 @@ mod tests {
             version: fmi_layer::model::FmiVersion::Fmi2,
             phase: Phase::Running,
             time: 0.0,
+            early_return_allowed: false,
+            event_mode_used: false,
         };
         let mut knee = Knee::new();
         knee.exit_initialization(&ctx).unwrap();

@@ -12,11 +12,11 @@ use super::shared::{
 };
 use super::variables::parameter;
 use fmi_layer::instance::InterfaceType;
-use fmi_layer::model::{Capabilities, Context, EventUpdate, Model};
+use fmi_layer::model::{Capabilities, Context, EarlyReturn, EventUpdate, Model};
 use fmi_layer::saved_state::Payload;
 use fmi_layer::status::{CallResult, Failure, Status};
 use fmi_layer::variables::{Storage, VariableTable};
-use knee_model::plant::{self, Hybrid, Path};
+use knee_model::plant::{self, Hybrid, Path, StepEnd};
 use knee_model::{KneeMode, Params};
 use std::fmt::Debug;
 use std::marker::PhantomData;
@@ -86,7 +86,26 @@ pub struct LegFmu<K, const I: usize, const P: usize, const S: usize, const O: us
     pub(crate) outputs: [f64; O],
     /// The events handled so far (Co-Simulation and Model Exchange).
     pub events: u64,
+    /// Where the last step returned, where it returned early at an event
+    /// (FMI 3.0), until the layer takes it at the step's end.
+    early_return: Option<EarlyReturn>,
     kind: PhantomData<K>,
+}
+
+/// Where a Co-Simulation step ends, by what the importer allows (FMI
+/// 3.0): at the first event inside it where it may return early, before
+/// handling it where it uses Event Mode (fmi3UpdateDiscreteStates then
+/// performs it), after where it does not; else at its end, every event
+/// inside handled (FMI 2.0's way). With Event Mode but no early return the
+/// step cannot stop at an event inside it, and eventHandlingNeeded would
+/// say "at lastSuccessfulTime", the step's end, which is not the event's
+/// time: the step handles it inside, as without Event Mode.
+fn step_end(ctx: &Context) -> StepEnd {
+    match (ctx.early_return_allowed, ctx.event_mode_used) {
+        (true, true) => StepEnd::BeforeFirstEvent,
+        (true, false) => StepEnd::AfterFirstEvent,
+        (false, _) => StepEnd::AtItsEnd,
+    }
 }
 
 const CAPABILITIES: Capabilities = Capabilities {
@@ -100,6 +119,14 @@ const CAPABILITIES: Capabilities = Capabilities {
     can_serialize_fmu_state: true,
     can_not_use_memory_management_functions: true,
     completed_integrator_step_not_needed: true,
+    // At an impact, a lock or an unlock inside a step, where the importer
+    // allows it (FMI 3.0's earlyReturnAllowed): the importer learns of it
+    // at its time, not at the step's end.
+    might_return_early_from_do_step: true,
+    // The knee's impact, lock or unlock as an event of the importer's
+    // Event Mode (fmi3UpdateDiscreteStates performs it), where the importer
+    // uses it and allows the step to return at it.
+    has_event_mode: true,
 };
 
 impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, const O: usize> Default
@@ -124,6 +151,7 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
             mode: KneeMode::Free,
             outputs: [0.0; O],
             events: 0,
+            early_return: None,
             kind: PhantomData,
         }
     }
@@ -312,22 +340,31 @@ where
         let plant = self.plant();
         let path = K::path(self.held, self.input_derivatives);
         let max_substep = self.parameters[parameter::MAX_SUBSTEP];
-        let (states, mode, events) = plant::step(
+        let (states, mode, events, stopped) = plant::step_until(
             &plant,
             &path,
             self.states,
             self.mode,
             (h, max_substep, ctx.time),
+            step_end(ctx),
             &mut |_, _, _| {},
         )
         .map_err(|failure| step_refusal(failure, ctx.time, h, max_substep))?;
         self.states = states;
         self.mode = mode;
         self.events += events as u64;
-        self.held = path.at(h);
+        self.held = path.at(stopped.unwrap_or(h));
+        self.early_return = stopped.map(|tau| EarlyReturn {
+            time: ctx.time + tau,
+            event_pending: step_end(ctx) == StepEnd::BeforeFirstEvent,
+        });
         self.input_derivatives = [0.0; I];
         self.compute_outputs(&plant);
         Ok(Status::Ok)
+    }
+
+    fn take_early_return(&mut self) -> Option<EarlyReturn> {
+        self.early_return.take()
     }
 
     fn continuous_states(&self, x: &mut [f64]) {
@@ -423,6 +460,8 @@ where
             mode,
             outputs: p.outputs,
             events: self.events,
+            // Taken by the layer within the step that returned early.
+            early_return: None,
             kind: PhantomData,
         };
         if !ctx.phase.parameters_settable() {

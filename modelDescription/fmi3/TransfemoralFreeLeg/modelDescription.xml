@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="TransfemoralFreeLeg" instantiationToken="{185fe630-55cd-5ede-98a3-c859fa5cd023}" description="The single leg of a transfemoral prosthesis as a plant with both segments free (after Kameni Nteutse &amp; Geletu 2024, solved forward): the hip torque, the knee actuator&apos;s torque, the hip accelerations and the ground reaction force in; the thigh&apos;s and the shank&apos;s angles and velocities as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="TransfemoralFreeLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="TransfemoralFreeLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+  <CoSimulation modelIdentifier="TransfemoralFreeLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="true" mightReturnEarlyFromDoStep="true"/>
   <UnitDefinitions>
     <Unit name="rad">
       <BaseUnit rad="1"/>

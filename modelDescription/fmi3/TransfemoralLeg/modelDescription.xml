@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="TransfemoralLeg" instantiationToken="{edf56d36-1b58-56ac-aabf-d1833cd94f32}" description="The single leg of a transfemoral prosthesis as a plant (after Kameni Nteutse &amp; Geletu 2024, solved forward): the thigh&apos;s motion, the hip accelerations, the ground reaction force and the knee actuator&apos;s torque in; the shank&apos;s angle and velocity as continuous states, the knee&apos;s extension and flexion stops as events (impact, lock, release)" version="0.1.0" generationTool="build-fmu 0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="TransfemoralLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="TransfemoralLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+  <CoSimulation modelIdentifier="TransfemoralLeg" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="true" mightReturnEarlyFromDoStep="true"/>
   <UnitDefinitions>
     <Unit name="rad">
       <BaseUnit rad="1"/>

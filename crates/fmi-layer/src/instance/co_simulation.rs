@@ -5,7 +5,7 @@
 use super::{
     CallResult, Failure, FmiVersion, Function, Instance, ModelState, Status, time_tolerance,
 };
-use crate::model::Model;
+use crate::model::{EventUpdate, Model};
 use crate::variables::Causality;
 
 /// fmi2StatusKind values.
@@ -53,15 +53,72 @@ impl<M: Model> Instance<M> {
         if !accepted {
             return Err(self.rejected_step(t, h));
         }
+        self.returned_early = false;
+        self.event_pending = false;
         match self.model.do_step(&self.ctx, h, end) {
             Ok(status) => {
                 self.ctx.time = end;
+                // One flag test on the step path of a model that cannot
+                // return early (its importer never allows it to say so).
+                if self.ctx.early_return_allowed {
+                    self.take_early_return(t, end);
+                }
                 self.last_step = Status::Ok;
                 self.outputs_current = true;
                 Ok(status)
             }
             Err(failure) => Err(self.failed_step(failure)),
         }
+    }
+
+    /// The time a model that returned early reached, inside (t, end).
+    #[cold]
+    #[inline(never)]
+    fn take_early_return(&mut self, t: f64, end: f64) {
+        if let Some(early) = self.model.take_early_return() {
+            debug_assert!(
+                early.time >= t && early.time < end,
+                "an early return inside the step"
+            );
+            self.ctx.time = early.time;
+            self.returned_early = true;
+            self.event_pending = early.event_pending && self.ctx.event_mode_used;
+        }
+    }
+
+    /// fmi3EnterEventMode of Co-Simulation: from Step Mode, where the
+    /// importer instantiated with eventModeUsed.
+    pub fn enter_event_mode_co_simulation(&mut self) -> CallResult {
+        if !self.ctx.event_mode_used {
+            return Err(Failure::error(format!(
+                "fmi3EnterEventMode: illegal call sequence: the instance was instantiated with eventModeUsed = false{}",
+                if M::CAPABILITIES.has_event_mode {
+                    "; instantiate it with eventModeUsed = true to use Event Mode"
+                } else {
+                    ", and this FMU has no Event Mode in Co-Simulation (hasEventMode is false)"
+                }
+            )));
+        }
+        self.event_pending = false;
+        self.set_state(ModelState::EventMode);
+        Ok(Status::Ok)
+    }
+
+    /// fmi3UpdateDiscreteStates of Co-Simulation: the model handles the
+    /// event at the current time (the knee's lock or rebound).
+    pub fn update_discrete_states_co_simulation(&mut self) -> CallResult<EventUpdate> {
+        let update = self
+            .model
+            .update_discrete_states(&self.ctx)
+            .map_err(|e| e.in_call(Function::UpdateDiscreteStatesCoSimulation))?;
+        self.outputs_changed();
+        Ok(update)
+    }
+
+    /// fmi3EnterStepMode: from Event Mode back to steps.
+    pub fn enter_step_mode(&mut self) -> CallResult {
+        self.set_state(ModelState::StepComplete);
+        Ok(Status::Ok)
     }
 
     /// A step the model did not take: a Discard fails the step. In FMI 2.0

@@ -111,11 +111,21 @@ impl<M: Model> Instance<M> {
             )));
         }
         let envelope = validated_envelope::<M>(&raw, interface, self.ctx.version).map_err(bad)?;
+        if interface == InterfaceType::CoSimulation
+            && envelope.state == ModelState::EventMode
+            && !self.ctx.event_mode_used
+        {
+            return Err(bad(
+                "saved in Event Mode by an instance with eventModeUsed = true, and this one was instantiated with eventModeUsed = false: restore it into an instance that uses Event Mode".into(),
+            ));
+        }
         let ctx = Context {
             interface,
             version: self.ctx.version,
             phase: Phase::of(envelope.state),
             time: envelope.time,
+            early_return_allowed: self.ctx.early_return_allowed,
+            event_mode_used: self.ctx.event_mode_used,
         };
         Ok(SavedState {
             interface,
@@ -157,7 +167,7 @@ fn validated_envelope<M: Model>(
                 .into(),
         );
     }
-    if !state.belongs_to(interface) {
+    if !state.belongs_to(interface, version) {
         return Err(format!(
             "model state {state} is not a state of {}",
             interface.name()

@@ -83,6 +83,11 @@ pub struct Instance<M: Model> {
     stop_time: Option<f64>,
     /// Status of the last fmi2DoStep.
     last_step: Status,
+    /// Whether the last step ended before its communication point (FMI
+    /// 3.0's earlyReturn), and with an event for Event Mode
+    /// (eventHandlingNeeded).
+    returned_early: bool,
+    event_pending: bool,
     /// The text of the last get of Strings, which the importer reads through
     /// the pointers it was given until its next call (FMI 2.0 section
     /// 2.1.7: the FMU owns a returned string's memory).
@@ -104,6 +109,10 @@ pub struct Instantiation<'a> {
     /// path).
     pub resource_location: Option<&'a str>,
     pub logging_on: bool,
+    /// FMI 3.0 Co-Simulation's `earlyReturnAllowed` and `eventModeUsed`
+    /// (false otherwise).
+    pub early_return_allowed: bool,
+    pub event_mode_used: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -115,7 +124,9 @@ impl<M: Model> Instance<M> {
         match Self::instantiated(args) {
             Ok((name, interface, model)) => Some(
                 Self::with_model(name, interface, args.logging_on, logger, model)
-                    .in_version(args.version),
+                    .in_version(args.version)
+                    .allowing_early_return(args.early_return_allowed)
+                    .using_event_mode(args.event_mode_used),
             ),
             Err(why) => {
                 let function = match (args.version, args.fmu_type) {
@@ -206,11 +217,15 @@ impl<M: Model> Instance<M> {
                 version: FmiVersion::Fmi2,
                 phase: Phase::Instantiated,
                 time: 0.0,
+                early_return_allowed: false,
+                event_mode_used: false,
             },
             outputs_current: false,
             strings: Vec::new(),
             stop_time: None,
             last_step: Status::Ok,
+            returned_early: false,
+            event_pending: false,
             model,
         };
         instance.categories[logging::LOG_ALL] = logging_on;
@@ -220,6 +235,35 @@ impl<M: Model> Instance<M> {
     /// The instance as one of `version` (FMI 2.0 by default).
     pub fn in_version(mut self, version: FmiVersion) -> Self {
         self.ctx.version = version;
+        self
+    }
+
+    /// The instance with FMI 3.0's earlyReturnAllowed (Co-Simulation only:
+    /// a Model Exchange instance has no steps).
+    pub fn allowing_early_return(mut self, allowed: bool) -> Self {
+        self.ctx.early_return_allowed =
+            allowed && self.ctx.interface == InterfaceType::CoSimulation;
+        self
+    }
+
+    /// Whether the last step returned before its communication point (FMI
+    /// 3.0's earlyReturn); the time it reached is [`Instance::time`].
+    pub fn returned_early(&self) -> bool {
+        self.returned_early
+    }
+
+    /// Whether the last step ended at an event that waits for Event Mode
+    /// (FMI 3.0's eventHandlingNeeded).
+    pub fn event_pending(&self) -> bool {
+        self.event_pending
+    }
+
+    /// The instance with FMI 3.0's eventModeUsed (Co-Simulation, where the
+    /// model has an Event Mode: instantiation refuses it otherwise).
+    pub fn using_event_mode(mut self, used: bool) -> Self {
+        self.ctx.event_mode_used = used
+            && self.ctx.interface == InterfaceType::CoSimulation
+            && M::CAPABILITIES.has_event_mode;
         self
     }
 
@@ -244,6 +288,11 @@ impl<M: Model> Instance<M> {
     /// The FMU's time.
     pub fn time(&self) -> f64 {
         self.ctx.time
+    }
+
+    /// The interface the instance was instantiated for.
+    pub fn interface(&self) -> InterfaceType {
+        self.ctx.interface
     }
 
     /// The model, as stored (read only: every change goes through a call).
@@ -296,8 +345,12 @@ impl<M: Model> Instance<M> {
             .exit_initialization(&self.ctx)
             .map_err(|e| e.in_call(f))?;
         self.outputs_changed();
+        // FMI 3.0's Co-Simulation with eventModeUsed starts in Event Mode
+        // (its state machine: fmi3ExitInitializationMode, then
+        // fmi3UpdateDiscreteStates until done, then fmi3EnterStepMode).
         self.set_state(match self.ctx.interface {
             InterfaceType::ModelExchange => ModelState::EventMode,
+            InterfaceType::CoSimulation if self.ctx.event_mode_used => ModelState::EventMode,
             InterfaceType::CoSimulation => ModelState::StepComplete,
         });
         Ok(Status::Ok)
@@ -314,6 +367,8 @@ impl<M: Model> Instance<M> {
         self.ctx.time = 0.0;
         self.stop_time = None;
         self.last_step = Status::Ok;
+        self.returned_early = false;
+        self.event_pending = false;
         self.model.reset();
         Ok(Status::Ok)
     }

@@ -78,6 +78,8 @@ impl Model for Ball {
         can_serialize_fmu_state: true,
         can_not_use_memory_management_functions: true,
         completed_integrator_step_not_needed: true,
+        might_return_early_from_do_step: false,
+        has_event_mode: false,
     };
     fn instantiate(_: Option<&std::path::Path>) -> Result<Self, String> {
         Ok(Ball {

@@ -1,0 +1,253 @@
+//! The Co-Simulation integrator over [`Hybrid`]: classical RK4 on substeps
+//! on one grid from the step's start, each event located on the
+//! integrator's own solution (Illinois regula falsi) and handled there, and
+//! the step's end where the importer allows an early return (FMI 3.0).
+
+use super::{EVENT_TIME_TOLERANCE, Hybrid, MAX_EVENTS_PER_STEP, MAX_SUBSTEPS_PER_STEP, Path};
+use crate::KneeMode;
+
+/// Why a Co-Simulation step could not be taken.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    NotFinite {
+        time: f64,
+    },
+    Chatter {
+        time: f64,
+    },
+    /// The step needs more than [`MAX_SUBSTEPS_PER_STEP`] substeps.
+    TooLong {
+        substeps: f64,
+    },
+}
+
+/// One classical Runge–Kutta step of length `dt` from `tau` in `mode`.
+fn rk4<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    x: &[f64; N],
+    mode: KneeMode,
+    tau: f64,
+    dt: f64,
+) -> [f64; N] {
+    let f = |t: f64, x: &[f64; N]| plant.derivatives(&path.at(t), x, mode);
+    let add = |x: &[f64; N], k: &[f64; N], c: f64| std::array::from_fn(|i| x[i] + c * k[i]);
+    let k1 = f(tau, x);
+    let k2 = f(tau + dt / 2.0, &add(x, &k1, dt / 2.0));
+    let k3 = f(tau + dt / 2.0, &add(x, &k2, dt / 2.0));
+    let k4 = f(tau + dt, &add(x, &k3, dt));
+    std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// Whether an indicator crossed from `a` to `b` (from positive to zero or
+/// below, or from negative to zero or above).
+fn crossed(a: f64, b: f64) -> bool {
+    (a > 0.0 && b <= 0.0) || (a < 0.0 && b >= 0.0)
+}
+
+/// The end of a located event: the smallest `s` in (0, dt] at which an
+/// indicator that crossed over the substep has crossed, to
+/// [`EVENT_TIME_TOLERANCE`] (the Illinois variant of regula falsi on the
+/// integrator's own solution, the RK4 step of length s).
+fn locate<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    x: &[f64; N],
+    mode: KneeMode,
+    tau: f64,
+    dt: f64,
+    ([z0, z1], offsets): ([[f64; 2]; 2], [f64; 2]),
+) -> f64 {
+    let z_at = |s: f64, i: usize| {
+        let xs = rk4(plant, path, x, mode, tau, s);
+        plant.indicators(&path.at(tau + s), &xs, mode)[i] + offsets[i]
+    };
+    let mut earliest = dt;
+    for i in 0..2 {
+        if !crossed(z0[i], z1[i]) {
+            continue;
+        }
+        let (mut a, mut fa, mut b, mut fb) = (0.0, z0[i], earliest, z_at(earliest, i));
+        if !crossed(fa, fb) {
+            continue; // crosses only after an earlier indicator's event
+        }
+        let mut side = 0;
+        for _ in 0..200 {
+            if b - a <= EVENT_TIME_TOLERANCE {
+                break;
+            }
+            let mut s = (a * fb - b * fa) / (fb - fa);
+            if !(s > a && s < b) {
+                s = 0.5 * (a + b);
+            }
+            let fs = z_at(s, i);
+            if crossed(fa, fs) {
+                (b, fb) = (s, fs);
+                if side == -1 {
+                    fa /= 2.0;
+                }
+                side = -1;
+            } else {
+                (a, fa) = (s, fs);
+                if side == 1 {
+                    fb /= 2.0;
+                }
+                side = 1;
+            }
+        }
+        earliest = b;
+    }
+    earliest
+}
+
+/// A communication step of length `h`: the inputs may have jumped at its
+/// start (a torque that frees a locked knee, a record's next sample), so
+/// the knee settles at them first, then [`integrate`]. The events counted
+/// include the settling when it changed the states or the mode (seen by
+/// `on_event` at time 0).
+pub fn step<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    x: [f64; N],
+    mode: KneeMode,
+    (h, max_substep, t0): (f64, f64, f64),
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
+) -> Result<([f64; N], KneeMode, usize), StepFailure> {
+    let (x, mode, events, _) = step_until(
+        plant,
+        path,
+        x,
+        mode,
+        (h, max_substep, t0),
+        StepEnd::AtItsEnd,
+        on_event,
+    )?;
+    Ok((x, mode, events))
+}
+
+/// Where a step ends: at its end (every event inside handled), or at the
+/// first event located inside it, after handling it or before (the
+/// importer's Event Mode then handles it). The settling of the step's start
+/// is no such event: the importer knows its time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepEnd {
+    AtItsEnd,
+    AfterFirstEvent,
+    BeforeFirstEvent,
+}
+
+/// [`step`], ending where `end` says: the states then, and the first
+/// event's time after the step's start where the step ended at it. The
+/// settling and the substeps before are as in [`step`], so a step that
+/// meets no event is bit for bit [`step`]'s.
+#[allow(clippy::type_complexity)]
+pub fn step_until<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    mut x: [f64; N],
+    mut mode: KneeMode,
+    (h, max_substep, t0): (f64, f64, f64),
+    end: StepEnd,
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
+) -> Result<([f64; N], KneeMode, usize, Option<f64>), StepFailure> {
+    let before = mode;
+    let start = path.start();
+    let settled = plant.handle_event(&start, &mut x, &mut mode) || mode != before;
+    if settled {
+        on_event(0.0, plant.flexion(&start, &x).0, mode);
+    }
+    let (x, mode, events, stopped) =
+        integrate_until(plant, path, x, mode, (h, max_substep, t0), end, on_event)?;
+    Ok((x, mode, events + usize::from(settled), stopped))
+}
+
+/// Integrates a Co-Simulation step of length `h` from states `x` in `mode`
+/// with substeps of at most `max_substep`, locating and handling every
+/// event inside it. Returns the states, the mode and the number of events
+/// at the step's end; `t0` only names times in a failure. `on_event` sees
+/// each event: its time after the step's start, the knee's flexion and
+/// mode after it.
+pub fn integrate<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    x: [f64; N],
+    mode: KneeMode,
+    (h, max_substep, t0): (f64, f64, f64),
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
+) -> Result<([f64; N], KneeMode, usize), StepFailure> {
+    let (x, mode, events, _) = integrate_until(
+        plant,
+        path,
+        x,
+        mode,
+        (h, max_substep, t0),
+        StepEnd::AtItsEnd,
+        on_event,
+    )?;
+    Ok((x, mode, events))
+}
+
+/// [`integrate`], ending at the first event inside (0, h) where `end`
+/// says so: then also that event's time after the start.
+#[allow(clippy::type_complexity)]
+fn integrate_until<const N: usize, const M: usize>(
+    plant: &impl Hybrid<N, M>,
+    path: &impl Path<M>,
+    mut x: [f64; N],
+    mut mode: KneeMode,
+    (h, max_substep, t0): (f64, f64, f64),
+    end: StepEnd,
+    on_event: &mut impl FnMut(f64, f64, KneeMode),
+) -> Result<([f64; N], KneeMode, usize, Option<f64>), StepFailure> {
+    let substeps = (h / max_substep).ceil().max(1.0);
+    if substeps.is_nan() || substeps > MAX_SUBSTEPS_PER_STEP {
+        return Err(StepFailure::TooLong { substeps });
+    }
+    let n = substeps as u64;
+    let mut tau = 0.0;
+    let mut events = 0;
+    let mut k = 1;
+    // The indicators at the substep's start: the last substep's end, or
+    // computed anew after an event.
+    let (mut z0, mut offsets) = plant.watched_from(&path.at(tau), &x, mode);
+    while k <= n {
+        // The substeps' ends on one grid from the step's start (no sum of
+        // rounded lengths), the last exactly at h.
+        let next = if k == n { h } else { h * k as f64 / n as f64 };
+        let dt = next - tau;
+        let xn = rk4(plant, path, &x, mode, tau, dt);
+        if !xn.iter().all(|v| v.is_finite()) {
+            return Err(StepFailure::NotFinite { time: t0 + tau });
+        }
+        let z1 = plant.indicators(&path.at(next), &xn, mode);
+        let z1 = [z1[0] + offsets[0], z1[1] + offsets[1]];
+        if (0..2).any(|i| crossed(z0[i], z1[i])) {
+            let s = locate(plant, path, &x, mode, tau, dt, ([z0, z1], offsets));
+            x = rk4(plant, path, &x, mode, tau, s);
+            tau = if s == dt { next } else { tau + s };
+            if end == StepEnd::BeforeFirstEvent && tau < h {
+                return Ok((x, mode, events, Some(tau)));
+            }
+            let u = path.at(tau);
+            plant.handle_event(&u, &mut x, &mut mode);
+            on_event(tau, plant.flexion(&u, &x).0, mode);
+            events += 1;
+            if events > MAX_EVENTS_PER_STEP {
+                return Err(StepFailure::Chatter { time: t0 + tau });
+            }
+            if end == StepEnd::AfterFirstEvent && tau < h {
+                return Ok((x, mode, events, Some(tau)));
+            }
+            if tau == next {
+                k += 1;
+            }
+            (z0, offsets) = plant.watched_from(&u, &x, mode);
+            continue;
+        }
+        x = xn;
+        tau = next;
+        z0 = z1;
+        k += 1;
+    }
+    Ok((x, mode, events, None))
+}
