@@ -21,13 +21,15 @@ REQUIREMENTS = ROOT / "tests" / "python" / "requirements.txt"
 
 @pytest.fixture(scope="session")
 def wheels(fmu):
-    """The three wheels (fmu: the FMU build has installed mingw-w64)."""
+    """The four wheels (fmu: the FMU build has installed mingw-w64 and
+    written the macOS link stubs)."""
     for old in (ROOT / "target" / "wheels").glob("transfemoral_knee-*.whl"):
         old.unlink()
     subprocess.run([ROOT / "python" / "build-wheel.sh", "--all-platforms"], check=True, capture_output=True)
     found = {p.name.split("-")[-1].removesuffix(".whl"): p for p in (ROOT / "target" / "wheels").glob("*.whl")}
-    assert sorted(found) == ["manylinux2014_aarch64.manylinux_2_17_aarch64", "manylinux2014_x86_64.manylinux_2_17_x86_64",
-                             "win_amd64"], sorted(found)
+    assert sorted(found) == ["macosx_11_0_arm64.macosx_11_0_universal2.macosx_11_0_x86_64",
+                             "manylinux2014_aarch64.manylinux_2_17_aarch64",
+                             "manylinux2014_x86_64.manylinux_2_17_x86_64", "win_amd64"], sorted(found)
     return found
 
 
@@ -71,6 +73,30 @@ def test_the_wheel_is_abi3_manylinux2014_and_exports_only_its_init(wheel, tmp_pa
                               text=True).stdout
     glibc = {tuple(map(int, v)) for v in re.findall(r"GLIBC_(\d+)\.(\d+)", versions)}
     assert glibc and max(glibc) <= (2, 17), max(glibc)
+
+
+def test_the_macos_wheel_is_universal_and_exports_only_its_init(wheels):
+    """macOS 11.0, x86_64 and arm64 in one file (universal2), read with
+    macholib as test_macos.py reads the FMUs' dylibs: only libSystem
+    loaded, only PyInit__native exported, the arm64 slice signed ad hoc
+    with page hashes that match."""
+    from test_macos import CPU_ARM64, CPU_X86_64, MH_DYLIB, PLATFORM_MACOS, check_signature, fat_slices, load_commands
+    wheel = wheels["macosx_11_0_arm64.macosx_11_0_universal2.macosx_11_0_x86_64"]
+    assert "macosx_11_0_universal2" in wheel.name and "cp39-abi3" in wheel.name, wheel.name
+    with zipfile.ZipFile(wheel) as z:
+        assert {"transfemoral_knee/__init__.py", "transfemoral_knee/_native.pyi"} <= set(z.namelist())
+        library = z.read("transfemoral_knee/_native.abi3.so")
+    slices = fat_slices(library)
+    assert set(slices) == {CPU_X86_64, CPU_ARM64}
+    for cpu, data in slices.items():
+        cputype, filetype, commands, symbols = load_commands(data)
+        assert (cputype, filetype) == (cpu, MH_DYLIB)
+        (build, _), = commands["LC_BUILD_VERSION"]
+        assert build.platform == PLATFORM_MACOS and build.minos >> 16 <= 11
+        assert [p.rstrip(b"\0").decode() for _, p in commands["LC_LOAD_DYLIB"]] == ["/usr/lib/libSystem.B.dylib"]
+        assert symbols == ["_PyInit__native"]
+        if cpu == CPU_ARM64:
+            check_signature(data, commands)
 
 
 def test_the_aarch64_and_windows_wheels_export_only_their_init(wheels, tmp_path):
