@@ -86,7 +86,8 @@ def run(o, stop, event_mode, outputs):
                 assert event_mode
                 f.enterEventMode()
                 _, _, _, changed, _, _ = f.updateDiscreteStates()
-                assert changed, "the impact changes the velocities"
+                # An impact changes the velocities; an unlock the mode only.
+                assert changed or f.getInt32([vr["knee_mode"]])[0] != mode
                 f.enterStepMode()
             returns.append((last, needed, mode, f.getInt32([vr["knee_mode"]])[0], omega,
                             f.getFloat64([vr["omega2"]])[0]))
@@ -210,3 +211,40 @@ def test_event_mode_calls_follow_fmi3s_rules(fmu):
         assert md.coSimulation.hasEventMode is False or md.coSimulation.hasEventMode == "false"
         with pytest.raises(Exception):
             Opened3(fmu.parent / "fmi3" / f"{model}.fmu", eventModeUsed=True)
+
+
+@pytest.mark.parametrize("model, values", [("TransfemoralLeg", LEG), ("TransfemoralFreeLeg", FREE)])
+def test_a_c_master_runs_both_legs_as_the_fmpy_driven_one(fmu, tmp_path, model, values):
+    """examples/c/events3.c, a master of our own against the official FMI
+    3.0 headers, with and without Event Mode and early return: its rows
+    equal the FMPy-driven master's above bit for bit (the same calls on
+    the same grid), and its early returns are at the impacts."""
+    import subprocess
+    import zipfile
+    from test_c_importer import FMI_HEADERS, compile_c
+    from conftest import ROOT
+    master = tmp_path / "events3"
+    built = compile_c(ROOT / "examples" / "c" / "events3.c", master, [FMI_HEADERS])
+    assert built.returncode == 0, built.stderr
+    path = fmu.parent / "fmi3" / f"{model}.fmu"
+    with zipfile.ZipFile(path) as z:
+        z.extractall(tmp_path / "fmu")
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    printed = ["theta2", "omega2", "knee_angle"]
+    for event_mode in [True, False]:
+        for early_return in [True, False]:
+            out = subprocess.run([master, tmp_path / "fmu", model, md.instantiationToken, str(int(event_mode)),
+                                  str(int(early_return)), str(STEP), "1.5",
+                                  *[f"{vr[k]}={float(v)!r}" for k, v in values.items()], "--",
+                                  *[str(vr[n]) for n in printed]],
+                                 capture_output=True, text=True, check=True).stdout
+            rows = np.array([[float(x) for x in line.split(",")] for line in out.splitlines()])
+            grid = rows[rows[:, 1] == 0]
+            o = start(path, event_mode, early_return, values)
+            expected, returns = run(o, 1.5, event_mode, printed)
+            assert np.array_equal(grid[:, 3:], expected), (event_mode, early_return)
+            early = rows[rows[:, 1] == 1]
+            assert np.array_equal(early[:, 0], [r[0] for r in returns])
+            assert np.array_equal(early[:, 2] == 1, [bool(r[1]) for r in returns])
+            assert (len(returns) > 0) == early_return
