@@ -64,11 +64,11 @@ python3 - <<'PY'
 import zipfile
 names = set(zipfile.ZipFile("target/fmu/TransfemoralKnee.fmu").namelist())
 wanted = {"binaries/linux64/TransfemoralKnee.so", "binaries/win64/TransfemoralKnee.dll",
-          "binaries/aarch64-linux/TransfemoralKnee.so"}
+          "binaries/aarch64-linux/TransfemoralKnee.so", "binaries/darwin64/TransfemoralKnee.dylib"}
 missing = wanted - names
 if missing:
     raise SystemExit(f"the README's first command did not package {sorted(missing)}")
-print("TransfemoralKnee.fmu carries linux64, win64 and aarch64-linux")
+print("TransfemoralKnee.fmu carries linux64, win64, aarch64-linux and darwin64")
 PY
 
 # Debian packages the tests need: installed when missing (as root, with apt).
@@ -117,6 +117,9 @@ CARGO_TARGET_DIR=target/fmi-crate-importer cargo test --quiet --manifest-path te
 
 step "python tests"
 "$venv/bin/python" -m pytest -q tests/python
+
+step "fuzzing: every target for 20 s (fuzz/README.md)"
+bash fuzz/run.sh 20
 
 step "disk used by this run"
 du -sh target .venv 2>/dev/null || true

@@ -71,7 +71,12 @@ impl Record {
     /// Reads a record file: `time` and the signals it has.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = read_text(path).map_err(|e| e.to_string())?;
-        let table = read_numeric_table(path, &text).map_err(|e| e.to_string())?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses the text of a record file (`path` names it in errors).
+    pub fn parse(path: &Path, text: &str) -> Result<Self, String> {
+        let table = read_numeric_table(path, text).map_err(|e| e.to_string())?;
         let header = &table.header;
         let time_col = header.iter().position(|h| h == "time").ok_or_else(|| {
             format!(

@@ -1,0 +1,55 @@
+//! A serialized FMU state of any of the five models, FMI 2.0 or 3.0,
+//! Co-Simulation or Model Exchange (the first byte picks): read back as
+//! fmi2DeSerializeFMUstate/fmi3DeserializeFMUState does, it is refused or
+//! restored, and a restored instance answers its gets, steps and
+//! serializes again without a panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use transfemoral_knee::fmi::instance::{FmiVersion, Function, InterfaceType};
+use transfemoral_knee::fmi::model::Model;
+use transfemoral_knee_fuzz::{instance_of, real_references};
+
+fn exercise<M: Model>(version: FmiVersion, interface: InterfaceType, bytes: &[u8]) {
+    let Some(mut inst) = instance_of::<M>(version, interface) else {
+        return;
+    };
+    let Ok(saved) = inst.deserialize(bytes) else {
+        return;
+    };
+    if inst.set_fmu_state(&saved).is_err() {
+        return;
+    }
+    let reals = real_references::<M>();
+    let mut values = vec![0.0; reals.len()];
+    let _ = inst.get_real(&reals, &mut values);
+    if inst.may_call(Function::DoStep) {
+        let _ = inst.do_step(inst.time(), 1e-3);
+    }
+    let again = inst.get_fmu_state();
+    let _ = inst.serialize(&again);
+}
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&pick, bytes)) = data.split_first() else {
+        return;
+    };
+    let version = if pick & 1 == 0 {
+        FmiVersion::Fmi2
+    } else {
+        FmiVersion::Fmi3
+    };
+    let interface = if pick & 2 == 0 {
+        InterfaceType::CoSimulation
+    } else {
+        InterfaceType::ModelExchange
+    };
+    use transfemoral_knee::{controller_fmu, free_leg_fmu, knee_fmu, leg_fmu, playback};
+    match (pick >> 2) % 5 {
+        0 => exercise::<knee_fmu::Knee>(version, interface, bytes),
+        1 => exercise::<leg_fmu::Leg>(version, interface, bytes),
+        2 => exercise::<free_leg_fmu::FreeLegInstance>(version, interface, bytes),
+        3 => exercise::<controller_fmu::KneeController>(version, interface, bytes),
+        _ => exercise::<playback::fmu::GaitPlayback>(version, interface, bytes),
+    }
+});
