@@ -117,6 +117,20 @@ const OMEGA1: usize = 1;
 const ALPHA1: usize = 2;
 const F2: usize = 6;
 
+/// The subject's segments as the plant's parameters, by name.
+pub fn segment_values(p: &Params) -> [(&'static str, f64); 8] {
+    [
+        ("m1", p.m1),
+        ("r1", p.r1),
+        ("I1", p.i1),
+        ("L1", p.l1),
+        ("m2", p.m2),
+        ("r2", p.r2),
+        ("I2", p.i2),
+        ("L2", p.l2),
+    ]
+}
+
 /// The plant's start at a time of the record: the thigh's angle, the
 /// shank's angle and velocity (the record's, played as the loop plays it).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,16 +182,7 @@ pub fn run(trial: &LoopTrial, knee_setup: &LoopKnee, step: f64) -> Result<Vec<Lo
         ("beta2", beta2),
     ];
     if let Some(p) = trial.params {
-        plant_values.extend([
-            ("m1", p.m1),
-            ("r1", p.r1),
-            ("I1", p.i1),
-            ("L1", p.l1),
-            ("m2", p.m2),
-            ("r2", p.r2),
-            ("I2", p.i2),
-            ("L2", p.l2),
-        ]);
+        plant_values.extend(segment_values(p));
     }
     if trial.force {
         plant_values.push(("grf_point", 2.0));

@@ -9,7 +9,7 @@
 use libfuzzer_sys::fuzz_target;
 use transfemoral_knee::fmi::instance::{FmiVersion, Function, InterfaceType};
 use transfemoral_knee::fmi::model::Model;
-use transfemoral_knee_fuzz::{instance_of, real_references};
+use transfemoral_knee_fuzz::{for_model, instance_of, pick, real_references};
 
 fn value(byte: u8) -> f64 {
     // Ordinary values, the stops' neighbourhood, and the awkward ones.
@@ -97,26 +97,9 @@ fn run<M: Model>(version: FmiVersion, interface: InterfaceType, options: u8, ops
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, ops)) = data.split_first() else {
+    let Some((&byte, ops)) = data.split_first() else {
         return;
     };
-    let version = if pick & 1 == 0 {
-        FmiVersion::Fmi2
-    } else {
-        FmiVersion::Fmi3
-    };
-    let interface = if pick & 2 == 0 {
-        InterfaceType::CoSimulation
-    } else {
-        InterfaceType::ModelExchange
-    };
-    let options = (pick >> 5) & 3;
-    use transfemoral_knee::{controller_fmu, free_leg_fmu, knee_fmu, leg_fmu, playback};
-    match (pick >> 2) % 5 {
-        0 => run::<knee_fmu::Knee>(version, interface, options, ops),
-        1 => run::<leg_fmu::Leg>(version, interface, options, ops),
-        2 => run::<free_leg_fmu::FreeLegInstance>(version, interface, options, ops),
-        3 => run::<controller_fmu::KneeController>(version, interface, options, ops),
-        _ => run::<playback::fmu::GaitPlayback>(version, interface, options, ops),
-    }
+    let (version, interface, model, options) = pick(byte);
+    for_model!(model, run(version, interface, options, ops));
 });

@@ -8,7 +8,7 @@
 use libfuzzer_sys::fuzz_target;
 use transfemoral_knee::fmi::instance::{FmiVersion, Function, InterfaceType};
 use transfemoral_knee::fmi::model::Model;
-use transfemoral_knee_fuzz::{instance_of, real_references};
+use transfemoral_knee_fuzz::{for_model, instance_of, pick, real_references};
 
 fn exercise<M: Model>(version: FmiVersion, interface: InterfaceType, bytes: &[u8]) {
     let Some(mut inst) = instance_of::<M>(version, interface) else {
@@ -31,25 +31,9 @@ fn exercise<M: Model>(version: FmiVersion, interface: InterfaceType, bytes: &[u8
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, bytes)) = data.split_first() else {
+    let Some((&byte, bytes)) = data.split_first() else {
         return;
     };
-    let version = if pick & 1 == 0 {
-        FmiVersion::Fmi2
-    } else {
-        FmiVersion::Fmi3
-    };
-    let interface = if pick & 2 == 0 {
-        InterfaceType::CoSimulation
-    } else {
-        InterfaceType::ModelExchange
-    };
-    use transfemoral_knee::{controller_fmu, free_leg_fmu, knee_fmu, leg_fmu, playback};
-    match (pick >> 2) % 5 {
-        0 => exercise::<knee_fmu::Knee>(version, interface, bytes),
-        1 => exercise::<leg_fmu::Leg>(version, interface, bytes),
-        2 => exercise::<free_leg_fmu::FreeLegInstance>(version, interface, bytes),
-        3 => exercise::<controller_fmu::KneeController>(version, interface, bytes),
-        _ => exercise::<playback::fmu::GaitPlayback>(version, interface, bytes),
-    }
+    let (version, interface, model, _) = pick(byte);
+    for_model!(model, exercise(version, interface, bytes));
 });

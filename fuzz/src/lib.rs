@@ -52,3 +52,35 @@ pub fn real_references<M: Model>() -> Vec<u32> {
         .map(|(vr, _)| vr)
         .collect()
 }
+
+/// What a target's first byte picks: the version (bit 0), the interface
+/// (bit 1), the model (bits 2 to 4, of five) and two options (bits 5, 6).
+pub fn pick(byte: u8) -> (FmiVersion, InterfaceType, u8, u8) {
+    let version = if byte & 1 == 0 {
+        FmiVersion::Fmi2
+    } else {
+        FmiVersion::Fmi3
+    };
+    let interface = if byte & 2 == 0 {
+        InterfaceType::CoSimulation
+    } else {
+        InterfaceType::ModelExchange
+    };
+    (version, interface, (byte >> 2) % 5, (byte >> 5) & 3)
+}
+
+/// Calls `$f::<M>($args)` for the model `$index` picked (0 to 4: the knee,
+/// the leg, the free leg, the controller, the playback).
+#[macro_export]
+macro_rules! for_model {
+    ($index:expr, $f:ident($($arg:expr),*)) => {{
+        use transfemoral_knee::{controller_fmu, free_leg_fmu, knee_fmu, leg_fmu, playback};
+        match $index {
+            0 => $f::<knee_fmu::Knee>($($arg),*),
+            1 => $f::<leg_fmu::Leg>($($arg),*),
+            2 => $f::<free_leg_fmu::FreeLegInstance>($($arg),*),
+            3 => $f::<controller_fmu::KneeController>($($arg),*),
+            _ => $f::<playback::fmu::GaitPlayback>($($arg),*),
+        }
+    }};
+}

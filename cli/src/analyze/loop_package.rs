@@ -7,7 +7,7 @@
 
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
-use transfemoral_knee::closed_loop::PlantStart;
+use transfemoral_knee::closed_loop::{PlantStart, segment_values};
 use transfemoral_knee::lab::Analysis;
 use transfemoral_knee::playback::Record;
 
@@ -67,7 +67,6 @@ pub(super) fn write(out: &Path, analysis: &Analysis, fmus: &Path, tuning: bool) 
         .collect();
     let record = Record::read(&record_path).map_err(anyhow::Error::msg)?;
     let start = PlantStart::of(&record, 0.0);
-    let p = &analysis.params;
     // The thigh's angle too, as the input's start: a master that leaves
     // the connectors at 0 until the first step (FMPy) would otherwise put
     // a knee near full extension at heel strike beyond its stop in
@@ -76,15 +75,8 @@ pub(super) fn write(out: &Path, analysis: &Analysis, fmus: &Path, tuning: bool) 
         ("theta1", start.theta1),
         ("theta2_start", start.theta2),
         ("omega2_start", start.omega2),
-        ("m1", p.m1),
-        ("r1", p.r1),
-        ("I1", p.i1),
-        ("L1", p.l1),
-        ("m2", p.m2),
-        ("r2", p.r2),
-        ("I2", p.i2),
-        ("L2", p.l2),
     ];
+    leg.extend(segment_values(&analysis.params));
     if analysis.trial.force.is_some() {
         let (name, code, _) = build_fmu::loop_ssp::GRF_AT_COP;
         leg.push((name, code));
