@@ -5,7 +5,8 @@
 # sequences. libFuzzer needs a nightly toolchain and cargo-fuzz: both are
 # installed when missing (rustup; cargo install, pinned). The corpus grows
 # in target/fuzz-corpus/<target> (not committed); fuzz/seeds/<target> and
-# the project's data files seed it. A finding stops the run with its input
+# the project's data files seed it (fuzz/make_seeds.py writes the saved
+# states of fuzz/seeds/fmu_state from the built FMUs). A finding stops the run with its input
 # in fuzz/artifacts/<target>/: keep it as a regression seed once fixed.
 set -euo pipefail
 cd "$(dirname "$0")"

@@ -8,7 +8,9 @@ use std::sync::OnceLock;
 use transfemoral_knee::fmi::instance::{FmiVersion, Instance, Instantiation, InterfaceType};
 use transfemoral_knee::fmi::model::Model;
 
-/// A resources folder with a GaitPlayback record, made once per process.
+/// A resources folder with GaitPlayback's embedded record (Winter's, so
+/// that the seeds' saved states of the playback name it), made once per
+/// process.
 fn resources() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -16,7 +18,7 @@ fn resources() -> &'static PathBuf {
         std::fs::create_dir_all(&dir).expect("a temporary folder");
         std::fs::write(
             dir.join("trial.csv"),
-            "time,theta1,omega1,F2\n0,0.1,0.5,0\n0.5,0.3,0.2,400\n1,0.2,-0.4,0\n",
+            include_str!("../../modelDescription/GaitPlayback/resources/trial.csv"),
         )
         .expect("the record");
         dir
