@@ -5,7 +5,6 @@
 use anyhow::{Context, Result, bail};
 use build_fmu::cargo;
 use build_fmu::importer::FmuLibrary;
-use build_fmu::model_description3::binaries_folder;
 use build_fmu::package::{Entry, extract, write_fmu};
 use build_fmu::registry::{FMUS, Fmu};
 use build_fmu::toolchain::{self, FmuCrate, Host, Platform, ReadyLinker};
@@ -57,12 +56,8 @@ fn build_platform(
     fmu: &FmuCrate,
     linker: &ReadyLinker,
 ) -> Result<Vec<u8>> {
-    let targets = match platform.slices {
-        [] => std::slice::from_ref(&platform.target),
-        slices => slices,
-    };
     let mut libraries = Vec::new();
-    for target in targets {
+    for target in platform.targets() {
         let status = cargo::library_command(root, target, fmu, linker)
             .status()
             .context("cannot run cargo")?;
@@ -157,13 +152,11 @@ fn package_units(
         .map(|f| fmi2_entries(root, f))
         .collect::<Result<Vec<_>>>()?;
     let built = build_binaries(root, platforms, fmus, &mut entries)?;
-    let (binaries2, binaries3): (Vec<&str>, Vec<&str>) = built
+    let binaries2 = built.iter().map(|p| p.folder).collect::<Vec<_>>();
+    let binaries3 = built
         .iter()
-        .map(|&p| match p {
-            "darwin64" => (p, "x86_64-darwin, aarch64-darwin"),
-            _ => (p, binaries_folder(p)),
-        })
-        .unzip();
+        .flat_map(|p| p.fmi3_folders())
+        .collect::<Vec<_>>();
     let mut packaged = BTreeMap::new();
     for (f, entries) in fmus.iter().zip(&entries) {
         let path = folder.join(format!("{}.fmu", f.model_identifier()));
@@ -182,7 +175,7 @@ fn package_units(
             &binaries3.join(", "),
         )?;
     }
-    Ok((built, packaged))
+    Ok((binaries2, packaged))
 }
 
 /// A model's FMI 2.0 entries before its binaries: its committed
@@ -243,13 +236,11 @@ fn fmi3_entries(description: Vec<u8>, fmi2_entries: &[Entry]) -> Result<Vec<Entr
             continue;
         };
         // FMI 3.0 has a folder per macOS architecture where FMI 2.0 has
-        // one universal binary: its slices, byte for byte.
-        let binaries: Vec<(&str, Vec<u8>)> = if platform == "darwin64" {
-            toolchain::slices_of_universal(&e.contents).map_err(anyhow::Error::msg)?
-        } else {
-            vec![(binaries_folder(platform), e.contents.clone())]
-        };
-        for (folder, contents) in binaries {
+        // one universal binary.
+        let platform = toolchain::platform(platform).expect("a platform folder the build wrote");
+        for (folder, contents) in
+            toolchain::fmi3_binaries(platform, &e.contents).map_err(anyhow::Error::msg)?
+        {
             entries.push(Entry {
                 path: format!("binaries/{folder}/{file}"),
                 contents,
@@ -286,7 +277,7 @@ fn build_binaries(
     platforms: &[String],
     fmus: &[&Fmu],
     entries: &mut [Vec<Entry>],
-) -> Result<Vec<&'static str>> {
+) -> Result<Vec<&'static Platform>> {
     let mut built = Vec::new();
     for name in platforms {
         let Some(platform) = toolchain::platform(name) else {
@@ -319,7 +310,7 @@ fn build_binaries(
                 executable: true,
             });
         }
-        built.push(platform.folder);
+        built.push(platform);
     }
     if built.is_empty() {
         bail!("no platform was built");

@@ -15,17 +15,6 @@ use transfemoral_knee::fmi::variables::{
     Causality, EVENT_INDICATOR_VALUE_REFERENCE, Kind, TIME_VALUE_REFERENCE, VariableTable,
 };
 
-/// FMI 3.0's names of the binaries' folders (FMI 3.0 section 2.5.1.1), by
-/// FMI 2.0's (`toolchain::PLATFORMS`).
-pub fn binaries_folder(fmi2_folder: &str) -> &'static str {
-    match fmi2_folder {
-        "linux64" => "x86_64-linux",
-        "win64" => "x86_64-windows",
-        "aarch64-linux" => "aarch64-linux",
-        other => panic!("no FMI 3.0 folder for the platform {other:?}"),
-    }
-}
-
 /// The complete FMI 3.0 modelDescription.xml of model `M` under
 /// `model_identifier`.
 ///

@@ -19,9 +19,13 @@ pub fn write_fmu(fmu: &Path, entries: &[Entry]) -> Result<()> {
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    let file =
-        std::fs::File::create(fmu).with_context(|| format!("cannot create {}", fmu.display()))?;
-    let mut zip = ZipWriter::new(file);
+    std::fs::write(fmu, archive(entries)?)
+        .with_context(|| format!("cannot create {}", fmu.display()))
+}
+
+/// The archive of `entries` (in the given order), in memory.
+pub fn archive(entries: &[Entry]) -> Result<Vec<u8>> {
+    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     for e in entries {
         let options = SimpleFileOptions::default()
             .compression_method(CompressionMethod::Deflated)
@@ -31,8 +35,7 @@ pub fn write_fmu(fmu: &Path, entries: &[Entry]) -> Result<()> {
         zip.start_file(e.path.as_str(), options)?;
         zip.write_all(&e.contents)?;
     }
-    zip.finish()?;
-    Ok(())
+    Ok(zip.finish()?.into_inner())
 }
 
 /// Extracts `fmu` into `dir` (for the demo and tests).

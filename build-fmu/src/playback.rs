@@ -36,13 +36,9 @@ pub fn model_description3(csv: &str) -> anyhow::Result<String> {
 }
 
 fn specifics(csv: &str) -> anyhow::Result<ModelSpecifics> {
-    let dir = std::env::temp_dir().join(format!("gait-playback-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
-    let path = dir.join(variables::RECORD_FILE);
-    std::fs::write(&path, csv)?;
-    let record = Record::read(&path).map_err(anyhow::Error::msg);
-    std::fs::remove_dir_all(&dir)?;
-    let record = record?;
+    // Read as the FMU reads its embedded record, named as it is there.
+    let path = std::path::Path::new("resources").join(variables::RECORD_FILE);
+    let record = Record::parse(&path, csv).map_err(anyhow::Error::msg)?;
 
     let step = record.time[1] - record.time[0];
     // The outputs depend on time only.

@@ -34,16 +34,46 @@ pub struct Platform {
     pub folder: &'static str,
     /// The Rust target.
     pub target: &'static str,
-    /// For a universal binary: the Rust targets of its slices (built one
-    /// by one and joined), else empty.
-    pub slices: &'static [&'static str],
+    /// FMI 3.0's folder of the binary (section 2.5.1.1), where it is one
+    /// binary.
+    pub fmi3_folder: &'static str,
+    /// For a universal binary: its slices (built one by one and joined;
+    /// FMI 3.0 has a folder each), else empty.
+    pub slices: &'static [Slice],
     pub linker: Linker,
     /// A shared library's file name is `{prefix}{name}{extension}`.
     pub library_prefix: &'static str,
     pub library_extension: &'static str,
 }
 
+/// One architecture of a universal binary.
+#[derive(Debug)]
+pub struct Slice {
+    /// The Rust target.
+    pub target: &'static str,
+    /// The architecture's name in the Mach-O fat header.
+    pub arch: &'static str,
+    /// FMI 3.0's folder of the slice.
+    pub fmi3_folder: &'static str,
+}
+
 impl Platform {
+    /// The Rust targets built: the platform's, or its slices'.
+    pub fn targets(&self) -> Vec<&'static str> {
+        match self.slices {
+            [] => vec![self.target],
+            slices => slices.iter().map(|s| s.target).collect(),
+        }
+    }
+
+    /// FMI 3.0's folders of the platform's binaries.
+    pub fn fmi3_folders(&self) -> Vec<&'static str> {
+        match self.slices {
+            [] => vec![self.fmi3_folder],
+            slices => slices.iter().map(|s| s.fmi3_folder).collect(),
+        }
+    }
+
     /// The file cargo writes for the library crate `lib` (its lib name).
     pub fn built(&self, lib: &str) -> String {
         format!("{}{lib}{}", self.library_prefix, self.library_extension)
@@ -100,6 +130,7 @@ pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "linux64",
         target: "x86_64-unknown-linux-gnu",
+        fmi3_folder: "x86_64-linux",
         linker: Linker::Zig {
             glibc: OLDEST_GLIBC,
         },
@@ -110,6 +141,7 @@ pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "win64",
         target: "x86_64-pc-windows-gnu",
+        fmi3_folder: "x86_64-windows",
         linker: Linker::Gcc(CrossToolchain {
             target: "x86_64-pc-windows-gnu",
             linker: "x86_64-w64-mingw32-gcc",
@@ -122,6 +154,7 @@ pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "aarch64-linux",
         target: "aarch64-unknown-linux-gnu",
+        fmi3_folder: "aarch64-linux",
         linker: Linker::Zig {
             glibc: OLDEST_GLIBC,
         },
@@ -134,12 +167,24 @@ pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "darwin64",
         target: "x86_64-apple-darwin",
+        fmi3_folder: "x86_64-darwin",
         linker: Linker::Lld {
             macos: OLDEST_MACOS,
         },
         library_prefix: "lib",
         library_extension: ".dylib",
-        slices: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
+        slices: &[
+            Slice {
+                target: "x86_64-apple-darwin",
+                arch: "x86_64",
+                fmi3_folder: "x86_64-darwin",
+            },
+            Slice {
+                target: "aarch64-apple-darwin",
+                arch: "arm64",
+                fmi3_folder: "aarch64-darwin",
+            },
+        ],
     },
 ];
 
@@ -261,8 +306,7 @@ pub fn ensure_platform_toolchain(
     platform: &Platform,
     target_dir: &Path,
 ) -> Result<ReadyLinker, String> {
-    ensure_rust_target(system, platform.target)?;
-    for target in platform.slices {
+    for target in platform.targets() {
         ensure_rust_target(system, target)?;
     }
     match platform.linker {
@@ -293,16 +337,24 @@ pub fn universal_binary(libraries: Vec<Vec<u8>>) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-/// The slices of a universal binary under FMI 3.0's folder names.
-pub fn slices_of_universal(fat: &[u8]) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
-    let reader = fat_macho::FatReader::new(fat).map_err(|e| e.to_string())?;
-    [("x86_64", "x86_64-darwin"), ("arm64", "aarch64-darwin")]
-        .into_iter()
-        .map(|(arch, folder)| {
+/// A platform's binary under FMI 3.0's folder names: the binary, or a
+/// universal binary's slices, byte for byte.
+pub fn fmi3_binaries(
+    platform: &Platform,
+    binary: &[u8],
+) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
+    if platform.slices.is_empty() {
+        return Ok(vec![(platform.fmi3_folder, binary.to_vec())]);
+    }
+    let reader = fat_macho::FatReader::new(binary).map_err(|e| e.to_string())?;
+    platform
+        .slices
+        .iter()
+        .map(|s| {
             reader
-                .extract(arch)
-                .map(|slice| (folder, slice.to_vec()))
-                .ok_or_else(|| format!("the universal binary has no {arch} slice"))
+                .extract(s.arch)
+                .map(|slice| (s.fmi3_folder, slice.to_vec()))
+                .ok_or_else(|| format!("the universal binary has no {} slice", s.arch))
         })
         .collect()
 }

@@ -10,13 +10,14 @@
 //! machine.
 
 use crate::loop_ssp::{ComponentSet, Variant, ssv, system};
-use crate::package::{Entry, write_fmu};
+use crate::package::{Entry, archive, write_fmu};
 use anyhow::{Context, Result, bail};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use transfemoral_knee::controller_fmu::KneeController;
 use transfemoral_knee::fmi::model::Model;
 use transfemoral_knee::leg_fmu::Leg;
+use transfemoral_knee::playback::Interpolation;
 use transfemoral_knee::playback::fmu::GaitPlayback;
 use transfemoral_knee::playback::variables::RECORD_FILE;
 
@@ -70,7 +71,10 @@ impl TrialLoop<'_> {
                 "The playback: {} (embedded), as a natural cubic spline",
                 self.trial
             ),
-            values: bindings::<GaitPlayback>(&[("interpolation", 3.0)])?,
+            values: bindings::<GaitPlayback>(&[(
+                "interpolation",
+                f64::from(Interpolation::Cubic.code()),
+            )])?,
         })
     }
 
@@ -179,17 +183,18 @@ pub fn playback_with_record(playback: &Path, record_csv: &str) -> Result<Vec<Ent
 /// passive knee a variant). Returns the SSP's path.
 pub fn write(out: &Path, fmus: &Path, trial: &TrialLoop) -> Result<PathBuf> {
     let [playback, leg, controller] = LOOP_FMUS.map(|n| built_fmu(fmus, n));
-    let playback = playback_with_record(&playback?, trial.record_csv)?;
-    let playback_fmu = out.join("GaitPlayback.fmu");
-    write_fmu(&playback_fmu, &playback)?;
-    let mut units = vec![(LOOP_FMUS[0], std::fs::read(&playback_fmu)?)];
+    let mut units = vec![(
+        LOOP_FMUS[0],
+        archive(&playback_with_record(&playback?, trial.record_csv)?)?,
+    )];
     for (name, path) in [(LOOP_FMUS[1], leg?), (LOOP_FMUS[2], controller?)] {
         let bytes =
             std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let copy = out.join(format!("{name}.fmu"));
-        std::fs::write(&copy, &bytes)
-            .with_context(|| format!("cannot write {}", copy.display()))?;
         units.push((name, bytes));
+    }
+    for (name, bytes) in &units {
+        let copy = out.join(format!("{name}.fmu"));
+        std::fs::write(&copy, bytes).with_context(|| format!("cannot write {}", copy.display()))?;
     }
     let text = |path: &str, contents: String| Entry {
         path: path.into(),

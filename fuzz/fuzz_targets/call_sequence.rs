@@ -31,12 +31,17 @@ fn value(byte: u8) -> f64 {
 }
 
 fn run<M: Model>(version: FmiVersion, interface: InterfaceType, options: u8, ops: &[u8]) {
-    let Some(inst) = instance_of::<M>(version, interface) else {
+    let configured = || {
+        instance_of::<M>(version, interface).map(|i| {
+            i.allowing_early_return(version == FmiVersion::Fmi3 && options & 1 != 0)
+                .using_event_mode(version == FmiVersion::Fmi3 && options & 2 != 0)
+        })
+    };
+    // The instance called, and a fresh one, as an importer instantiated
+    // it, that every state reached must read back into.
+    let (Some(mut inst), Some(fresh)) = (configured(), configured()) else {
         return;
     };
-    let mut inst = inst
-        .allowing_early_return(version == FmiVersion::Fmi3 && options & 1 != 0)
-        .using_event_mode(version == FmiVersion::Fmi3 && options & 2 != 0);
     let reals = real_references::<M>();
     let mut out = vec![0.0; reals.len()];
     let mut saved = None;
@@ -84,15 +89,10 @@ fn run<M: Model>(version: FmiVersion, interface: InterfaceType, options: u8, ops
         }
         // Every reachable state reads back into a fresh instance.
         let bytes = inst.serialize(&inst.get_fmu_state());
-        let fresh = instance_of::<M>(version, interface)
-            .map(|i| i.allowing_early_return(version == FmiVersion::Fmi3 && options & 1 != 0))
-            .map(|i| i.using_event_mode(version == FmiVersion::Fmi3 && options & 2 != 0));
-        if let Some(fresh) = fresh {
-            assert!(
-                fresh.deserialize(&bytes).is_ok(),
-                "the instance's own state did not read back"
-            );
-        }
+        assert!(
+            fresh.deserialize(&bytes).is_ok(),
+            "the instance's own state did not read back"
+        );
     }
 }
 

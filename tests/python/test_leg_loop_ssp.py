@@ -225,6 +225,26 @@ def test_ecos_runs_the_loop_as_the_reference_loop(loop, variant):
     np.testing.assert_allclose(theta2, ref[:, 0], rtol=0, atol=1e-9)
 
 
+def libcosim_run(ssp, element, names, steps):
+    """libcosim on the SSP at `ssp` (a folder or an .ssp, its bindings
+    applied by libcosim, 1 ms steps counted in nanoseconds): `names` of
+    `element` after each step."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=1_000_000)
+    index = ex.slave_index_from_instance_name(element)
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer)
+    rows = []
+    for _ in range(steps):
+        ex.step()
+        rows.append(observer.last_real_values(index, [vr[n] for n in names]))
+    return np.array(rows)
+
+
 def ecos_theta2(path, values, steps):
     """Ecos on the package at `path`, the bindings' values set through its
     API: the shank's angle after each step."""
@@ -278,23 +298,11 @@ def test_libcosim_and_ecos_run_the_passive_package_as_shipped(loop, passive_pack
     SSD; Ecos opens the package by its path (the values through its API, as
     it takes them): both equal the reference loop of the passive knee, and
     its torque is zero throughout."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
     _, directory = loop
     path, passive = passive_package
     values = bound_values(directory, "passive")
     steps = int(round(STOP / STEP))
-    log_output_level(CosimLogLevel.ERROR)
-    ex = CosimExecution.from_ssp_file(str(passive), step_size=1_000_000)
-    leg = ex.slave_index_from_instance_name("leg")
-    vr_leg = {v.name.decode(): v.reference for v in ex.slave_variables(leg)}
-    observer = CosimObserver.create_last_value()
-    ex.add_observer(observer)
-    got = []
-    for _ in range(steps):
-        ex.step()
-        got.append(observer.last_real_values(leg, [vr_leg["theta2"]])[0])
+    got = libcosim_run(passive, "leg", ["theta2"], steps)[:, 0]
     ref = reference_loop(directory, values, steps, clock=lambda k: k * 1_000_000 / 1e9,
                          exchange_in_initialization=True)
     np.testing.assert_allclose(got, ref[:, 0], rtol=0, atol=1e-9)

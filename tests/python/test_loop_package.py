@@ -104,23 +104,11 @@ def test_libcosim_walks_the_package_as_the_native_loop(package):
     """libcosim applies the SSD's bindings and exchanges in initialization:
     its knee stays within 1 degree of the native loop's at every step, and
     its RMSE within 0.1 degree of the report's."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
+    from test_leg_loop_ssp import libcosim_run
     _, directory, extracted, _ = package
-    log_output_level(CosimLogLevel.ERROR)
     report = json.loads((directory / "loop.json").read_text())
     native = read_csv(directory / "loop.csv")
-    ex = CosimExecution.from_ssp_file(str(extracted), step_size=1_000_000)
-    leg = ex.slave_index_from_instance_name("leg")
-    vr = {v.name.decode(): v.reference for v in ex.slave_variables(leg)}
-    observer = CosimObserver.create_last_value()
-    ex.add_observer(observer)
-    knee = []
-    for _ in range(len(native["time"])):
-        ex.step()
-        knee.append(observer.last_real_values(leg, [vr["knee_angle"]])[0])
-    knee = np.array(knee)
+    knee = libcosim_run(extracted, "leg", ["knee_angle"], len(native["time"]))[:, 0]
     difference = np.degrees(np.abs(knee - native["knee_phase_based"]))
     rmse = scored_rmse(knee, native["recorded_knee"], native["time"], report)
     phase_based = report["runs"][0]

@@ -91,24 +91,25 @@ pub(super) fn strides(analysis: &Analysis) -> Result<Vec<(f64, f64)>> {
 /// its record) and writes loop.csv and loop.json into `out`.
 pub(super) fn write(out: &Path, analysis: &Analysis, tuning: bool) -> Result<()> {
     let strides = strides(analysis)?;
-    write_report(out, &out.join("inputs.csv"), &strides, analysis, tuning)
+    let inputs = out.join("inputs.csv");
+    let record = Record::read(&inputs).map_err(anyhow::Error::msg)?;
+    write_report(out, (&inputs, &record), &strides, analysis, tuning)
 }
 
 /// The loop's report (loop.csv, loop.svg, loop.json and, with `tuning`,
-/// controller-tuned.ssv) in `out`, over `strides` of the record at
-/// `inputs`.
+/// controller-tuned.ssv) in `out`, over `strides` of `record` (read from
+/// the file `inputs`, which the report names).
 pub(super) fn write_report(
     out: &Path,
-    inputs: &Path,
+    (inputs, record): (&Path, &Record),
     strides: &[(f64, f64)],
     analysis: &Analysis,
     tuning: bool,
 ) -> Result<()> {
     let strides = strides.to_vec();
     let (first, last) = (strides[0], strides[strides.len() - 1]);
-    let record = Record::read(inputs).map_err(anyhow::Error::msg)?;
     let trial = LoopTrial {
-        record: &record,
+        record,
         start: first.0,
         end: last.1,
         params: Some(&analysis.params),
@@ -122,8 +123,8 @@ pub(super) fn write_report(
     };
     let (from, to) = (scored[0].0, scored[scored.len() - 1].1);
     let (runs, results) = three_knees(&trial, &strides, (from, to))?;
-    write_rows(out, &record, &results)?;
-    write_chart(out, analysis, &record, &runs, &results, &strides)?;
+    write_rows(out, record, &results)?;
+    write_chart(out, analysis, record, &runs, &results, &strides)?;
     let tuned = if tuning {
         Some(tuned(out, &trial, &strides)?)
     } else {
@@ -136,7 +137,7 @@ pub(super) fn write_report(
         force: trial.force,
         normal_floor_deg: scored
             .iter()
-            .map(|&(a, b)| normal_floor(&record, a, b, STEP).to_degrees())
+            .map(|&(a, b)| normal_floor(record, a, b, STEP).to_degrees())
             .collect(),
         strides,
         scored,

@@ -65,7 +65,7 @@ pub(super) fn write(out: &Path, analysis: &Analysis, fmus: &Path, tuning: bool) 
         .iter()
         .map(|&(a, b)| (a - offset, b - offset))
         .collect();
-    let record = Record::read(&record_path).map_err(anyhow::Error::msg)?;
+    let record = Record::parse(&record_path, &csv).map_err(anyhow::Error::msg)?;
     let start = PlantStart::of(&record, 0.0);
     // The thigh's angle too, as the input's start: a master that leaves
     // the connectors at 0 until the first step (FMPy) would otherwise put
@@ -108,5 +108,5 @@ pub(super) fn write(out: &Path, analysis: &Analysis, fmus: &Path, tuning: bool) 
         shifted[shifted.len() - 1].1,
         fmus.display()
     );
-    write_report(&dir, &record_path, &shifted, analysis, tuning)
+    write_report(&dir, (&record_path, &record), &shifted, analysis, tuning)
 }

@@ -340,13 +340,14 @@ where
         let plant = self.plant();
         let path = K::path(self.held, self.input_derivatives);
         let max_substep = self.parameters[parameter::MAX_SUBSTEP];
+        let end = step_end(ctx);
         let (states, mode, events, stopped) = plant::step_until(
             &plant,
             &path,
             self.states,
             self.mode,
             (h, max_substep, ctx.time),
-            step_end(ctx),
+            end,
             &mut |_, _, _| {},
         )
         .map_err(|failure| step_refusal(failure, ctx.time, h, max_substep))?;
@@ -356,7 +357,7 @@ where
         self.held = path.at(stopped.unwrap_or(h));
         self.early_return = stopped.map(|tau| EarlyReturn {
             time: ctx.time + tau,
-            event_pending: step_end(ctx) == StepEnd::BeforeFirstEvent,
+            event_pending: end == StepEnd::BeforeFirstEvent,
         });
         self.input_derivatives = [0.0; I];
         self.compute_outputs(&plant);

@@ -6,7 +6,7 @@
 //! ([`plant`]). Model Exchange gives the states, their derivatives and the
 //! event indicators to the master's integrator; Co-Simulation integrates
 //! inside fmi2DoStep with fixed-step RK4 and locates the events in the
-//! step (`plant::integrate`).
+//! step (`plant::step_until`).
 //!
 //! Why fixed-step RK4 in Co-Simulation: the same work and the same
 //! substep grid for the same communication step on every machine (results

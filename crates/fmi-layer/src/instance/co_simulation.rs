@@ -5,7 +5,7 @@
 use super::{
     CallResult, Failure, FmiVersion, Function, Instance, ModelState, Status, time_tolerance,
 };
-use crate::model::{EventUpdate, Model};
+use crate::model::{EarlyReturn, EventUpdate, Model};
 use crate::variables::Causality;
 
 /// fmi2StatusKind values.
@@ -53,13 +53,15 @@ impl<M: Model> Instance<M> {
         if !accepted {
             return Err(self.rejected_step(t, h));
         }
-        self.returned_early = false;
-        self.event_pending = false;
+        // One flag test on the step path where early return is not allowed
+        // (an FMI 2.0 instance's, or an importer that does not use it):
+        // only then can a step have ended early.
+        if self.ctx.early_return_allowed {
+            self.early_return = None;
+        }
         match self.model.do_step(&self.ctx, h, end) {
             Ok(status) => {
                 self.ctx.time = end;
-                // One flag test on the step path of a model that cannot
-                // return early (its importer never allows it to say so).
                 if self.ctx.early_return_allowed {
                     self.take_early_return(t, end);
                 }
@@ -81,8 +83,12 @@ impl<M: Model> Instance<M> {
                 "an early return inside the step"
             );
             self.ctx.time = early.time;
-            self.returned_early = true;
-            self.event_pending = early.event_pending && self.ctx.event_mode_used;
+            // FMI 3.0: no eventHandlingNeeded without Event Mode, whatever
+            // the model says.
+            self.early_return = Some(EarlyReturn {
+                event_pending: early.event_pending && self.ctx.event_mode_used,
+                ..early
+            });
         }
     }
 
@@ -99,7 +105,7 @@ impl<M: Model> Instance<M> {
                 }
             )));
         }
-        self.event_pending = false;
+        self.early_return = None;
         self.set_state(ModelState::EventMode);
         Ok(Status::Ok)
     }

@@ -44,7 +44,7 @@ pub use super::state_machine::{
 };
 pub use super::status::{CallResult, Failure, Status};
 
-use super::model::{Context, Model, Phase};
+use super::model::{Context, EarlyReturn, Model, Phase};
 
 /// Relative tolerance of time comparisons (communication points, the stop
 /// time): rounding of an importer's time grid, relative to the time scale.
@@ -83,11 +83,10 @@ pub struct Instance<M: Model> {
     stop_time: Option<f64>,
     /// Status of the last fmi2DoStep.
     last_step: Status,
-    /// Whether the last step ended before its communication point (FMI
-    /// 3.0's earlyReturn), and with an event for Event Mode
-    /// (eventHandlingNeeded).
-    returned_early: bool,
-    event_pending: bool,
+    /// Where the last step ended before its communication point (FMI
+    /// 3.0's earlyReturn), and whether an event waits for Event Mode
+    /// (eventHandlingNeeded); None when it reached its end.
+    early_return: Option<EarlyReturn>,
     /// The text of the last get of Strings, which the importer reads through
     /// the pointers it was given until its next call (FMI 2.0 section
     /// 2.1.7: the FMU owns a returned string's memory).
@@ -224,8 +223,7 @@ impl<M: Model> Instance<M> {
             strings: Vec::new(),
             stop_time: None,
             last_step: Status::Ok,
-            returned_early: false,
-            event_pending: false,
+            early_return: None,
             model,
         };
         instance.categories[logging::LOG_ALL] = logging_on;
@@ -249,13 +247,13 @@ impl<M: Model> Instance<M> {
     /// Whether the last step returned before its communication point (FMI
     /// 3.0's earlyReturn); the time it reached is [`Instance::time`].
     pub fn returned_early(&self) -> bool {
-        self.returned_early
+        self.early_return.is_some()
     }
 
     /// Whether the last step ended at an event that waits for Event Mode
     /// (FMI 3.0's eventHandlingNeeded).
     pub fn event_pending(&self) -> bool {
-        self.event_pending
+        self.early_return.is_some_and(|e| e.event_pending)
     }
 
     /// The instance with FMI 3.0's eventModeUsed (Co-Simulation, where the
@@ -367,8 +365,7 @@ impl<M: Model> Instance<M> {
         self.ctx.time = 0.0;
         self.stop_time = None;
         self.last_step = Status::Ok;
-        self.returned_early = false;
-        self.event_pending = false;
+        self.early_return = None;
         self.model.reset();
         Ok(Status::Ok)
     }
@@ -399,16 +396,6 @@ impl<M: Model> Instance<M> {
     /// Why `f` is refused now (for a call that [`Instance::may_call`] refuses).
     #[cold]
     pub fn refusal(&self, f: Function) -> Failure {
-        // FMI 3.0's Co-Simulation has an Event Mode where the FMU declares
-        // one (hasEventMode); none of these does.
-        if self.ctx.version == FmiVersion::Fmi3
-            && f == Function::EnterEventMode
-            && self.ctx.interface == InterfaceType::CoSimulation
-        {
-            return Failure::error(
-                "fmi3EnterEventMode: illegal call sequence: this FMU has no Event Mode in Co-Simulation (hasEventMode is false), and the instance was instantiated with eventModeUsed = false",
-            );
-        }
         match f.interface() {
             Some(interface) if interface != self.ctx.interface => Failure::error(format!(
                 "{}: illegal call sequence: {} is a {} function, and this instance was instantiated for {}",

@@ -102,7 +102,8 @@ fn locate<const N: usize, const M: usize>(
 
 /// A communication step of length `h`: the inputs may have jumped at its
 /// start (a torque that frees a locked knee, a record's next sample), so
-/// the knee settles at them first, then [`integrate`]. The events counted
+/// the knee settles at them first, then integrates it (RK4 substeps, each
+/// event located and handled). The events counted
 /// include the settling when it changed the states or the mode (seen by
 /// `on_event` at time 0).
 pub fn step<const N: usize, const M: usize>(
@@ -157,40 +158,19 @@ pub fn step_until<const N: usize, const M: usize>(
         on_event(0.0, plant.flexion(&start, &x).0, mode);
     }
     let (x, mode, events, stopped) =
-        integrate_until(plant, path, x, mode, (h, max_substep, t0), end, on_event)?;
+        integrate(plant, path, x, mode, (h, max_substep, t0), end, on_event)?;
     Ok((x, mode, events + usize::from(settled), stopped))
 }
 
 /// Integrates a Co-Simulation step of length `h` from states `x` in `mode`
 /// with substeps of at most `max_substep`, locating and handling every
-/// event inside it. Returns the states, the mode and the number of events
-/// at the step's end; `t0` only names times in a failure. `on_event` sees
-/// each event: its time after the step's start, the knee's flexion and
-/// mode after it.
-pub fn integrate<const N: usize, const M: usize>(
-    plant: &impl Hybrid<N, M>,
-    path: &impl Path<M>,
-    x: [f64; N],
-    mode: KneeMode,
-    (h, max_substep, t0): (f64, f64, f64),
-    on_event: &mut impl FnMut(f64, f64, KneeMode),
-) -> Result<([f64; N], KneeMode, usize), StepFailure> {
-    let (x, mode, events, _) = integrate_until(
-        plant,
-        path,
-        x,
-        mode,
-        (h, max_substep, t0),
-        StepEnd::AtItsEnd,
-        on_event,
-    )?;
-    Ok((x, mode, events))
-}
-
-/// [`integrate`], ending at the first event inside (0, h) where `end`
-/// says so: then also that event's time after the start.
+/// event inside it, or ending at the first event inside (0, h) where `end`
+/// says so. Returns the states, the mode, the number of events and, where
+/// it ended at an event, that event's time after the start; `t0` only
+/// names times in a failure. `on_event` sees each event handled: its time
+/// after the step's start, the knee's flexion and mode after it.
 #[allow(clippy::type_complexity)]
-fn integrate_until<const N: usize, const M: usize>(
+fn integrate<const N: usize, const M: usize>(
     plant: &impl Hybrid<N, M>,
     path: &impl Path<M>,
     mut x: [f64; N],

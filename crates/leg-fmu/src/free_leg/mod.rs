@@ -6,7 +6,7 @@
 //! events, their impacts an impulse along the knee that keeps the leg's
 //! angular momentum about the hip (`plant::FreeLeg`). Co-Simulation
 //! integrates with the same fixed-step RK4 and event location as
-//! TransfemoralLeg (`plant::integrate`, for the same reasons: see
+//! TransfemoralLeg (`plant::step_until`, for the same reasons: see
 //! `leg_fmu`).
 //!
 //! Directional derivatives of the state derivatives and the outputs come
