@@ -86,11 +86,12 @@ need_package() { # package, test command
   fi
 }
 
-step "system packages: libclang (fmi crate), mingw-w64 + Wine (win64), aarch64 gcc + qemu-user, valgrind, libtbb12 (Ecos)"
+step "system packages: libclang (fmi crate), mingw-w64 + Wine (win64), aarch64 gcc + qemu-user, valgrind, SUNDIALS (a CVODE master), libtbb12 (Ecos)"
 need_package libclang-dev "ldconfig -p | grep -qE 'libclang(-[0-9.]+)?\.so'"
 need_package gcc-mingw-w64-x86-64 "command -v x86_64-w64-mingw32-gcc"
 need_package wine64 "test -x /usr/lib/wine/wine64 || command -v wine64"
 need_package valgrind "command -v valgrind"
+need_package libsundials-dev "test -f /usr/include/cvode/cvode.h"  # examples/c/cvode_me.c
 need_package libtbb12 "ldconfig -p | grep -q libtbb.so.12"  # Ecos (ecospy)
 need_package gcc-aarch64-linux-gnu "command -v aarch64-linux-gnu-gcc"
 need_package qemu-user "command -v qemu-aarch64"

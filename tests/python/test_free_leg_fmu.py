@@ -285,3 +285,24 @@ def test_fmu_states_repeat_the_run(free_leg):
         f.fmu.freeFMUstate(saved)
     finally:
         f.close()
+
+
+def test_a_knee_locked_at_rest_lets_go_in_model_exchange_as_soon_as_its_stop_would_pull(free_leg, p):
+    """The leg hanging straight, its knee locked on the extension stop with
+    a reaction of exactly 0, and a hip torque of 5 N·m from the start: the
+    thigh swings forward and the shank lags, so the stop would have to
+    pull. The lock's indicator starts at STOP_HOLD (1e-9 N·m) above zero,
+    so CVode sees it cross (docs/leg.md). Before, it started at exactly 0,
+    CVode masked it, and the knee stayed locked for 0.9 s of swing (0.8 rad
+    off in the cross-check). Against SciPy's free motion from rest: the
+    same states to 1e-6 rad until the first impact, the knee free."""
+    times = np.linspace(0.0, 0.3, 31)
+    result = simulate_fmu(str(free_leg), fmi_type="ModelExchange", stop_time=0.3, output_interval=0.01,
+                          relative_tolerance=1e-10, start_values={"hip_torque": 5.0, "beta1": 0.0, "beta2": 0.0},
+                          output=["theta1", "theta2", "knee_mode"])
+    ref, impacts = reference(p, times, (0.0, 0.0, 0.0, 0.0), hip_torque=5.0)
+    assert impacts == [] or impacts[0] > 0.3, impacts
+    rows = [np.where(np.abs(result["time"] - t) < 1e-12)[0][-1] for t in times[1:]]
+    assert (result["knee_mode"][rows] == 1).all()
+    for k, name in enumerate(["theta1", "theta2"]):
+        np.testing.assert_allclose(result[name][rows], ref[1:, k], rtol=0, atol=1e-6)

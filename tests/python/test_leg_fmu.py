@@ -6,6 +6,8 @@ equations of motion solved for the shank's acceleration in numpy and
 integrated by SciPy's DOP853 with the impact on the extension stop as an
 event (the knee's relative velocity times −e)."""
 
+from ctypes import c_double
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -369,3 +371,54 @@ def test_the_whole_record_round_trip_returns_winters_knee_angle(leg, knee, winte
     stopped, _ = whole_record_round_trip(leg, knee, w, tmp_path, 1, extension_stop=0.0)
     assert stopped.min() >= -1e-9
     assert np.degrees(np.abs(stopped - recorded)).max() >= 0.9
+
+
+def test_a_thigh_that_moves_against_its_rate_chatters_and_is_refused_not_hung(leg):
+    """Model Exchange with an inconsistent thigh: theta1 falls at 1 rad/s
+    while omega1 says it rises at 1 rad/s (a master interpolating each
+    input on its own does so, less). The knee, on its extension stop, reads
+    as leaving, and the master's θ1 brings it past the stop after every
+    event. Before the guard FMPy's CVode took an event every 5e-10 s
+    without end (a hang); now the 1001st event within 1 µs of the one
+    before is refused with where, why and what to pass, the states as they
+    were, and the instance resets."""
+    f = Opened(leg, kind="ModelExchange")
+    try:
+        f.init(parameters={"theta2_start": 0.0})
+        f.set(theta1=0.0, omega1=1.0, alpha1=0.0)
+        assert f.fmu.newDiscreteStates()[1] is False  # no further event iteration
+        f.fmu.enterContinuousTimeMode()
+        t, dt = 0.0, 1e-11
+        x, dx, z = (c_double * 2)(), (c_double * 2)(), (c_double * 2)()
+        for events in range(2000):
+            t += dt
+            f.fmu.setTime(t)
+            f.set(theta1=-t)
+            f.fmu.getContinuousStates(x, 2)
+            f.fmu.getDerivatives(dx, 2)
+            f.fmu.setContinuousStates((c_double * 2)(*(a + dt * b for a, b in zip(x, dx))), 2)
+            f.fmu.getEventIndicators(z, 2)
+            if z[0] > 0:
+                continue
+            f.fmu.enterEventMode()
+            f.fmu.getContinuousStates(x, 2)
+            before = list(x)
+            try:
+                f.fmu.newDiscreteStates()
+            except Exception:
+                break
+            f.fmu.enterContinuousTimeMode()
+        else:
+            pytest.fail("no refusal in 2000 events")
+        # The event iteration after initialization, at t = 0, is the first
+        # of the run: this loop's 1000th event is the one refused.
+        assert events == 999
+        message = f.last_message()
+        assert "fmi2NewDiscreteStates: 1000 events" in message and "chatters on its extension stop" in message
+        assert "pass omega1 and alpha1 as the rates of theta1" in message and "Co-Simulation" in message
+        f.fmu.getContinuousStates(x, 2)
+        assert list(x) == before
+        f.fmu.reset()
+        f.init(parameters={"theta2_start": 0.0})
+    finally:
+        f.close()

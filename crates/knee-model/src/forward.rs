@@ -26,6 +26,15 @@
 use super::{FrictionModel, GrfPoint, Inputs, Params};
 use nalgebra::{Matrix2, Vector2};
 
+/// How hard a locked stop may pull before it lets the knee go (N·m): a
+/// hysteresis of the lock, far below any torque of a gait, so that a knee
+/// locked at rest (a leg hanging straight: the reaction is exactly 0) has
+/// its release indicator clearly above zero. A master's root finder that
+/// starts from an indicator of exactly zero does not see it leave (CVODE
+/// masks such a component until it moves away), and the knee would stay
+/// locked while its stop pulls.
+pub const STOP_HOLD: f64 = 1e-9;
+
 /// The knee as a mechanism between thigh and shank.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KneeJoint {
@@ -435,12 +444,13 @@ impl Params {
         ([alpha, alpha], reaction)
     }
 
-    /// Whether a locked knee stays locked with the stop's reaction λ.
+    /// Whether a locked knee stays locked with the stop's reaction λ: while
+    /// the stop pushes, or pulls by no more than [`STOP_HOLD`].
     pub fn stays_locked(mode: KneeMode, reaction: f64) -> bool {
         match mode {
             KneeMode::Free => false,
-            KneeMode::AtExtensionStop => reaction <= 0.0,
-            KneeMode::AtFlexionStop => reaction >= 0.0,
+            KneeMode::AtExtensionStop => reaction <= STOP_HOLD,
+            KneeMode::AtFlexionStop => reaction >= -STOP_HOLD,
         }
     }
 

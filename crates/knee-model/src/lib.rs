@@ -371,6 +371,6 @@ mod signals;
 mod winter_stride;
 
 pub use coefficients::Coefficients;
-pub use forward::{Drive, KneeJoint, KneeMode, LegState, ShankPartials, leg_partial};
+pub use forward::{Drive, KneeJoint, KneeMode, LegState, STOP_HOLD, ShankPartials, leg_partial};
 pub use jacobian::parameter_index;
 pub use signals::{Inputs, Outputs, Tau2Components, input_index};

@@ -89,8 +89,27 @@ pub struct LegFmu<K, const I: usize, const P: usize, const S: usize, const O: us
     /// Where the last step returned, where it returned early at an event
     /// (FMI 3.0), until the layer takes it at the step's end.
     early_return: Option<EarlyReturn>,
+    /// The master's events in a row, each soon after the one before.
+    chatter: Chatter,
     kind: PhantomData<K>,
 }
+
+/// A master's events (Model Exchange, FMI 3.0's Event Mode) in a row, each
+/// within [`CHATTER_INTERVAL`] of the one before: from `since` to `last`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Chatter {
+    count: usize,
+    since: f64,
+    last: f64,
+}
+
+/// Events closer than this (s) follow each other in a chatter. A rebound
+/// train ends by [`knee_model::KneeMode`]'s lock long before
+/// [`plant::MAX_EVENTS_PER_STEP`] such events; a knee that the inputs
+/// bring back past its stop at every event does not (in Model Exchange
+/// the master integrates the states, and its interpolation of θ1 need not
+/// move at ω1: the knee reads as leaving while θ1 − θ2 falls).
+const CHATTER_INTERVAL: f64 = 1e-6;
 
 /// Where a Co-Simulation step ends, by what the importer allows (FMI
 /// 3.0): at the first event inside it where it may return early, before
@@ -152,6 +171,7 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
             outputs: [0.0; O],
             events: 0,
             early_return: None,
+            chatter: Chatter::default(),
             kind: PhantomData,
         }
     }
@@ -231,6 +251,38 @@ impl<K: LegKind<I, P, S, O>, const I: usize, const P: usize, const S: usize, con
     fn settle(&mut self) -> bool {
         let plant = self.plant();
         plant.handle_event(&self.held, &mut self.states, &mut self.mode)
+    }
+
+    /// Why the events stop here: where the knee chatters, and what to pass.
+    fn chatter_refusal(&self, chatter: Chatter) -> Failure {
+        let plant = self.plant();
+        let (flexion, rate) = plant.flexion(&self.held, &self.states);
+        let z = plant.indicators(&self.held, &self.states, self.mode);
+        let stop = if z[0].abs() <= z[1].abs() {
+            "extension stop"
+        } else {
+            "flexion stop"
+        };
+        let thigh_is_input = K::TABLE
+            .by_name("theta1")
+            .is_some_and(|v| v.causality == fmi_layer::variables::Causality::Input);
+        let remedy = if thigh_is_input {
+            "A Model Exchange master that interpolates theta1, omega1 and alpha1 each on its own \
+             moves the thigh at another rate than omega1 says: pass omega1 and alpha1 as the rates \
+             of theta1 (e.g. from one spline of the motion), or run the FMU in Co-Simulation, \
+             which moves the thigh by omega1 and alpha1 over a step"
+        } else {
+            "Tighten the integrator's tolerance, or run the FMU in Co-Simulation"
+        };
+        Failure::error(format!(
+            "{} events from t = {} s to t = {} s, each within {CHATTER_INTERVAL:e} s of the \
+             one before: the knee chatters on its {stop} (flexion {flexion:e} rad, its velocity \
+             {rate} rad/s), brought back past it after every event. {remedy}. The states are \
+             as before this call",
+            plant::MAX_EVENTS_PER_STEP,
+            chatter.since,
+            chatter.last
+        ))
     }
 }
 
@@ -399,13 +451,35 @@ where
         K::jacobian_product(self, unknowns, knowns, seeds, out)
     }
 
+    /// As the FMU's own integrator watches them (`Hybrid::watched_from`):
+    /// a knee that has just left a stop is not at exactly zero.
     fn event_indicators(&mut self, _: &Context, z: &mut [f64]) -> CallResult<()> {
-        z.copy_from_slice(&self.plant().indicators(&self.held, &self.states, self.mode));
+        let (watched, _) = self
+            .plant()
+            .watched_from(&self.held, &self.states, self.mode);
+        z.copy_from_slice(&watched);
         Ok(())
     }
 
-    fn update_discrete_states(&mut self, _: &Context) -> CallResult<EventUpdate> {
+    fn update_discrete_states(&mut self, ctx: &Context) -> CallResult<EventUpdate> {
+        let t = ctx.time;
+        let chatter = match self.chatter {
+            c if c.count > 0 && (t - c.last).abs() <= CHATTER_INTERVAL => Chatter {
+                count: c.count + 1,
+                last: t,
+                ..c
+            },
+            _ => Chatter {
+                count: 1,
+                since: t,
+                last: t,
+            },
+        };
+        if chatter.count > plant::MAX_EVENTS_PER_STEP {
+            return Err(self.chatter_refusal(chatter));
+        }
         let changed = self.settle();
+        self.chatter = chatter;
         self.events += 1;
         Ok(EventUpdate {
             states_changed: changed,
@@ -463,6 +537,8 @@ where
             events: self.events,
             // Taken by the layer within the step that returned early.
             early_return: None,
+            // A restored state starts a new run of events.
+            chatter: Chatter::default(),
             kind: PhantomData,
         };
         if !ctx.phase.parameters_settable() {

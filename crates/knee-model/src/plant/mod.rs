@@ -9,7 +9,7 @@
 //! it in Co-Simulation and the swing study (`swing`) runs it along a
 //! record. Pure: the equations are the model's (`model::forward`).
 
-use crate::{Drive, KneeJoint, KneeMode, LegState, Params, ShankPartials};
+use crate::{Drive, KneeJoint, KneeMode, LegState, Params, STOP_HOLD, ShankPartials};
 
 mod integrator;
 pub use integrator::{StepEnd, StepFailure, step, step_until};
@@ -109,9 +109,10 @@ pub trait Hybrid<const N: usize, const M: usize> {
     }
 
     /// The event indicators: free, the knee's distance to each stop (φ − φmin
-    /// and φmax − φ); locked, the stop's reaction with the sign that holds it
-    /// (−λ at the extension stop, λ at the flexion stop). An event where
-    /// one goes from positive to zero or below.
+    /// and φmax − φ); locked, how far the stop's reaction is from letting
+    /// go ([`STOP_HOLD`] − λ at the extension stop, λ + STOP_HOLD at the
+    /// flexion stop). An event where one goes from positive to zero or
+    /// below.
     fn indicators(&self, u: &[f64; M], x: &[f64; N], mode: KneeMode) -> [f64; 2] {
         let (phi, _) = self.flexion(u, x);
         let to_flexion_stop = self.flexion_stop() - phi;
@@ -119,16 +120,19 @@ pub trait Hybrid<const N: usize, const M: usize> {
         let to_extension_stop = self.knee().extension_stop.map_or(1.0, |stop| phi - stop);
         match mode {
             KneeMode::Free => [to_extension_stop, to_flexion_stop],
-            KneeMode::AtExtensionStop => [-self.reaction(u, x, mode), to_flexion_stop],
-            KneeMode::AtFlexionStop => [to_extension_stop, self.reaction(u, x, mode)],
+            KneeMode::AtExtensionStop => [STOP_HOLD - self.reaction(u, x, mode), to_flexion_stop],
+            KneeMode::AtFlexionStop => [to_extension_stop, self.reaction(u, x, mode) + STOP_HOLD],
         }
     }
 
     /// How far each indicator is shifted while the integrator tracks it
-    /// from a substep's start (a step's, or an event's): a free knee that
-    /// sits on a stop to rounding (|z| ≤ [`ON_STOP`], as an impact leaves
-    /// it) and moves away from it is watched at z + ON_STOP, so that its
-    /// return onto the stop is a crossing even inside the same substep.
+    /// from a substep's start (a step's, or an event's), and as a master
+    /// sees them: a free knee that sits on a stop to rounding (|z| ≤
+    /// [`ON_STOP`], as an impact or an unlock leaves it) and moves away
+    /// from it or rests (an unlock leaves φ̇ = 0) is watched at z +
+    /// ON_STOP, so that its return onto the stop is a crossing even inside
+    /// the same substep, and a master's root finder never restarts from an
+    /// indicator of exactly zero.
     /// A sign test from z = 0 sees none, and the knee would go on past its
     /// stop, free; from a rounding-level z < 0 it would see one that is
     /// not. The return is then located where the knee is ON_STOP past the
@@ -138,7 +142,7 @@ pub trait Hybrid<const N: usize, const M: usize> {
             return [0.0; 2];
         }
         let (_, rate) = self.flexion(u, x);
-        let leaving = |zi: f64, away: f64| zi.abs() <= ON_STOP && away > 0.0;
+        let leaving = |zi: f64, away: f64| zi.abs() <= ON_STOP && away >= 0.0;
         [
             if leaving(z[0], rate) { ON_STOP } else { 0.0 },
             if leaving(z[1], -rate) { ON_STOP } else { 0.0 },
