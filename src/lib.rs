@@ -37,6 +37,7 @@ pub mod gait;
 pub mod lab;
 pub mod opensim;
 pub mod osim;
+pub mod simulate;
 pub mod study;
 pub mod swing;
 pub mod table;

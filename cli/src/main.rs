@@ -10,6 +10,7 @@ mod figures;
 mod grf;
 mod paper;
 mod plant;
+mod simulate;
 mod swing;
 mod wording;
 
@@ -83,6 +84,9 @@ enum Command {
     /// The passive knee's swing (the plant, thigh as recorded) from toe-off to heel strike for
     /// a list of beta2 (and spring) values beside the record, and the inverse torque's round trip.
     Swing(swing::SwingArgs),
+    /// One of the FMUs' models run natively in Co-Simulation (its own code, no importer):
+    /// inputs from a CSV, start values by name, the outputs per communication point as CSV.
+    Simulate(simulate::SimulateArgs),
 }
 
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
@@ -166,5 +170,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Grf(args) => args.run(),
         Command::Plant(args) => args.run(),
         Command::Swing(args) => args.run(),
+        Command::Simulate(args) => args.run(),
     }
 }

@@ -197,6 +197,19 @@ impl<M: Model> Instance<M> {
         Self::with_model(name, interface, logging_on, logger, model)
     }
 
+    /// An instance whose model reads `resources` (an unzipped FMU's
+    /// resources folder), for a native run: or why the model cannot be
+    /// instantiated there.
+    pub fn with_resources(
+        name: &str,
+        interface: InterfaceType,
+        logger: Logger,
+        resources: Option<&std::path::Path>,
+    ) -> Result<Self, String> {
+        let model = M::instantiate(resources)?;
+        Ok(Self::with_model(name, interface, false, logger, model))
+    }
+
     /// An instance of `model` (fmi2Instantiate's way).
     pub(crate) fn with_model(
         name: &str,
