@@ -28,6 +28,17 @@ pub(crate) const GUID_LEN: usize = 38;
 /// Length of the trailing checksum.
 pub const CHECKSUM_LEN: usize = 8;
 
+/// Rewrites the trailing checksum of `bytes` over every byte before it: a
+/// forged state, as a fuzzer or a test makes one, then reaches the checks
+/// of its fields instead of the checksum's (the checksum detects damage,
+/// it authenticates nothing). Shorter than a checksum: left alone.
+pub fn reseal(bytes: &mut [u8]) {
+    if let Some(at) = bytes.len().checked_sub(CHECKSUM_LEN) {
+        let sum = fnv1a(&bytes[..at]);
+        bytes[at..].copy_from_slice(&sum.to_le_bytes());
+    }
+}
+
 /// The fields of a serialized state as stored, before any validation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RawState<P> {
@@ -271,5 +282,46 @@ impl FieldIo for Counter {
     }
     fn f64(&mut self, _: &'static str, _: usize, _: &mut f64) {
         self.0 += 8;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, Default, Clone, Copy, PartialEq)]
+    struct One(f64);
+
+    impl Payload for One {
+        const MAGIC: [u8; 8] = *b"ONEFIELD";
+        const FORMAT_VERSION: u32 = 1;
+        fn visit(&mut self, io: &mut impl FieldIo) {
+            io.f64("x", 0, &mut self.0);
+        }
+    }
+
+    #[test]
+    fn a_resealed_forgery_reaches_its_fields_and_an_unsealed_one_does_not() {
+        let raw = RawState {
+            magic: One::MAGIC,
+            version: One::FORMAT_VERSION,
+            payload: One(1.5),
+            ..RawState::default()
+        };
+        let mut bytes = to_bytes(raw);
+        let x = layout::<One>()
+            .into_iter()
+            .find(|f| f.name == "x")
+            .expect("the payload's field");
+        bytes[x.offset..x.offset + 8].copy_from_slice(&(-7.25f64).to_le_bytes());
+        assert_eq!(
+            from_bytes::<One>(&bytes).unwrap_err(),
+            "checksum mismatch (corrupted buffer)"
+        );
+        reseal(&mut bytes);
+        assert_eq!(from_bytes::<One>(&bytes).unwrap().payload, One(-7.25));
+        let mut short = [1u8; 5];
+        reseal(&mut short);
+        assert_eq!(short, [1u8; 5]);
     }
 }
