@@ -1,5 +1,5 @@
-"""examples/c/cvode_me.c, an FMI 2.0 Model Exchange master on SUNDIALS'
-CVODE (Debian's libsundials-dev) that drives the root finding as the
+"""examples/c/cvode_me.c, an FMI 2.0 and 3.0 Model Exchange master on
+SUNDIALS' CVODE (Debian's libsundials-dev) that drives the root finding as the
 Reference FMUs' fmusim does: the FMU's event indicators as CVODE's root
 functions, Event Mode at a root, CVODE reinitialized only where the event
 changed the states, so that its next step first checks the indicators
@@ -10,7 +10,8 @@ right at the root (cvRcheck2). The free leg let go at θ1 = 0.3, θ2 = −0.7
 Before the unlock's indicator was reported 1e-12 away from its stop, this
 master stopped there as fmusim did (rtol = atol = 1e-4, fmusim's
 defaults: `cvRcheck2`, "Root found at and very near t = 1.3112"; also at
-1e-5 and 1e-6). Now every tolerance runs to the end, its event times and
+1e-5 and 1e-6). Now every tolerance runs to the end in both versions (the
+same rows), its event times and
 angles within the tolerance's reach of the FMU's own Co-Simulation run
 (RK4 at 0.5 ms with events located to 1e-12 s)."""
 
@@ -36,22 +37,25 @@ def master(tmp_path_factory):
     return out
 
 
-@pytest.fixture(scope="module")
-def free_leg(fmu, tmp_path_factory):
-    path = fmu.parent / "TransfemoralFreeLeg.fmu"
-    directory = tmp_path_factory.mktemp("free-leg")
+@pytest.fixture(scope="module", params=["2", "3"])
+def free_leg(fmu, tmp_path_factory, request):
+    """The free leg's FMU in FMI 2.0 or 3.0, unzipped."""
+    version = request.param
+    path = fmu.parent / "TransfemoralFreeLeg.fmu" if version == "2" else fmu.parent / "fmi3" / "TransfemoralFreeLeg.fmu"
+    directory = tmp_path_factory.mktemp(f"free-leg-{version}")
     with zipfile.ZipFile(path) as z:
         z.extractall(directory)
-    return path, directory
+    return version, path, directory
 
 
 @pytest.mark.parametrize("tolerance", [1e-4, 1e-5, 1e-6, 1e-8])
 def test_cvode_with_fmusims_root_handling_runs_the_free_leg_through_its_unlock(master, free_leg, tolerance):
-    path, directory = free_leg
+    version, path, directory = free_leg
     md = read_model_description(str(directory))
+    token = md.guid if version == "2" else md.instantiationToken
     vr = {v.name: v.valueReference for v in md.modelVariables}
     printed = ["theta1", "theta2", "knee_angle"]
-    run = subprocess.run([str(master), str(directory), "TransfemoralFreeLeg", md.guid, "4", "2", str(STOP),
+    run = subprocess.run([str(master), version, str(directory), "TransfemoralFreeLeg", token, "4", "2", str(STOP),
                           str(INTERVAL), repr(tolerance), repr(tolerance), f"{vr['theta1_start']}=0.3",
                           f"{vr['theta2_start']}=-0.7", "--", *(str(vr[n]) for n in printed)],
                          capture_output=True, text=True, timeout=120)
