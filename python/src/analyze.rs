@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use transfemoral_knee::lab::{self, Analysis, AxesChoice, ParamOverrides, Request, Segments};
 use transfemoral_knee::model::{Inputs, Outputs};
 use transfemoral_knee::opensim::LengthUnit;
-use transfemoral_knee::trial::{FROM_POSE, Hint, Leg, Wording};
+use transfemoral_knee::trial::{FROM_POSE, Filtering, Hint, Leg, Wording};
 
 /// The library's hints as `analyze`'s keywords.
 pub(crate) struct Keywords;
@@ -120,6 +120,29 @@ fn option<'py, T: FromPyObjectOwned<'py>>(
             )
         })?)),
         _ => Ok(None),
+    }
+}
+
+/// `filter=`: "segments", "centres" or "none"; True (the default's
+/// joint centres, as before the choice existed) or False (none).
+fn filtering(value: &Bound<'_, PyAny>) -> PyResult<Filtering> {
+    if let Ok(on) = value.extract::<bool>() {
+        return Ok(if on {
+            Filtering::JointCentres
+        } else {
+            Filtering::None
+        });
+    }
+    let word = value.extract::<String>().ok();
+    match word.as_deref() {
+        Some("segments") => Ok(Filtering::SegmentAngles),
+        Some("centres") => Ok(Filtering::JointCentres),
+        Some("none") => Ok(Filtering::None),
+        _ => Err(refused(
+            "filter",
+            &value.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
+            "expected \"segments\", \"centres\" or \"none\" (or True, False)",
+        )),
     }
 }
 
@@ -236,8 +259,8 @@ fn request(markers: PathBuf, options: &Bound<'_, PyDict>) -> PyResult<Request> {
     if let Some(frames) = option(options, "fill_gaps")? {
         r.trial.fill_gaps = frames;
     }
-    if let Some(filter) = option(options, "filter")? {
-        r.trial.filter = filter;
+    if let Some(value) = options.get_item("filter")?.filter(|v| !v.is_none()) {
+        r.trial.filter = filtering(&value)?;
     }
     r.trial.grf_lowpass = option(options, "grf_lowpass")?;
     if let Some(threshold) = option(options, "force_threshold")? {

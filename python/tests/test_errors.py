@@ -51,6 +51,8 @@ def test_bad_parameters_and_words():
         tk.Params.from_mass(1000.0, 0.4, 0.4)
     with pytest.raises(TypeError, match="pass a pandas, polars or pyarrow table"):
         tk.evaluate([1, 2, 3])
+    with pytest.raises(tk.KneeError, match='filter=\'angles\': expected "segments", "centres" or "none"'):
+        tk.analyze(markers=ROOT / "data" / "WinterTableA1.txt", no_force=True, filter="angles")
     assert issubclass(tk.KneeError, ValueError)
 
 

@@ -384,7 +384,7 @@ def analyze(markers: PathLike, *, grf: Optional[PathLike] = None, external_loads
             marker_unit: Optional[str] = None, grf_force: Optional[str] = None, beta2: float = 0.0,
             compare: Optional[PathLike] = None, per_kg: bool = False, events_from_force: bool = False,
             no_force: bool = False, stride: int = 1, vertical: Optional[str] = None,
-            forward: Optional[str] = None, fill_gaps: int = 0, filter: bool = True,
+            forward: Optional[str] = None, fill_gaps: int = 0, filter: Union[bool, str] = True,
             grf_lowpass: Optional[float] = None, force_threshold: float = 20.0,
             start: Optional[float] = None, end: Optional[float] = None,
             overrides: Optional[Mapping[str, Union[float, str]]] = None) -> Analysis:
@@ -414,7 +414,10 @@ def analyze(markers: PathLike, *, grf: Optional[PathLike] = None, external_loads
     force (right in swing only). stride: which complete stride (1 = the
     first). vertical, forward: the lab's axes ("+y", "-x", …; default:
     detected). fill_gaps: interpolate gaps of up to this many frames.
-    filter: the joint centres' 6 Hz zero-lag low-pass. grf_lowpass: the
+    filter: what the 6 Hz zero-lag low-pass smooths: "centres" (the joint
+    centres; True, the default), "segments" (the segment angles and the
+    hip's position, as OpenSim's inverse dynamics filters its coordinates)
+    or "none" (False). grf_lowpass: the
     force's low-pass, Hz (default none, as OpenSim's ID). force_threshold:
     the events' vertical-force threshold, N. start, end: the time window, s.
 

@@ -139,31 +139,6 @@ impl Markers {
         self.len() == 0
     }
 
-    /// Hip, knee and ankle low-passed as the kinematics are (6 Hz zero-lag
-    /// Butterworth); heel and toe are kept raw (the events use them so).
-    pub(crate) fn lowpassed(&self) -> Result<Markers, GaitError> {
-        if self.len() < 4 {
-            return Err(GaitError::TooShort {
-                what: "marker record",
-                samples: self.len(),
-                needed: 4,
-            });
-        }
-        let filter = ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / self.dt)?;
-        let smooth = |t: &Trajectory| -> Result<Trajectory, GaitError> {
-            Ok(Trajectory {
-                x: filter.filtfilt(&t.x)?,
-                y: filter.filtfilt(&t.y)?,
-            })
-        };
-        Ok(Markers {
-            hip: smooth(&self.hip)?,
-            knee: smooth(&self.knee)?,
-            ankle: smooth(&self.ankle)?,
-            ..self.clone()
-        })
-    }
-
     /// Reads Winter's Table A.1 format (quoted header, cm) or a CSV with a
     /// header `time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y` and
     /// optionally `heel_x, heel_y, toe_x, toe_y` (s and m), by content.
@@ -334,71 +309,6 @@ fn parse_marker_csv(file: &Path, text: &str) -> Result<Markers, GaitError> {
         }
     }
     Ok(markers)
-}
-
-/// A low-pass Butterworth filter run forward and backward (zero lag).
-///
-/// Designed and applied with sci-rs (`butter` as second-order sections,
-/// `sosfiltfilt`): for one section its odd padding of 3·3 = 9 samples and
-/// steady-state initial conditions are those of `scipy.signal.filtfilt` with
-/// `butter(2, …)` in b/a form; tests/python/test_gait_scipy.py checks the
-/// result against scipy to 1e-9.
-#[derive(Debug, Clone)]
-pub struct ZeroLagLowpass {
-    sections: Vec<sci_rs::signal::filter::design::Sos<f64>>,
-}
-
-impl ZeroLagLowpass {
-    /// A 2nd-order Butterworth design (4th order after the two passes),
-    /// bilinear transform with pre-warping.
-    pub fn butterworth(cutoff_hz: f64, sample_hz: f64) -> Result<Self, GaitError> {
-        use sci_rs::signal::filter::design::{
-            DigitalFilter, FilterBandType, FilterOutputType, butter_dyn,
-        };
-        if !(cutoff_hz > 0.0 && cutoff_hz < sample_hz / 2.0 && sample_hz.is_finite()) {
-            return Err(GaitError::Filter {
-                reason: format!(
-                    "cut-off {cutoff_hz} Hz must lie between 0 and the Nyquist frequency {} Hz",
-                    sample_hz / 2.0
-                ),
-            });
-        }
-        let design = butter_dyn(
-            2,
-            vec![cutoff_hz],
-            Some(FilterBandType::Lowpass),
-            Some(false),
-            Some(FilterOutputType::Sos),
-            Some(sample_hz),
-        );
-        let DigitalFilter::Sos(sos) = design else {
-            return Err(GaitError::Filter {
-                reason: "the filter design did not return second-order sections".into(),
-            });
-        };
-        Ok(ZeroLagLowpass { sections: sos.sos })
-    }
-
-    /// The numerator and denominator of the single section (b0, b1, b2; a1, a2).
-    pub fn coefficients(&self) -> ([f64; 3], [f64; 2]) {
-        let s = &self.sections[0];
-        (s.b, [s.a[1], s.a[2]])
-    }
-
-    /// Filters `x`, which needs more than [`PAD_LEN`] samples.
-    pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, GaitError> {
-        if x.len() <= PAD_LEN {
-            return Err(GaitError::TooShort {
-                what: "signal to filter",
-                samples: x.len(),
-                needed: PAD_LEN + 1,
-            });
-        }
-        Ok(sci_rs::signal::filter::sosfiltfilt_dyn(
-            x.iter(),
-            &self.sections,
-        ))
-    }
 }
 
 /// First derivative: central differences inside, second-order one-sided at the ends.
@@ -647,5 +557,7 @@ impl Kinematics {
 }
 
 mod events;
+mod lowpass;
 
 pub use events::{EventKind, GaitEvent, GaitEvents};
+pub use lowpass::ZeroLagLowpass;

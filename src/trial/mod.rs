@@ -182,9 +182,8 @@ pub struct TrialOptions {
     /// Gaps of up to this many frames are filled by linear interpolation;
     /// longer ones are an error (default 0: none is filled).
     pub fill_gaps: usize,
-    /// Low-pass the joint centres (6 Hz zero-lag Butterworth, as for
-    /// Winter's data and as OpenSim's ID setup filters its coordinates).
-    pub filter: bool,
+    /// What the 6 Hz zero-lag low-pass smooths before differentiation.
+    pub filter: Filtering,
     /// Low-pass the force record before resampling, Hz (default: none, as
     /// OpenSim's inverse dynamics).
     pub grf_lowpass: Option<f64>,
@@ -207,7 +206,7 @@ impl Default for TrialOptions {
             up: None,
             forward: None,
             fill_gaps: 0,
-            filter: true,
+            filter: Filtering::default(),
             grf_lowpass: None,
             force_threshold: 20.0,
             start: None,
@@ -216,6 +215,21 @@ impl Default for TrialOptions {
             events: None,
         }
     }
+}
+
+/// What a trial low-passes (6 Hz zero-lag Butterworth) before its angles
+/// are differentiated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Filtering {
+    /// The segment angles and the hip's position, the knee and ankle put
+    /// back at the segments' mean lengths: what OpenSim's inverse dynamics
+    /// filters (the model's coordinates).
+    SegmentAngles,
+    /// The joint centres, as for Winter's data.
+    #[default]
+    JointCentres,
+    /// Nothing: the joint centres as recorded.
+    None,
 }
 
 /// One gait event of the leg.
@@ -321,13 +335,12 @@ pub fn build(
         message: format!("{} frames: {e}", markers.hip.x.len()),
         hint,
     };
-    let smoothed = if options.filter {
-        markers
-            .lowpassed()
-            .map_err(|e| in_centres(e, Some(Hint::NoFilter)))?
-    } else {
-        markers.clone()
-    };
+    let smoothed = match options.filter {
+        Filtering::JointCentres => markers.lowpassed(),
+        Filtering::SegmentAngles => markers.lowpassed_segments(),
+        Filtering::None => Ok(markers.clone()),
+    }
+    .map_err(|e| in_centres(e, Some(Hint::NoFilter)))?;
     let kinematics =
         gait::Kinematics::from_markers(&smoothed, false).map_err(|e| in_centres(e, None))?;
     let mut trial = Trial {

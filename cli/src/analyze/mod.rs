@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use transfemoral_knee::lab::{self, AxesChoice, Request, Segments};
 use transfemoral_knee::opensim::LengthUnit;
-use transfemoral_knee::trial::{Axis, Leg, TrialOptions};
+use transfemoral_knee::trial::{Axis, Filtering, Leg, TrialOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum LegArg {
@@ -22,6 +22,28 @@ impl From<LegArg> for Leg {
         match leg {
             LegArg::Right => Leg::Right,
             LegArg::Left => Leg::Left,
+        }
+    }
+}
+
+/// What the low-pass smooths (`--filter`).
+#[derive(Clone, Copy, ValueEnum)]
+enum FilterArg {
+    /// The segment angles and the hip's position, as OpenSim's ID filters
+    /// its coordinates.
+    Segments,
+    /// The joint centres.
+    Centres,
+    /// Nothing.
+    None,
+}
+
+impl FilterArg {
+    fn filtering(self) -> Filtering {
+        match self {
+            FilterArg::Segments => Filtering::SegmentAngles,
+            FilterArg::Centres => Filtering::JointCentres,
+            FilterArg::None => Filtering::None,
         }
     }
 }
@@ -123,8 +145,13 @@ pub(crate) struct AnalyzeArgs {
     /// Interpolate gaps of up to this many frames in the joint centres.
     #[arg(long, default_value_t = 0)]
     fill_gaps: usize,
-    /// Use the joint centres unfiltered (default: 6 Hz zero-lag low-pass).
-    #[arg(long)]
+    /// What the 6 Hz zero-lag low-pass smooths: the segment angles and the
+    /// hip's position (as OpenSim's inverse dynamics filters its
+    /// coordinates), the joint centres, or nothing.
+    #[arg(long, value_enum, default_value = "centres")]
+    filter: FilterArg,
+    /// Use the joint centres unfiltered: `--filter none`.
+    #[arg(long, conflicts_with = "filter")]
     no_filter: bool,
     /// Low-pass the force record at this cut-off, Hz (default: unfiltered,
     /// as OpenSim's inverse dynamics).
@@ -222,7 +249,11 @@ impl AnalyzeArgs {
                 up: self.vertical,
                 forward: self.forward,
                 fill_gaps: self.fill_gaps,
-                filter: !self.no_filter,
+                filter: if self.no_filter {
+                    Filtering::None
+                } else {
+                    self.filter.filtering()
+                },
                 grf_lowpass: self.grf_lowpass,
                 force_threshold: self.force_threshold,
                 start: self.start,
