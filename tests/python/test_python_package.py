@@ -6,6 +6,7 @@ that wheel is installed with the pinned numpy, pandas, polars and pyarrow
 (no compiler); and its readers against the CLI's (`knee convert`,
 `knee grf`) and OpenSim's and ezc3d's, here where those are installed."""
 
+import os
 import re
 import subprocess
 import sys
@@ -376,3 +377,19 @@ def test_tune_controller_fits_as_knee_analyze_and_on_dask_workers(package, knee,
     assert len(together["trials"]) == 3 and together["rmse_deg"] < together["start_rmse_deg"]
     print(f"3 tunings: serial {serial_seconds:.2f} s, 2 Dask workers {parallel_seconds:.2f} s, "
           f"speed-up {serial_seconds / parallel_seconds:.2f}")
+
+
+def test_every_python_snippet_of_the_python_document_runs_as_written(package, knee, tmp_path):
+    """docs/python.md's Python blocks, each in a fresh process with the
+    wheel's package importable, in a folder beside the tree (its `data`
+    linked in) after the `knee inputs` command the first block names."""
+    text = (ROOT / "docs" / "python.md").read_text()
+    blocks = [(text[: m.start()].count("\n") + 1, m.group(1))
+              for m in re.finditer(r"^```python\n(.*?)^```", text, flags=re.S | re.M)]
+    assert len(blocks) >= 2
+    (tmp_path / "data").symlink_to(ROOT / "data")
+    subprocess.run([knee, "inputs", "data/WinterTableA1.txt", "-o", "winter.csv"], cwd=tmp_path, check=True)
+    env = {**os.environ, "PYTHONPATH": str(package.installed_at)}
+    for line, code in blocks:
+        r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+        assert r.returncode == 0, f"docs/python.md:{line}\n{r.stderr[-2000:]}"

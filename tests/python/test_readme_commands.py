@@ -1,4 +1,5 @@
-"""The README's commands and Python snippets run as written, in a fresh
+"""The README's commands and Python snippets, and docs/reproduction.md's
+commands, run as written, in a fresh
 folder beside the built tree (its `data` and `target` linked in), as a
 new user runs them after the README's build: every `knee` command of its
 command-line section (`cargo run --release --bin knee -- …`, run here by
@@ -19,18 +20,18 @@ from conftest import ROOT
 PREFIX = "cargo run --release --bin knee -- "
 
 
-def blocks(language):
-    """(line, text) of each fenced block of README.md in `language`."""
-    text = (ROOT / "README.md").read_text()
+def blocks(language, document="README.md"):
+    """(line, text) of each fenced block of a document in `language`."""
+    text = (ROOT / document).read_text()
     found = []
     for match in re.finditer(rf"^```(?:{language})\n(.*?)^```", text, flags=re.S | re.M):
         found.append((text[: match.start()].count("\n") + 1, match.group(1)))
     return found
 
 
-def knee_commands():
+def knee_commands(document="README.md"):
     commands = []
-    for line, text in blocks("text|sh|bash"):
+    for line, text in blocks("text|sh|bash", document):
         joined = text.replace("\\\n", " ")
         for command in joined.splitlines():
             if command.startswith(PREFIX):
@@ -59,6 +60,19 @@ def test_every_knee_command_of_the_readme_runs_as_written(knee, folder):
         run = subprocess.run([str(knee), *args], cwd=folder, capture_output=True, text=True, timeout=600)
         if run.returncode != 0:
             failed.append(f"README.md:{line}: knee {shlex.join(args)}\n{run.stderr[-1000:]}")
+    assert failed == []
+
+
+def test_every_knee_command_of_the_reproduction_document_runs_as_written(knee, folder):
+    """docs/reproduction.md's `cargo run --release --bin knee -- …` lines,
+    in its order (its remarks after `#` are not arguments)."""
+    commands = knee_commands("docs/reproduction.md")
+    assert len(commands) >= 5
+    failed = []
+    for line, args in commands:
+        run = subprocess.run([str(knee), *args], cwd=folder, capture_output=True, text=True, timeout=600)
+        if run.returncode != 0:
+            failed.append(f"docs/reproduction.md:{line}: knee {shlex.join(args)}\n{run.stderr[-1000:]}")
     assert failed == []
 
 
