@@ -1,11 +1,32 @@
 """Shared fixtures: the repository, the built `knee` binary, Winter's data."""
 
+import atexit
 import os
+import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
+
+# FMPy's `extract` without a folder unzips into a new temporary folder that
+# nobody removes (a full run left some 130 of them, 330 MB, in /tmp): every
+# such extraction goes into one folder of this run, removed when it ends.
+# Patched here, before the test modules import `extract` from fmpy.
+_EXTRACTS = tempfile.mkdtemp(prefix="knee-tests-fmpy-")
+atexit.register(shutil.rmtree, _EXTRACTS, True)
+_extract = fmpy.extract
+
+
+def _extract_into_the_runs_folder(filename, unzipdir=None, *args, **kwargs):
+    if unzipdir is None:
+        unzipdir = tempfile.mkdtemp(dir=_EXTRACTS)
+    return _extract(filename, unzipdir, *args, **kwargs)
+
+
+fmpy.extract = _extract_into_the_runs_folder
 
 ROOT = Path(__file__).resolve().parents[2]
 WINTER = ROOT / "data" / "WinterTableA1.txt"
