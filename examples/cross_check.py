@@ -135,7 +135,6 @@ class Case:
         self.version, self.kind, self.model, self.fmu = version, kind, model, fmu
         self.inputs = None if inputs is None else with_every_input(fmu, inputs)
         self.reference, self.step, self.tolerance = reference, step, tolerance
-        self.relative_tolerance = RELATIVE_TOLERANCE
 
 
 def cases(fmus, knee, scratch):
@@ -186,7 +185,7 @@ def fmpy_run(case, start, stop):
     signals = None if case.inputs is None else structured(case.inputs)
     result = simulate_fmu(str(case.fmu), fmi_type="CoSimulation" if case.kind == "cs" else "ModelExchange",
                           start_time=start, stop_time=stop, output_interval=case.step, input=signals,
-                          relative_tolerance=case.relative_tolerance,
+                          relative_tolerance=RELATIVE_TOLERANCE,
                           output=[n for n in case.reference if n != "time"])
     return {n: result[n] for n in result.dtype.names}
 
@@ -244,7 +243,7 @@ def importers(case):
     """(importer, its version, run, what its ReadMe says) for a case."""
     yield ("FMPy", fmpy.__version__, fmpy_run,
            f"simulate_fmu of FMPy {fmpy.__version__} with its defaults but the options' start, stop, output "
-           f"interval ({case.step} s) and relative tolerance ({case.relative_tolerance}).")
+           f"interval ({case.step} s) and relative tolerance ({RELATIVE_TOLERANCE}).")
     if case.version == "2.0" and case.kind == "cs":
         import libcosimpy.__about__
         version = libcosimpy.__about__.__version__
@@ -265,7 +264,7 @@ def write(out, fmus, knee):
             if case.inputs is not None:
                 write_table(exported / f"{model}_in.csv", case.inputs)
             write_table(exported / f"{model}_ref.csv", case.reference)
-            write_opt(exported / f"{model}_ref.opt", start, stop, case.step, case.relative_tolerance)
+            write_opt(exported / f"{model}_ref.opt", start, stop, case.step, RELATIVE_TOLERANCE)
             interface = "Co-Simulation" if case.kind == "cs" else "Model Exchange"
             closeness = ("Model Exchange's reference is the native run at a hundredth of the step, the inputs "
                          "linear between their samples; FMPy's CVode at the options' relative tolerance comes "

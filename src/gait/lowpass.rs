@@ -2,30 +2,23 @@
 //! centres (Winter's way), or the segment angles and the hip's position
 //! (OpenSim's inverse dynamics' way: it filters the model's coordinates).
 
-use super::{CUTOFF_HZ, GaitError, Markers, PAD_LEN, Trajectory, segment_angle, unwrap};
+use super::{CUTOFF_HZ, GaitError, Markers, PAD_LEN, Trajectory, segment_angles};
 
 impl Markers {
+    /// The trial's filter at its sampling rate, once it has samples enough.
+    fn lowpass(&self) -> Result<ZeroLagLowpass, GaitError> {
+        self.long_enough()?;
+        ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / self.dt)
+    }
+
     /// Hip, knee and ankle low-passed as the kinematics are (6 Hz zero-lag
     /// Butterworth); heel and toe are kept raw (the events use them so).
     pub(crate) fn lowpassed(&self) -> Result<Markers, GaitError> {
-        if self.len() < 4 {
-            return Err(GaitError::TooShort {
-                what: "marker record",
-                samples: self.len(),
-                needed: 4,
-            });
-        }
-        let filter = ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / self.dt)?;
-        let smooth = |t: &Trajectory| -> Result<Trajectory, GaitError> {
-            Ok(Trajectory {
-                x: filter.filtfilt(&t.x)?,
-                y: filter.filtfilt(&t.y)?,
-            })
-        };
+        let filter = self.lowpass()?;
         Ok(Markers {
-            hip: smooth(&self.hip)?,
-            knee: smooth(&self.knee)?,
-            ankle: smooth(&self.ankle)?,
+            hip: filter.trajectory(&self.hip)?,
+            knee: filter.trajectory(&self.knee)?,
+            ankle: filter.trajectory(&self.ankle)?,
             ..self.clone()
         })
     }
@@ -39,27 +32,10 @@ impl Markers {
     /// and the angles' high frequencies through the lengths' noise; the
     /// coordinates' filter does not (issue #35, docs/real-data.md).
     pub(crate) fn lowpassed_segments(&self) -> Result<Markers, GaitError> {
-        if self.len() < 4 {
-            return Err(GaitError::TooShort {
-                what: "marker record",
-                samples: self.len(),
-                needed: 4,
-            });
-        }
-        let filter = ZeroLagLowpass::butterworth(CUTOFF_HZ, 1.0 / self.dt)?;
-        let angle = |a: &Trajectory, b: &Trajectory| -> Vec<f64> {
-            let mut theta: Vec<f64> = (0..self.len())
-                .map(|i| segment_angle(a.x[i], a.y[i], b.x[i], b.y[i]))
-                .collect();
-            unwrap(&mut theta);
-            theta
-        };
-        let theta1 = filter.filtfilt(&angle(&self.hip, &self.knee))?;
-        let theta2 = filter.filtfilt(&angle(&self.knee, &self.ankle))?;
-        let hip = Trajectory {
-            x: filter.filtfilt(&self.hip.x)?,
-            y: filter.filtfilt(&self.hip.y)?,
-        };
+        let filter = self.lowpass()?;
+        let theta1 = filter.filtfilt(&segment_angles(&self.hip, &self.knee))?;
+        let theta2 = filter.filtfilt(&segment_angles(&self.knee, &self.ankle))?;
+        let hip = filter.trajectory(&self.hip)?;
         let mean_length = |a: &Trajectory, b: &Trajectory| {
             (0..self.len())
                 .map(|i| (b.x[i] - a.x[i]).hypot(b.y[i] - a.y[i]))
@@ -142,6 +118,14 @@ impl ZeroLagLowpass {
         (s.b, [s.a[1], s.a[2]])
     }
 
+    /// Both coordinates of a trajectory filtered.
+    fn trajectory(&self, t: &Trajectory) -> Result<Trajectory, GaitError> {
+        Ok(Trajectory {
+            x: self.filtfilt(&t.x)?,
+            y: self.filtfilt(&t.y)?,
+        })
+    }
+
     /// Filters `x`, which needs more than [`PAD_LEN`] samples.
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, GaitError> {
         if x.len() <= PAD_LEN {
@@ -161,6 +145,7 @@ impl ZeroLagLowpass {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gait::segment_angle;
 
     fn leg(n: usize, dt: f64) -> Markers {
         let (l1, l2) = (0.4, 0.38);

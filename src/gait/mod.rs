@@ -139,6 +139,18 @@ impl Markers {
         self.len() == 0
     }
 
+    /// Enough samples to filter and differentiate (4), or why not.
+    pub(crate) fn long_enough(&self) -> Result<(), GaitError> {
+        if self.len() < 4 {
+            return Err(GaitError::TooShort {
+                what: "marker record",
+                samples: self.len(),
+                needed: 4,
+            });
+        }
+        Ok(())
+    }
+
     /// Reads Winter's Table A.1 format (quoted header, cm) or a CSV with a
     /// header `time, hip_x, hip_y, knee_x, knee_y, ankle_x, ankle_y` and
     /// optionally `heel_x, heel_y, toe_x, toe_y` (s and m), by content.
@@ -364,6 +376,16 @@ pub fn segment_angle(px: f64, py: f64, dx: f64, dy: f64) -> f64 {
     (dx - px).atan2(py - dy)
 }
 
+/// A segment's angle at every sample, from its proximal to its distal
+/// point, unwrapped.
+pub(crate) fn segment_angles(proximal: &Trajectory, distal: &Trajectory) -> Vec<f64> {
+    let mut theta: Vec<f64> = (0..proximal.x.len())
+        .map(|i| segment_angle(proximal.x[i], proximal.y[i], distal.x[i], distal.y[i]))
+        .collect();
+    unwrap(&mut theta);
+    theta
+}
+
 /// Kinematics of the leg, one entry per sample, in SI units.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Kinematics {
@@ -413,25 +435,11 @@ impl Kinematics {
 
     /// Angles, rates and hip accelerations from markers as they are.
     fn from_smoothed(m: &Markers) -> Result<Self, GaitError> {
+        m.long_enough()?;
         let n = m.len();
-        if n < 4 {
-            return Err(GaitError::TooShort {
-                what: "marker record",
-                samples: n,
-                needed: 4,
-            });
-        }
         let (hx, hy) = (&m.hip.x, &m.hip.y);
-        let (kx, ky) = (&m.knee.x, &m.knee.y);
-        let (ax, ay) = (&m.ankle.x, &m.ankle.y);
-        let mut theta1: Vec<f64> = (0..n)
-            .map(|i| segment_angle(hx[i], hy[i], kx[i], ky[i]))
-            .collect();
-        let mut theta2: Vec<f64> = (0..n)
-            .map(|i| segment_angle(kx[i], ky[i], ax[i], ay[i]))
-            .collect();
-        unwrap(&mut theta1);
-        unwrap(&mut theta2);
+        let theta1 = segment_angles(&m.hip, &m.knee);
+        let theta2 = segment_angles(&m.knee, &m.ankle);
         Ok(Kinematics {
             time: (0..n).map(|i| m.t0 + i as f64 * m.dt).collect(),
             omega1: first_derivative(&theta1, m.dt),

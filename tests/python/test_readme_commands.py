@@ -52,28 +52,26 @@ def test_the_readme_shows_knee_commands_and_python_snippets():
     assert len(blocks("python")) >= 2
 
 
-def test_every_knee_command_of_the_readme_runs_as_written(knee, folder):
-    """In the README's order, in one folder: a command may read what one
-    before it wrote (`evaluate` reads `inputs`' winter.csv)."""
+def failures_in_order(knee, folder, document):
+    """Runs a document's knee commands in its order, in one folder (a
+    command may read what one before it wrote: `evaluate` reads `inputs`'
+    winter.csv); the ones that fail, with where and why."""
     failed = []
-    for line, args in knee_commands():
+    for line, args in knee_commands(document):
         run = subprocess.run([str(knee), *args], cwd=folder, capture_output=True, text=True, timeout=600)
         if run.returncode != 0:
-            failed.append(f"README.md:{line}: knee {shlex.join(args)}\n{run.stderr[-1000:]}")
-    assert failed == []
+            failed.append(f"{document}:{line}: knee {shlex.join(args)}\n{run.stderr[-1000:]}")
+    return failed
+
+
+def test_every_knee_command_of_the_readme_runs_as_written(knee, folder):
+    assert failures_in_order(knee, folder, "README.md") == []
 
 
 def test_every_knee_command_of_the_reproduction_document_runs_as_written(knee, folder):
-    """docs/reproduction.md's `cargo run --release --bin knee -- …` lines,
-    in its order (its remarks after `#` are not arguments)."""
-    commands = knee_commands("docs/reproduction.md")
-    assert len(commands) >= 5
-    failed = []
-    for line, args in commands:
-        run = subprocess.run([str(knee), *args], cwd=folder, capture_output=True, text=True, timeout=600)
-        if run.returncode != 0:
-            failed.append(f"docs/reproduction.md:{line}: knee {shlex.join(args)}\n{run.stderr[-1000:]}")
-    assert failed == []
+    """Its remarks after `#` are not arguments."""
+    assert len(knee_commands("docs/reproduction.md")) >= 5
+    assert failures_in_order(knee, folder, "docs/reproduction.md") == []
 
 
 @pytest.mark.parametrize("line, code", blocks("python"), ids=lambda v: str(v) if isinstance(v, int) else None)
