@@ -123,12 +123,12 @@ fn option<'py, T: FromPyObjectOwned<'py>>(
     }
 }
 
-/// `filter=`: "segments", "centres" or "none"; True (the default's
-/// joint centres, as before the choice existed) or False (none).
+/// `filter=`: "segments", "centres" or "none"; True (the default, the
+/// segment angles) or False (none).
 fn filtering(value: &Bound<'_, PyAny>) -> PyResult<Filtering> {
     if let Ok(on) = value.extract::<bool>() {
         return Ok(if on {
-            Filtering::JointCentres
+            Filtering::default()
         } else {
             Filtering::None
         });

@@ -414,10 +414,10 @@ def analyze(markers: PathLike, *, grf: Optional[PathLike] = None, external_loads
     force (right in swing only). stride: which complete stride (1 = the
     first). vertical, forward: the lab's axes ("+y", "-x", …; default:
     detected). fill_gaps: interpolate gaps of up to this many frames.
-    filter: what the 6 Hz zero-lag low-pass smooths: "centres" (the joint
-    centres; True, the default), "segments" (the segment angles and the
-    hip's position, as OpenSim's inverse dynamics filters its coordinates)
-    or "none" (False). grf_lowpass: the
+    filter: what the 6 Hz zero-lag low-pass smooths: "segments" (the
+    segment angles and the hip's position, as OpenSim's inverse dynamics
+    filters its coordinates; True, the default), "centres" (the joint
+    centres, Winter's practice) or "none" (False). grf_lowpass: the
     force's low-pass, Hz (default none, as OpenSim's ID). force_threshold:
     the events' vertical-force threshold, N. start, end: the time window, s.
 

@@ -25,9 +25,13 @@ impl Markers {
 
     /// The leg as OpenSim's inverse dynamics sees it after its filter: the
     /// segment angles θ1, θ2 and the hip's position low-passed (6 Hz
-    /// zero-lag Butterworth), the knee and ankle put back at the segments'
-    /// mean lengths in this plane along the filtered angles, as a rigid
-    /// model's coordinates place them. Heel and toe are kept raw.
+    /// zero-lag Butterworth), the knee and ankle put back along the
+    /// filtered angles at the segments' lengths in this plane, low-passed
+    /// alike. A rigid planar segment keeps its length; a segment seen in
+    /// projection, whose length in the plane moves with its rotation out of
+    /// it, keeps that motion smoothed rather than its mean (closer to
+    /// OpenSim's ID in stance, where the force's arm about the knee
+    /// depends on it). Heel and toe are kept raw.
     /// On a fast motion the joint centres' filter lets the segments stretch
     /// and the angles' high frequencies through the lengths' noise; the
     /// coordinates' filter does not (issue #35, docs/real-data.md).
@@ -36,30 +40,23 @@ impl Markers {
         let theta1 = filter.filtfilt(&segment_angles(&self.hip, &self.knee))?;
         let theta2 = filter.filtfilt(&segment_angles(&self.knee, &self.ankle))?;
         let hip = filter.trajectory(&self.hip)?;
-        let mean_length = |a: &Trajectory, b: &Trajectory| {
+        let lengths = |a: &Trajectory, b: &Trajectory| -> Vec<f64> {
             (0..self.len())
                 .map(|i| (b.x[i] - a.x[i]).hypot(b.y[i] - a.y[i]))
-                .sum::<f64>()
-                / self.len() as f64
+                .collect()
         };
-        let thigh = mean_length(&self.hip, &self.knee);
-        let shank = mean_length(&self.knee, &self.ankle);
-        let distal = |from: &Trajectory, theta: &[f64], length: f64| Trajectory {
-            x: from
-                .x
-                .iter()
-                .zip(theta)
-                .map(|(x, t)| x + length * t.sin())
+        let thigh = filter.filtfilt(&lengths(&self.hip, &self.knee))?;
+        let shank = filter.filtfilt(&lengths(&self.knee, &self.ankle))?;
+        let distal = |from: &Trajectory, theta: &[f64], length: &[f64]| Trajectory {
+            x: (0..theta.len())
+                .map(|i| from.x[i] + length[i] * theta[i].sin())
                 .collect(),
-            y: from
-                .y
-                .iter()
-                .zip(theta)
-                .map(|(y, t)| y - length * t.cos())
+            y: (0..theta.len())
+                .map(|i| from.y[i] - length[i] * theta[i].cos())
                 .collect(),
         };
-        let knee = distal(&hip, &theta1, thigh);
-        let ankle = distal(&knee, &theta2, shank);
+        let knee = distal(&hip, &theta1, &thigh);
+        let ankle = distal(&knee, &theta2, &shank);
         Ok(Markers {
             hip,
             knee,

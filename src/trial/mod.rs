@@ -222,11 +222,13 @@ impl Default for TrialOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Filtering {
     /// The segment angles and the hip's position, the knee and ankle put
-    /// back at the segments' mean lengths: what OpenSim's inverse dynamics
-    /// filters (the model's coordinates).
-    SegmentAngles,
-    /// The joint centres, as for Winter's data.
+    /// back along the filtered angles at the segments' filtered lengths:
+    /// what OpenSim's inverse dynamics filters (the model's coordinates).
+    /// The default: on a fast motion the joint centres' filter lets the
+    /// segments stretch and shrinks their rotation (docs/real-data.md).
     #[default]
+    SegmentAngles,
+    /// The joint centres, Winter's practice.
     JointCentres,
     /// Nothing: the joint centres as recorded.
     None,

@@ -165,7 +165,7 @@ def test_the_phase_based_defaults_walk_every_trial(fmu, trials, winter):
         noisy = scored(trial, walk(leg, controller, trial, noise=NOISE))
         passive = scored(trial, walk(leg, controller, trial, mode=2, passive=True))
         finite = scored(trial, walk(leg, controller, trial, mode=2))
-        lines.append(f"| {trial.name} | {normal:.2f} | {phase[0]:.2f} | {phase[1]:.1f} at {phase[2]:.0%} | "
+        lines.append(f"| {trial.name} | {normal:.2f} | {phase[0]:.2f} | {phase[1]:.1f} at {100 * phase[2]:.0f} % | "
                      f"{noisy[0]:.2f} | {finite[0]:.2f} ({finite[1]:.1f}, {len(finite[3])} phases) | {passive[0]:.2f} |")
         for label, (rmse, largest, _, order) in [("defaults", phase), ("with IMU noise", noisy)]:
             # Once through the phases in gait order; the next heel strike may close the stride.
@@ -175,3 +175,9 @@ def test_the_phase_based_defaults_walk_every_trial(fmu, trials, winter):
                                 f"{passive[0]:.2f}°), largest {largest:.1f}°, phases {order}")
     print("\n".join(lines))
     assert not failures, "\n".join(failures + lines)
+    # docs/controller.md's table is these runs (FMPy stepping the project's
+    # own FMUs with a seeded noise: a deterministic path), row by row.
+    doc = (ROOT / "docs" / "controller.md").read_text().splitlines()
+    start = next(i for i, line in enumerate(doc) if line.startswith("| trial | floor (°)"))
+    shown = [line.split(" | ", 1)[1] for line in doc[start + 2:start + 2 + len(lines)]]
+    assert shown == [line.split(" | ", 1)[1] for line in lines], "docs/controller.md is stale:\n" + "\n".join(lines)

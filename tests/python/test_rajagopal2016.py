@@ -84,9 +84,9 @@ def test_the_fresh_chain_agrees_with_the_committed_files(knee, fresh, tmp_path):
 
 def test_the_model_is_within_the_documented_bounds_of_opensims_id(knee, fresh, tmp_path):
     """Right stride against the fresh ID: knee stance ≤ 4 N·m (measured
-    2.76), swing ≤ 3 (2.66; the issue's 2.5 is not reached: the foot turns
+    2.78), swing ≤ 3 (2.80; the issue's 2.5 is not reached: the foot turns
     about the ankle the model locks, measured by the last test), hip stance
-    ≤ 4.5 (4.31; the issue's 4 is not reached, the same cause); about the lab's
+    ≤ 4.5 (4.39; the issue's 4 is not reached, the same cause); about the lab's
     axis (`--no-axes`) the knee's stance is 8.2."""
     root, out = fresh
     args = (out / "joint_centres.trc", root / "Scale" / "subject_scaled_walk.osim", out / "inverse_dynamics.sto")
@@ -102,6 +102,7 @@ def test_the_model_is_within_the_documented_bounds_of_opensims_id(knee, fresh, t
 
 def test_the_documents_table_is_the_committed_files(knee, tmp_path):
     doc = (ROOT / "docs" / "real-data.md").read_text()
+    effects = {}
     for extra, suffix in [((), ""), (("--no-axes",), ", `--no-axes`")]:
         summary = committed(knee, tmp_path, *extra)
         for joint in ["knee", "hip"]:
@@ -109,6 +110,17 @@ def test_the_documents_table_is_the_committed_files(knee, tmp_path):
             row = "| Rajagopal2016 {}{} | {:.2f} | {:.2f} | {:.2f} |".format(
                 joint, suffix, r["stride"], r["stance"], r["swing"])
             assert row in doc, f"docs/real-data.md is stale: {row}"
+            effects.setdefault(suffix, []).append(f"{r['stance']:.2f} / {r['swing']:.2f}")
+    # The table of the two effects repeats these stance / swing pairs, and
+    # subject01's from its own table (tests/python/test_real_gait.py).
+    def subject01(label):
+        cells = next(l for l in doc.splitlines() if l.startswith(f"| {label} | ")).split(" | ")
+        return f"{cells[2]} / {cells[3].rstrip(' |')}"
+    for suffix, label, axes in [(", `--no-axes`", "about the lab's axis", "about the lab's medio-lateral axis (`--no-axes`)"),
+                                ("", "about the flexion axes", "GRF at the centre of pressure (`--osim`)")]:
+        pairs = effects[suffix] + [subject01(f"knee, {axes}"), subject01(f"hip, {axes}")]
+        row = next(l for l in doc.splitlines() if l.startswith(f"| {label}"))
+        assert row.endswith(" | " + " | ".join(pairs) + " |"), f"docs/real-data.md is stale: {row} ({pairs})"
 
 
 def test_the_flexion_axis_term_is_the_forces_moment_about_the_axis(knee, tmp_path):
@@ -177,8 +189,8 @@ def test_what_is_left_is_the_foot_turning_about_the_ankle(knee, tmp_path):
     on the committed IK motion with those three coordinates held at 0 (the
     same leg with the foot locked to the shank, everything else as
     recorded), run afresh: the model's errors against it fall to knee
-    stance 2.26, swing 1.42 and hip stance 2.55 N·m (from 2.76, 2.66 and
-    4.31 against the recorded motion's ID), within the issue's 4, 2.5 and
+    stance 2.25, swing 1.47 and hip stance 2.55 N·m (from 2.78, 2.80 and
+    4.39 against the recorded motion's ID), within the issue's 4, 2.5 and
     4. What is left above the targets is the foot's own turning about the
     ankle, which a two-segment model cannot carry. The fresh run agrees
     with the committed one (derived/inverse_dynamics_foot_locked.sto)

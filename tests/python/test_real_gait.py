@@ -206,13 +206,36 @@ def test_knee_and_hip_torques_match_opensim_inverse_dynamics(knee, tmp_path, leg
     for joint in ["knee", "hip"]:
         for phase in ["stride", "stance", "swing"]:
             assert summary[f"{joint}_rmse"][phase] == pytest.approx(table[joint][phase], rel=1e-9)
-    if leg == "right":
-        doc_row(table, "knee, GRF at the centre of pressure (`--osim`)", "knee")
-        doc_row(table, "hip, GRF at the centre of pressure (`--osim`)", "hip")
 
 
-def doc_row(table, label, joint):
-    """docs/real-data.md states the figures this test measures."""
+# docs/real-data.md's table of subject01's stride: every row, with what
+# `knee analyze` is given for it (the committed files: a deterministic path).
+SUBJECT01_ROWS = [
+    ("knee, GRF at the centre of pressure (`--osim`)", "knee", "right", []),
+    ("hip, GRF at the centre of pressure (`--osim`)", "hip", "right", []),
+    ("knee, about the lab's medio-lateral axis (`--no-axes`)", "knee", "right", ["--no-axes"]),
+    ("hip, about the lab's medio-lateral axis (`--no-axes`)", "hip", "right", ["--no-axes"]),
+    ("knee, `--mass 72.6` (Winter's fractions)", "knee", "right", ["--mass", "72.6"]),
+    ("hip, `--mass 72.6`", "hip", "right", ["--mass", "72.6"]),
+    ("knee, left stride (`--leg left`)", "knee", "left", []),
+    ("hip, left stride", "hip", "left", []),
+    ("knee, the paper's foot point (`--grf-point foot-point`)", "knee", "right", ["--grf-point", "foot-point"]),
+    ("hip, the paper's foot point", "hip", "right", ["--grf-point", "foot-point"]),
+    ("knee, joint centres unfiltered (`--no-filter`)", "knee", "right", ["--no-filter"]),
+    ("knee, tibia alone as segment 2 (`--m2 3.581 --r2 0.1846 --I2 0.0494`)", "knee", "right",
+     ["--m2", "3.581", "--r2", "0.1846", "--I2", "0.0494"]),
+]
+
+
+def test_the_subject01_table_names_every_row_it_measures():
+    doc = (ROOT / "docs" / "real-data.md").read_text()
+    table = [line for line in doc.splitlines() if line.startswith(("| knee, ", "| hip, "))]
+    assert [line.split(" | ")[0][2:] for line in table] == [row[0] for row in SUBJECT01_ROWS]
+
+
+@pytest.mark.parametrize("label,joint,leg,extra", SUBJECT01_ROWS, ids=[r[0] for r in SUBJECT01_ROWS])
+def test_the_subject01_table_is_this_runs(knee, tmp_path, label, joint, leg, extra):
+    table, _, _, _ = errors(knee, DERIVED, tmp_path, leg, *extra)
     row = "| {} | {:.2f} | {:.2f} | {:.2f} |".format(
         label, *(table[joint][p] for p in ["stride", "stance", "swing"]))
     assert row in (ROOT / "docs" / "real-data.md").read_text(), f"docs/real-data.md is stale: {row}"
@@ -225,7 +248,6 @@ def test_the_papers_foot_point_misses_stance_by_tens_of_newton_metres(knee, tmp_
     print({j: {p: round(v, 2) for p, v in phases.items()} for j, phases in table.items()})
     assert 70.0 <= table["knee"]["stance"] <= 85.0
     assert table["knee"]["swing"] <= 2.0
-    doc_row(table, "knee, the paper's foot point (`--grf-point foot-point`)", "knee")
 
 
 def test_the_stride_table_is_the_frames_at_101_points(knee, tmp_path):

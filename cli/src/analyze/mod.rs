@@ -147,8 +147,8 @@ pub(crate) struct AnalyzeArgs {
     fill_gaps: usize,
     /// What the 6 Hz zero-lag low-pass smooths: the segment angles and the
     /// hip's position (as OpenSim's inverse dynamics filters its
-    /// coordinates), the joint centres, or nothing.
-    #[arg(long, value_enum, default_value = "centres")]
+    /// coordinates), the joint centres (Winter's practice), or nothing.
+    #[arg(long, value_enum, default_value = "segments")]
     filter: FilterArg,
     /// Use the joint centres unfiltered: `--filter none`.
     #[arg(long, conflicts_with = "filter")]
