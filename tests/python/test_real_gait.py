@@ -367,3 +367,21 @@ def test_a_reference_of_the_other_sign_is_refused_not_compared(knee, tmp_path):
         assert result.returncode == 1, result.stdout
         assert "flipped.sto: knee_angle_r_moment runs against the model's knee torque" in result.stderr
         assert "--osim" in result.stderr and "backtrace" not in result.stderr.lower()
+
+
+@pytest.mark.parametrize("figures,extra", [
+    ({"knee_stride.svg": "subject01_knee_stride.svg", "hip_stride.svg": "subject01_hip_stride.svg"}, []),
+    ({"knee_stride.svg": "subject01_knee_stride_foot_point.svg"}, ["--grf-point", "foot-point"]),
+])
+def test_the_documents_stride_figures_are_current(knee, tmp_path, figures, extra):
+    """docs/real-data.md's figures are what its `knee analyze` run draws
+    today (the committed files: a deterministic path)."""
+    out = tmp_path / "out"
+    run(knee, "analyze", "--markers", DERIVED / "joint_centres.trc",
+        "--external-loads", TRIAL / "subject01_walk1_grf.xml", "--osim", TRIAL / "subject01_simbody.osim",
+        "--leg", "right", "--compare", DERIVED / "inverse_dynamics.sto", "-o", out, *extra)
+    for drawn, shown in figures.items():
+        committed = ROOT / "docs" / "figures" / shown
+        assert committed.read_bytes() == (out / drawn).read_bytes(), (
+            f"{committed} is stale: run docs/real-data.md's knee analyze {' '.join(map(str, extra))} "
+            f"and copy its {drawn} there")
