@@ -150,11 +150,13 @@ FIGURES = {
 
 
 def test_the_documents_loop_figures_are_current(knee, tmp_path):
-    """docs/controller.md's figures are what `knee analyze --loop` draws
-    today (the native loop: the project's own deterministic path)."""
+    """docs/controller.md's figures are what `knee analyze --loop --tune`
+    draws today (the native loop: the project's own deterministic path),
+    the tuned knee among them."""
     for figure, args in FIGURES.items():
         out = tmp_path / figure
-        run(knee, "analyze", *args, "-o", out, "--loop")
+        run(knee, "analyze", *args, "-o", out, "--loop", "--tune")
+        assert "phase-based, tuned (RMSE " in (out / "loop.svg").read_text()
         committed = ROOT / "docs" / "figures" / figure
         assert committed.read_bytes() == (out / "loop.svg").read_bytes(), \
-            f"{committed} is stale: run knee analyze … --loop and copy its loop.svg there"
+            f"{committed} is stale: run knee analyze … --loop --tune and copy its loop.svg there"

@@ -124,12 +124,34 @@ pub(super) fn write_report(
     let (from, to) = (scored[0].0, scored[scored.len() - 1].1);
     let (runs, results) = three_knees(&trial, &strides, (from, to))?;
     write_rows(out, record, &results)?;
-    write_chart(out, analysis, record, &runs, &results, &strides)?;
     let tuned = if tuning {
         Some(tuned(out, &trial, &strides)?)
     } else {
         None
     };
+    // The fit's own loop, drawn beside the defaults' (the figure of a
+    // patient's tuning: where the fitted knee still leaves the record).
+    let tuned_run = match &tuned {
+        Some(t) => Some(TunedRun {
+            rmse_judged_deg: t.rmse_judged_deg,
+            rows: run(
+                &trial,
+                &LoopKnee::Controlled {
+                    mode: 1,
+                    parameters: t.fit.parameters.clone(),
+                },
+                STEP,
+            )?,
+        }),
+        None => None,
+    };
+    write_chart(
+        out,
+        analysis,
+        record,
+        (&runs, &results, tuned_run.as_ref()),
+        &strides,
+    )?;
     let report = Report {
         record: inputs.display().to_string(),
         step: STEP,
@@ -308,13 +330,21 @@ fn parameter_set(values: &[(&str, f64)]) -> String {
     xml
 }
 
-/// loop.svg: the trial's knee and each run's, the heel strikes marked.
+/// The fitted phase-based knee's own loop, for the chart.
+struct TunedRun {
+    /// Its RMSE on the judged strides (deg).
+    rmse_judged_deg: f64,
+    rows: Vec<LoopRow>,
+}
+
+/// loop.svg: the trial's knee and each run's (with --tune, the fitted
+/// phase-based knee and its RMSE on the judged strides too), the heel
+/// strikes marked.
 fn write_chart(
     out: &Path,
     analysis: &Analysis,
     record: &Record,
-    runs: &[Run],
-    results: &[Vec<LoopRow>],
+    (runs, results, tuned): (&[Run], &[Vec<LoopRow>], Option<&TunedRun>),
     strides: &[(f64, f64)],
 ) -> Result<()> {
     let degrees = |rows: &[LoopRow]| -> Vec<(f64, f64)> {
@@ -333,6 +363,12 @@ fn write_chart(
         lines.push((
             format!("{} (RMSE {:.1} deg)", run.knee, run.rmse_deg),
             degrees(rows),
+        ));
+    }
+    if let Some(t) = tuned {
+        lines.push((
+            format!("phase-based, tuned (RMSE {:.1} deg)", t.rmse_judged_deg),
+            degrees(&t.rows),
         ));
     }
     let mut strikes: Vec<f64> = strides.iter().map(|s| s.0).collect();
