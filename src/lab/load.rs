@@ -9,7 +9,9 @@ use crate::forceplate::PlateOptions;
 use crate::gait::{Markers, Trajectory};
 use crate::opensim::{ExternalLoads, ForceColumns, Storage, TrcFile};
 use crate::trial::c3d::LegForce;
-use crate::trial::{self, ForceRecord, Hint, JointCentres, Leg, Note, Trial, TrialOptions};
+use crate::trial::{
+    self, ForceRecord, Hint, JointCentres, Leg, Note, PelvisMarkers, Trial, TrialOptions,
+};
 use std::path::Path;
 
 /// A trial read from the files, with what reading it said and what the
@@ -129,7 +131,7 @@ pub(super) fn load(request: &Request) -> Result<Loaded, LabError> {
 /// here, not again in the trial).
 /// How many samples of each joint centre the file leaves as gaps, and
 /// why, when any does.
-fn gaps_note(c3d: &C3dFile, names: &[String; 3]) -> Option<String> {
+fn gaps_note(c3d: &C3dFile, names: &[String]) -> Option<String> {
     let frames = c3d.points.len();
     let each: Vec<String> = names
         .iter()
@@ -169,25 +171,51 @@ fn c3d_trial(
 ) -> Result<C3dTrial, LabError> {
     let (leg, markers) = (request.leg, &request.markers);
     let c3d = C3dFile::read(markers)?;
-    let names = match (&request.hip, &request.knee, &request.ankle) {
-        (None, None, None) => trial::c3d::default_names(&c3d, leg).ok_or_else(|| {
-            LabError::hinted(
-                format!(
-                    "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO); the points are {}",
-                    markers.display(),
-                    c3d.point_labels.join(", "),
-                    s = if leg == Leg::Right { "R" } else { "L" },
-                ),
-                Hint::NameJointCentres { from_pose: false },
-            )
-        })?,
-        _ => names.clone(),
+    let named = request.hip.is_some() || request.knee.is_some() || request.ankle.is_some();
+    let pelvis = (!named && trial::c3d::default_names(&c3d, leg).is_none())
+        .then(|| PelvisMarkers::find(&c3d, leg))
+        .flatten();
+    let (centres, names) = if let Some(pelvis) = pelvis {
+        let (centres, size) = JointCentres::from_pelvis_markers(&c3d, &pelvis, leg)?;
+        notes.push(format!(
+            "joint centres: the hip from {} by Harrington et al. (2007) (pelvis width {:.3} m, depth {:.3} m, medians over the frames), the knee and ankle at the lateral markers {} and {} (in the sagittal plane within their offset along the joint axes); name the centres with --hip, --knee, --ankle to choose others",
+            pelvis.hip_name().trim_start_matches("hip centre from ").trim_end_matches(" (Harrington et al. 2007)"),
+            size.width,
+            size.depth,
+            pelvis.knee,
+            pelvis.ankle,
+        ).into());
+        // Every marker the centres come from, for the gaps' note.
+        let names: Vec<String> = pelvis
+            .asis
+            .iter()
+            .chain(&pelvis.sacrum)
+            .chain([&pelvis.knee, &pelvis.ankle])
+            .cloned()
+            .collect();
+        (centres, names)
+    } else {
+        let names = match (&request.hip, &request.knee, &request.ankle) {
+            (None, None, None) => trial::c3d::default_names(&c3d, leg).ok_or_else(|| {
+                LabError::hinted(
+                    format!(
+                        "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO), nor the pelvis and lateral markers they can come from (RASI, LASI, SACR/VSAC/RPSI+LPSI, {s}KNE, {s}ANK); the points are {}",
+                        markers.display(),
+                        c3d.point_labels.join(", "),
+                        s = if leg == Leg::Right { "R" } else { "L" },
+                    ),
+                    Hint::NameJointCentres { from_pose: false },
+                )
+            })?,
+            _ => names.clone(),
+        };
+        notes.push(format!("joint centres: {}", names.join(", ")).into());
+        let centres = JointCentres::from_c3d(
+            &c3d,
+            [names[0].as_str(), names[1].as_str(), names[2].as_str()],
+        )?;
+        (centres, names.to_vec())
     };
-    notes.push(format!("joint centres: {}", names.join(", ")).into());
-    let centres = JointCentres::from_c3d(
-        &c3d,
-        [names[0].as_str(), names[1].as_str(), names[2].as_str()],
-    )?;
     if let Some(note) = gaps_note(&c3d, &names) {
         notes.push(note.into());
     }
@@ -211,7 +239,7 @@ fn c3d_trial(
     let force = if request.grf.is_some() {
         force_record(request)?
     } else {
-        let other = trial::c3d::other_side(&names[2])
+        let other = trial::c3d::other_side(&centres.names[2])
             .and_then(|n| c3d.point(&n))
             .map(|p| {
                 p.into_iter()

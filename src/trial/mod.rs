@@ -23,10 +23,12 @@ mod centres;
 mod force;
 mod frame;
 mod hint;
+mod pelvis;
 
 pub use centres::{FlexionAxes, JointCentres};
 pub use force::{AxisTerms, ForceRecord, SagittalForce, force_events};
 pub use hint::{FROM_POSE, Hint, LibraryWords, Note, Wording};
+pub(crate) use pelvis::PelvisMarkers;
 
 use crate::gait::{self, EventKind, GaitError, Markers};
 use crate::model::Inputs;

@@ -98,3 +98,38 @@ def test_knee_and_hip_torques_beside_plug_in_gait(knee, tmp_path, pig, leg):
         "sample_03_gait-pig", leg, errors[("knee", "stance")], errors[("knee", "swing")],
         errors[("hip", "stance")], errors[("hip", "swing")])
     assert row in doc, f"docs/real-data.md is stale: {row}"
+
+
+RAW = ROOT / "data" / "c3d-samples" / "sample_03_gait-raw.c3d"
+
+
+def test_the_raw_markers_give_their_own_joint_centres_near_plug_in_gaits(knee, tmp_path):
+    """sample_03_gait-raw.c3d is the same trial as the Plug-in Gait file
+    before its model ran: markers only. `knee analyze` takes the hip centre
+    from RASI, LASI and SACR (Harrington et al. 2007) and the knee and
+    ankle at the lateral markers; beside the run on Plug-in Gait's own
+    centres, frame by frame, the knee torque is within 5 N·m RMSE and the
+    hip's within 8 (their ranges 61 and 113 N·m: measured 3.6 and 5.7; the
+    lateral markers sit off the joint axes, turning θ1 by about 3° and θ2
+    by about 5°)."""
+    raw = run(knee, "analyze", "--markers", RAW, "-o", tmp_path / "raw").stdout
+    assert "the hip from RASI, LASI and SACR by Harrington et al. (2007)" in raw, raw
+    assert "the knee and ankle at the lateral markers RKNE and RANK" in raw
+    run(knee, "analyze", "--markers", TRIAL, "-o", tmp_path / "pig")
+    ours, theirs = read_csv(tmp_path / "raw" / "torques.csv"), read_csv(tmp_path / "pig" / "torques.csv")
+    np.testing.assert_array_equal(ours["time"], theirs["time"])
+    for column, bound in [("tau2", 5.0), ("tau_hip", 8.0)]:
+        rmse = float(np.sqrt(np.mean((ours[column] - theirs[column]) ** 2)))
+        print(column, round(rmse, 2))
+        assert rmse <= bound, (column, rmse)
+
+
+def test_a_helen_hayes_trial_gets_its_joint_centres_from_its_markers(knee, tmp_path):
+    """sample_06_newwalk.c3d carries the Helen Hayes markers (RASI, LASI,
+    VSAC, lateral RKNE and RANK, thigh and shank wands) and no joint
+    centre: it is analysed with the hip from the pelvis, and says so."""
+    text = run(knee, "analyze", "--markers", ROOT / "data" / "c3d-samples" / "sample_06_newwalk.c3d",
+               "-o", tmp_path / "06").stdout
+    assert "the hip from RASI, LASI and VSAC by Harrington et al. (2007) (pelvis width 0.239 m" in text, text
+    summary = json.loads((tmp_path / "06" / "summary.json").read_text())
+    assert 0.3 < summary["measured_thigh_length"] < 0.5 and 0.3 < summary["measured_shank_length"] < 0.5
