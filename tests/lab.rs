@@ -119,3 +119,49 @@ fn a_note_says_what_to_change_in_the_library_words() {
             .all(|n| !n.contains("--"))
     );
 }
+
+/// The heel strikes the motion gives (the ankle farthest ahead of the hip),
+/// against the force plates' (subject01, Rajagopal2016) and the file's
+/// events (C3D sample 03, Plug-in Gait's and its raw markers'): every heel
+/// strike of the reference inside the frames has one of the motion 5 to 40
+/// ms before it, and none other within 0.3 s. This bounds the stride a
+/// trial closes by the motion where the foot misses the plates.
+#[test]
+fn the_motions_heel_strikes_come_just_before_the_plates_and_the_files() {
+    use transfemoral_knee::gait::EventKind;
+    use transfemoral_knee::trial::heel_strikes_from_motion;
+    let mut rajagopal = Request::new(data("opensim-rajagopal2016-walk/derived/joint_centres.trc"));
+    rajagopal.grf = Some(data("opensim-rajagopal2016-walk/ExpData/grf_walk.mot"));
+    rajagopal.external_loads = Some(data("opensim-rajagopal2016-walk/ID/grf_walk.xml"));
+    let pig = Request::new(data("c3d-samples/sample_03_gait-pig.c3d"));
+    let mut checked = 0;
+    for request in [subject01(), rajagopal, pig] {
+        let a = lab::analyze(&request).expect("analyses");
+        let time = &a.trial.kinematics.time;
+        let motion = heel_strikes_from_motion(&a.trial.markers);
+        for e in a
+            .trial
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::HeelStrike)
+        {
+            if e.time < time[0] + 0.1 || e.time > time[time.len() - 1] - 0.1 {
+                continue;
+            }
+            let near: Vec<f64> = motion
+                .iter()
+                .map(|m| m - e.time)
+                .filter(|d| d.abs() < 0.3)
+                .collect();
+            assert!(
+                near.len() == 1 && (-0.040..=-0.005).contains(&near[0]),
+                "{}: heel strike {:.4} s, the motion's {near:?}",
+                request.markers.display(),
+                e.time
+            );
+            eprintln!("{}: {:.1} ms", request.markers.display(), near[0] * 1e3);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 5, "{checked}");
+}

@@ -398,6 +398,84 @@ pub(super) fn find_strides(trial: &mut Trial, threshold: f64) {
             }
         }
     }
+    if trial.strides.is_empty() {
+        close_a_stride_by_the_motion(trial, threshold);
+    }
+}
+
+/// Where the force gives a stance (heel strike and toe-off) but the next
+/// heel strike misses the plates, the stride is closed by the motion: the
+/// heel strike where the ankle is farthest ahead of the hip (Zeni et al.
+/// 2008 take the heel marker and the sacrum; the joint centres are what
+/// every trial has). On the project's trials with force it comes 12 to 29
+/// ms before the force's heel strike (the swinging foot is drawn back
+/// before it lands); the note says so. The stance is the force's, the
+/// swing needs none.
+fn close_a_stride_by_the_motion(trial: &mut Trial, threshold: f64) {
+    let Some(force) = &trial.force else {
+        return;
+    };
+    let time = &trial.kinematics.time;
+    let last = time[time.len() - 1];
+    let stance = trial.events.windows(2).rev().find_map(|w| match w {
+        [a, b]
+            if a.kind == EventKind::HeelStrike
+                && b.kind == EventKind::ToeOff
+                && a.time >= time[0] =>
+        {
+            Some((a.time, b.time))
+        }
+        _ => None,
+    });
+    let Some((heel_strike, toe_off)) = stance else {
+        return;
+    };
+    let Some(next) = heel_strikes_from_motion(&trial.markers)
+        .into_iter()
+        .find(|&t| t > toe_off && t < last)
+    else {
+        return;
+    };
+    let stride = Stride {
+        heel_strike,
+        toe_off,
+        next_heel_strike: next,
+    };
+    if unloaded_in_stance(&stride, time, &force.f2, threshold).is_some() {
+        return;
+    }
+    trial.events.push(Event {
+        kind: EventKind::HeelStrike,
+        time: next,
+    });
+    trial.strides.push(stride);
+    trial.notes.push(Note::from(format!(
+        "the stride's closing heel strike, {next:.4} s, is the motion's (the ankle farthest ahead of the hip; on the project's trials 12 to 29 ms before the plates' or the file's): the foot misses the force plates there"
+    )));
+}
+
+/// Heel strikes from the motion: the times where the ankle is farthest
+/// ahead of the hip (local maxima of their forward distance above its
+/// median), refined by the parabola through the peak and its neighbours.
+pub fn heel_strikes_from_motion(markers: &Markers) -> Vec<f64> {
+    let ahead: Vec<f64> = markers
+        .ankle
+        .x
+        .iter()
+        .zip(&markers.hip.x)
+        .map(|(a, h)| a - h)
+        .collect();
+    let mut sorted = ahead.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    (1..ahead.len().saturating_sub(1))
+        .filter(|&i| ahead[i] >= ahead[i - 1] && ahead[i] > ahead[i + 1] && ahead[i] > median)
+        .map(|i| {
+            let (a, b, c) = (ahead[i - 1], ahead[i], ahead[i + 1]);
+            let offset = 0.5 * (a - c) / (a - 2.0 * b + c);
+            markers.t0 + (i as f64 + offset) * markers.dt
+        })
+        .collect()
 }
 
 /// The first frame time in the middle of a stride's stance where the

@@ -26,7 +26,7 @@ mod hint;
 mod pelvis;
 
 pub use centres::{FlexionAxes, JointCentres};
-pub use force::{AxisTerms, ForceRecord, SagittalForce, force_events};
+pub use force::{AxisTerms, ForceRecord, SagittalForce, force_events, heel_strikes_from_motion};
 pub use hint::{FROM_POSE, Hint, LibraryWords, Note, Wording};
 pub(crate) use pelvis::PelvisMarkers;
 

@@ -1,7 +1,8 @@
 """KneeController walks every walking trial the project has, closed around
 TransfemoralLeg.fmu as a new user would close it: Winter's stride at 0.8,
 1 and 1.2 times its cadence, OpenSim's subject01 and Rajagopal2016 walk,
-the C3D sample 03, each from its first heel strike to its next (the one
+the C3D sample 03 (and sample 06, a crouched knee, measured and not
+held), each from its first heel strike to its next (the one
 complete stride), the thigh as cubic splines of the trial's record (`knee
 inputs` or `knee analyze`), its hip accelerations and, where it has one,
 its force at the centre of pressure (grf_point = 2); the plant is the
@@ -48,9 +49,9 @@ def at_cadence(w, c):
 
 
 class Trial:
-    def __init__(self, name, record, start, end, segments=None, mass=None):
+    def __init__(self, name, record, start, end, segments=None, mass=None, held=True):
         self.name, self.record, self.start, self.end = name, record, start, end
-        self.segments, self.mass = segments, mass
+        self.segments, self.mass, self.held = segments, mass, held
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +74,10 @@ def trials(knee, winter, tmp_path_factory):
                           "--external-loads", raj / "ID" / "grf_walk.xml",
                           "--osim", raj / "reference" / "subject_scaled_walk.osim", "--leg", "right"],
         "C3D sample 03": ["--markers", DATA / "c3d-samples" / "sample_03_gait-pig.c3d"],
+        # Helen Hayes markers (the hip from the pelvis), its stride closed by
+        # the motion; a knee flexed 27–58° throughout, 22° from Winter's
+        # curve: measured, not held to the bounds of a near-normal gait.
+        "C3D sample 06": ["--markers", DATA / "c3d-samples" / "sample_06_newwalk.c3d"],
     }
     for name, args in analyses.items():
         folder = out / name.replace(" ", "_")
@@ -80,7 +85,7 @@ def trials(knee, winter, tmp_path_factory):
         summary = json.loads((folder / "summary.json").read_text())
         strikes = [t for kind, t in summary["events"] if kind == "heel strike"]
         found.append(Trial(name, read_csv(folder / "inputs.csv"), strikes[0], strikes[1],
-                           summary["parameters"], summary["body_mass"]))
+                           summary["parameters"], summary["body_mass"], held=name != "C3D sample 06"))
     return found
 
 
@@ -170,7 +175,7 @@ def test_the_phase_based_defaults_walk_every_trial(fmu, trials, winter):
         for label, (rmse, largest, _, order) in [("defaults", phase), ("with IMU noise", noisy)]:
             # Once through the phases in gait order; the next heel strike may close the stride.
             in_order = order[:4] == [1, 2, 3, 4] and order[4:] in ([], [1])
-            if not (rmse <= normal + 5.0 and rmse < passive[0] and largest <= 25.0 and in_order):
+            if trial.held and not (rmse <= normal + 5.0 and rmse < passive[0] and largest <= 25.0 and in_order):
                 failures.append(f"{trial.name} {label}: RMSE {rmse:.2f}° (floor {normal:.2f}°, passive "
                                 f"{passive[0]:.2f}°), largest {largest:.1f}°, phases {order}")
     print("\n".join(lines))
