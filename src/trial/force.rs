@@ -467,7 +467,9 @@ pub fn heel_strikes_from_motion(markers: &Markers) -> Vec<f64> {
         .collect();
     let mut sorted = ahead.clone();
     sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
+    let Some(&median) = sorted.get(sorted.len() / 2) else {
+        return Vec::new(); // no frames, no heel strike
+    };
     (1..ahead.len().saturating_sub(1))
         .filter(|&i| ahead[i] >= ahead[i - 1] && ahead[i] > ahead[i + 1] && ahead[i] > median)
         .map(|i| {
