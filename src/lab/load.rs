@@ -171,15 +171,21 @@ fn c3d_trial(
 ) -> Result<C3dTrial, LabError> {
     let (leg, markers) = (request.leg, &request.markers);
     let c3d = C3dFile::read(markers)?;
-    let named = request.hip.is_some() || request.knee.is_some() || request.ankle.is_some();
-    let pelvis = (!named && trial::c3d::default_names(&c3d, leg).is_none())
+    // Named centres, else the usual names, else the pelvis and lateral
+    // markers they can come from.
+    let given = match (&request.hip, &request.knee, &request.ankle) {
+        (None, None, None) => trial::c3d::default_names(&c3d, leg),
+        _ => Some(names.clone()),
+    };
+    let pelvis = given
+        .is_none()
         .then(|| PelvisMarkers::find(&c3d, leg))
         .flatten();
     let (centres, names) = if let Some(pelvis) = pelvis {
         let (centres, size) = JointCentres::from_pelvis_markers(&c3d, &pelvis, leg)?;
         notes.push(format!(
             "joint centres: the hip from {} by Harrington et al. (2007) (pelvis width {:.3} m, depth {:.3} m, medians over the frames), the knee and ankle at the lateral markers {} and {} (in the sagittal plane within their offset along the joint axes); name the centres with --hip, --knee, --ankle to choose others",
-            pelvis.hip_name().trim_start_matches("hip centre from ").trim_end_matches(" (Harrington et al. 2007)"),
+            pelvis.sources(),
             size.width,
             size.depth,
             pelvis.knee,
@@ -195,8 +201,7 @@ fn c3d_trial(
             .collect();
         (centres, names)
     } else {
-        let names = match (&request.hip, &request.knee, &request.ankle) {
-            (None, None, None) => trial::c3d::default_names(&c3d, leg).ok_or_else(|| {
+        let names = given.ok_or_else(|| {
                 LabError::hinted(
                     format!(
                         "{}: no joint centres of the {leg} leg by the usual names ({s}HJC/{s}KJC/{s}AJC, Plug-in Gait's {s}FEP/{s}FEO/{s}TIO), nor the pelvis and lateral markers they can come from (RASI, LASI, SACR/VSAC/RPSI+LPSI, {s}KNE, {s}ANK); the points are {}",
@@ -206,9 +211,7 @@ fn c3d_trial(
                     ),
                     Hint::NameJointCentres { from_pose: false },
                 )
-            })?,
-            _ => names.clone(),
-        };
+            })?;
         notes.push(format!("joint centres: {}", names.join(", ")).into());
         let centres = JointCentres::from_c3d(
             &c3d,

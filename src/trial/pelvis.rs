@@ -49,13 +49,21 @@ impl PelvisMarkers {
         all.then_some(found)
     }
 
-    /// How the trial's notes name the hip centre.
-    pub(crate) fn hip_name(&self) -> String {
+    /// The pelvis markers the hip centre comes from, as the notes list them.
+    pub(crate) fn sources(&self) -> String {
         format!(
-            "hip centre from {}, {} and {} (Harrington et al. 2007)",
+            "{}, {} and {}",
             self.asis[0],
             self.asis[1],
             self.sacrum.join("/")
+        )
+    }
+
+    /// How the trial's notes name the hip centre.
+    pub(crate) fn hip_name(&self) -> String {
+        format!(
+            "hip centre from {} (Harrington et al. 2007)",
+            self.sources()
         )
     }
 }
@@ -82,13 +90,6 @@ pub(crate) fn harrington_hip(
     unit_metres: f64,
 ) -> Option<(Vec<[f64; 3]>, PelvisSize)> {
     let [right, left] = asis;
-    let mid = |a: [f64; 3], b: [f64; 3]| {
-        [
-            (a[0] + b[0]) / 2.0,
-            (a[1] + b[1]) / 2.0,
-            (a[2] + b[2]) / 2.0,
-        ]
-    };
     let norm = |a: [f64; 3]| dot(a, a).sqrt();
     let finite = |p: [f64; 3]| p.iter().all(|v| v.is_finite());
     let frames = right.len().min(left.len()).min(sacrum.len());
@@ -96,7 +97,7 @@ pub(crate) fn harrington_hip(
     for i in 0..frames {
         if finite(right[i]) && finite(left[i]) && finite(sacrum[i]) {
             widths.push(norm(sub(right[i], left[i])) * unit_metres);
-            depths.push(norm(sub(mid(right[i], left[i]), sacrum[i])) * unit_metres);
+            depths.push(norm(sub(midpoint(right[i], left[i]), sacrum[i])) * unit_metres);
         }
     }
     let size = PelvisSize {
@@ -113,7 +114,7 @@ pub(crate) fn harrington_hip(
         / unit_metres;
     let hip = (0..frames)
         .map(|i| {
-            let origin = mid(right[i], left[i]);
+            let origin = midpoint(right[i], left[i]);
             let frame = unit(sub(right[i], left[i])).and_then(|z| {
                 let back = sub(origin, sacrum[i]);
                 let x = unit(sub(back, z.map(|c| c * dot(back, z))))?;
@@ -128,6 +129,10 @@ pub(crate) fn harrington_hip(
         })
         .collect();
     Some((hip, size))
+}
+
+fn midpoint(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| (a[k] + b[k]) / 2.0)
 }
 
 fn median(values: &mut [f64]) -> Option<f64> {
@@ -169,10 +174,7 @@ impl JointCentres {
             [one] => point(one)?,
             [a, b] => {
                 let (a, b) = (point(a)?, point(b)?);
-                a.iter()
-                    .zip(&b)
-                    .map(|(p, q)| [0, 1, 2].map(|k| (p[k] + q[k]) / 2.0))
-                    .collect()
+                a.iter().zip(&b).map(|(p, q)| midpoint(*p, *q)).collect()
             }
             _ => return Err(data_error(&c3d.file, "sacrum", "one or two markers")),
         };

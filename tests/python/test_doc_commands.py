@@ -18,7 +18,6 @@ so)."""
 
 import os
 import re
-import shlex
 import subprocess
 import sys
 import time

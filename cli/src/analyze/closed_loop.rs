@@ -131,20 +131,16 @@ pub(super) fn write_report(
     };
     // The fit's own loop, drawn beside the defaults' (the figure of a
     // patient's tuning: where the fitted knee still leaves the record).
-    let tuned_run = match &tuned {
-        Some(t) => Some(TunedRun {
-            rmse_judged_deg: t.rmse_judged_deg,
-            rows: run(
-                &trial,
-                &LoopKnee::Controlled {
-                    mode: 1,
-                    parameters: t.fit.parameters.clone(),
-                },
-                STEP,
-            )?,
-        }),
-        None => None,
-    };
+    let tuned_run = tuned
+        .as_ref()
+        .map(|fit| {
+            let knee = LoopKnee::Controlled {
+                mode: 1,
+                parameters: fit.fit.parameters.clone(),
+            };
+            run(&trial, &knee, STEP).map(|rows| TunedRun { fit, rows })
+        })
+        .transpose()?;
     write_chart(
         out,
         analysis,
@@ -331,9 +327,8 @@ fn parameter_set(values: &[(&str, f64)]) -> String {
 }
 
 /// The fitted phase-based knee's own loop, for the chart.
-struct TunedRun {
-    /// Its RMSE on the judged strides (deg).
-    rmse_judged_deg: f64,
+struct TunedRun<'a> {
+    fit: &'a Tuned,
     rows: Vec<LoopRow>,
 }
 
@@ -344,7 +339,7 @@ fn write_chart(
     out: &Path,
     analysis: &Analysis,
     record: &Record,
-    (runs, results, tuned): (&[Run], &[Vec<LoopRow>], Option<&TunedRun>),
+    (runs, results, tuned): (&[Run], &[Vec<LoopRow>], Option<&TunedRun<'_>>),
     strides: &[(f64, f64)],
 ) -> Result<()> {
     let degrees = |rows: &[LoopRow]| -> Vec<(f64, f64)> {
@@ -367,7 +362,7 @@ fn write_chart(
     }
     if let Some(t) = tuned {
         lines.push((
-            format!("phase-based, tuned (RMSE {:.1} deg)", t.rmse_judged_deg),
+            format!("phase-based, tuned (RMSE {:.1} deg)", t.fit.rmse_judged_deg),
             degrees(&t.rows),
         ));
     }
